@@ -1,0 +1,14 @@
+"""robustctl: design, simulate and stress-test robust nonlinear controllers.
+
+Sliding mode, RISE and self-reconfigurable SMC after C. T. Ton (2013).
+"""
+from .actuators import Limits
+from .disturbances import GaussianNoise
+from .engine import SimResult, Status, simulate
+from .errors import ParameterError, RobustCtlError, UnknownNameError
+from .sensor import Sensor
+
+__version__ = "0.1.0"
+
+__all__ = ["simulate", "SimResult", "Status", "GaussianNoise", "Sensor", "Limits", "ParameterError",
+           "RobustCtlError", "UnknownNameError", "__version__"]

@@ -1,0 +1,90 @@
+"""The ``robustctl`` command line: list, run, reproduce."""
+from __future__ import annotations
+
+import argparse
+import sys
+import tomllib
+
+from .errors import RobustCtlError
+
+
+def _parse_set(items: list[str]) -> dict:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise RobustCtlError(f"`--set {item}`: expected KEY=VALUE. Fix: e.g. --set k=2.0 or --set x0=[1,0]")
+        key, value = item.split("=", 1)
+        key = key.strip()
+        try:
+            out[key] = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            out[key] = value          # a bare word is a string
+    return out
+
+
+def cmd_list(args) -> int:
+    from .scenarios import registry
+    for sc in registry.all_scenarios():
+        print(f"{sc.name:22s} ch{sc.chapter}  {sc.summary}")
+    return 0
+
+
+def _report(path, summary) -> None:
+    status = "all claims hold" if summary["passed"] else "SOME CLAIMS FAIL"
+    print(f"{summary['scenario']}: {status} ({summary['elapsed_s']:.1f} s) -> {path}")
+    for c in summary["claims"]:
+        print(f"  [{'ok' if c['passed'] else 'FAIL'}] {c['name']}: {c['measured']}")
+
+
+def cmd_run(args) -> int:
+    from .output import run_and_write
+    from .scenarios import registry
+    sc = registry.get(args.name)
+    path, summary = run_and_write(sc, _parse_set(args.set), args.seed, args.out)
+    _report(path, summary)
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    from .output import run_and_write
+    from .scenarios import registry
+    failed = []
+    for sc in registry.all_scenarios():
+        path, summary = run_and_write(sc, {}, args.seed, args.out)
+        _report(path, summary)
+        if not summary["passed"]:
+            failed.append(sc.name)
+    print(f"reproduced {len(registry.names())} scenarios into {args.out}; "
+          + ("every claim holds" if not failed else f"claims fail in: {', '.join(failed)}"))
+    return 1 if failed else 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="robustctl", description="Robust nonlinear control: scenarios from Ton (2013).")
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="list the registered scenarios").set_defaults(fn=cmd_list)
+    r = sub.add_parser("run", help="run one scenario and write its figures, data and summary")
+    r.add_argument("name", help="scenario name (see `robustctl list`)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a parameter (TOML value syntax; dotted keys for tables); repeatable")
+    r.add_argument("--out", default="results", help="output folder (default: results)")
+    r.add_argument("--seed", type=int, default=0, help="root seed of every random draw (default 0)")
+    r.set_defaults(fn=cmd_run)
+    rp = sub.add_parser("reproduce", help="run every scenario and check the dissertation's claims")
+    rp.add_argument("--out", default="results", help="output folder (default: results)")
+    rp.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    rp.set_defaults(fn=cmd_reproduce)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.fn(args)
+    except RobustCtlError as e:          # bad input: a clear message and exit status 2
+        print(f"robustctl: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""Variable-structure switching law for (2.65), Section 2.2.3.
+
+u = a1^2 if x xdot > 0, a2^2 if x xdot < 0 (a1^2 > a2^2); at x xdot = 0 the value is a2^2.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import fail, positive
+from .base import Controller
+
+
+@njit(cache=True)
+def step(t, Ts, y, r, c, z, u, znew):
+    u[0] = c[0] if y[0] * y[1] > 0.0 else c[1]
+
+
+@dataclass(frozen=True)
+class VscSwitch(Controller):
+    a1_sq: float = 4.0
+    a2_sq: float = 0.25
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        positive("a1_sq", self.a1_sq)
+        positive("a2_sq", self.a2_sq)
+        if not self.a1_sq > self.a2_sq:
+            fail("a1_sq", self.a1_sq, f"must exceed a2_sq = {self.a2_sq}", "choose a1^2 > a2^2 (2.65)")
+
+    @property
+    def nu(self) -> int:
+        return 1
+
+    def pack(self) -> np.ndarray:
+        return np.array([self.a1_sq, self.a2_sq])

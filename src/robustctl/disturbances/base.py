@@ -1,0 +1,56 @@
+"""Disturbance contract and the seeded Gaussian process.
+
+A deterministic disturbance is ``dist(t, x, p, out)``, evaluated by the engine at every
+integration stage (it is part of the true world; controllers never see it). Random
+disturbances are :class:`GaussianNoise`: drawn by the engine's counter-based generator,
+keyed by (sample seed, period, channel), and held constant over ``every`` control periods.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .._validate import as_vector, fail, positive_int
+from ..component import Component
+
+
+@dataclass(frozen=True)
+class Disturbance(Component):
+    numba_functions: ClassVar[tuple[str, ...]] = ("dist",)
+
+    @property
+    def nd(self) -> int:
+        raise NotImplementedError
+
+    def __call__(self, t, x=None) -> np.ndarray:
+        ts = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((ts.size, self.nd))
+        x = np.zeros(1) if x is None else np.ascontiguousarray(x, dtype=float)
+        for i, ti in enumerate(ts):
+            type(self).dist(float(ti), x, self.pack(), out[i])
+        return out[0] if np.ndim(t) == 0 else out
+
+
+@dataclass(frozen=True)
+class GaussianNoise:
+    """Zero-mean Gaussian noise, standard deviation ``std`` per channel, held ``every`` periods.
+
+    ``std`` is a standard deviation (not a variance). A scalar broadcasts to all channels.
+    """
+
+    std: tuple | float = 0.0
+    every: int = 1
+
+    def __post_init__(self):
+        s = np.atleast_1d(np.asarray(self.std, dtype=float)) if np.all(np.isfinite(np.atleast_1d(self.std))) else None
+        if s is None or np.any(s < 0):
+            fail("noise.std", self.std, "must be finite and >= 0 (a standard deviation)", "give non-negative numbers")
+        positive_int("noise.every", self.every)
+
+    def vector(self, n: int) -> np.ndarray:
+        s = np.atleast_1d(np.asarray(self.std, dtype=float))
+        if s.size == 1:
+            return np.full(n, float(s[0]))
+        return as_vector("noise.std", s, n)

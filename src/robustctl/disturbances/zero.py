@@ -1,0 +1,32 @@
+"""No deterministic disturbance."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import positive_int
+from .base import Disturbance
+
+
+@njit(cache=True)
+def dist(t, x, p, out):
+    for j in range(out.shape[0]):
+        out[j] = 0.0
+
+
+@dataclass(frozen=True)
+class NoDisturbance(Disturbance):
+    n: int = 1
+    dist = staticmethod(dist)
+
+    def __post_init__(self):
+        positive_int("n", self.n, minimum=0)
+
+    @property
+    def nd(self) -> int:
+        return self.n
+
+    def pack(self) -> np.ndarray:
+        return np.zeros(1)

@@ -1,0 +1,185 @@
+"""The sampled-data closed-loop engine (public entry point :func:`simulate`)."""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .._validate import as_matrix, fail, finite, positive, positive_int
+from ..actuators import Actuator, Identity, Limits
+from ..controllers.base import Controller
+from ..disturbances import GaussianNoise, NoDisturbance
+from ..disturbances.base import Disturbance
+from ..plants.base import Plant
+from ..references import Zero
+from ..references.base import Reference
+from ..sensor import Sensor
+from .kernels import load_kernel
+from .result import SimResult
+from .rng import derive_seeds
+from .tableaus import get_method
+
+#: refuse to allocate more than this for recorded trajectories (bytes)
+MAX_RECORD_BYTES = 8 * 2**30
+
+
+def _as_list(field, value, base):
+    items = list(value) if isinstance(value, Sequence) and not isinstance(value, (str, bytes)) else [value]
+    if not items:
+        fail(field, value, "is empty", f"give one {base.__name__} or one per sample")
+    kind = type(items[0])
+    for it in items:
+        if not isinstance(it, base):
+            fail(field, type(it).__name__, f"is not a {base.__name__}", f"pass a robustctl {base.__name__} instance")
+        if type(it) is not kind:
+            fail(field, type(it).__name__, f"mixes {kind.__name__} and {type(it).__name__} in one batch",
+                 "use one class per batch (vary its parameters, not its type)")
+    return items
+
+
+def _stack(items):
+    rows = [np.asarray(c.pack(), dtype=float) for c in items]
+    if len({r.shape for r in rows}) != 1:
+        fail("parameters", [r.shape for r in rows], "have different packed sizes across the batch",
+             "give samples of the same structure (same dimensions)")
+    return np.ascontiguousarray(np.stack(rows))
+
+
+def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None, disturbance=None,
+             noise: GaussianNoise | None = None, sensor: Sensor | None = None, limits: Limits | None = None,
+             actuator=None, substeps: int = 1, method: str = "rk4", record_every: int = 1,
+             seed: int = 0, seeds=None, t0: float = 0.0, divergence_limit: float = 1e6) -> SimResult:
+    """Simulate the sampled-data closed loop for one sample or a batch.
+
+    Parameters
+    ----------
+    plant : Plant or sequence of Plant
+        True plant(s); a sequence gives one plant per sample (same class, any parameters).
+    controller : Controller or sequence of Controller
+        Law(s) built from the nominal model; one, or one per sample.
+    x0 : array_like, shape (nx,) or (N, nx)
+        Initial plant state(s).
+    t_final, Ts : float
+        Final time and controller sample period [s]; ``t_final`` must be a whole number of periods.
+    reference : Reference, optional
+        Desired trajectory (default: zero of the controller's reference size, or none).
+    disturbance : Disturbance or sequence, optional
+        Deterministic disturbance on the true plant, evaluated at every integration stage.
+    noise : GaussianNoise, optional
+        Seeded Gaussian disturbance added to ``d``, held ``noise.every`` periods.
+    sensor : Sensor, optional
+        Measurement noise and whole-sample delay.
+    limits : Limits, optional
+        Saturation and rate limit applied to the command.
+    actuator : Actuator or sequence, optional
+        Nonlinearity from limited command to plant input (true parameters; default identity).
+    substeps : int
+        Integration steps per control period (the control is constant within each).
+    method : {"euler", "heun", "rk3", "rk4"}
+        Explicit Runge-Kutta tableau.
+    record_every : int
+        Record one sample in ``record_every`` periods (decimation).
+    seed : int
+        Root seed; per-sample seeds are derived from it (``result.seeds``) unless ``seeds`` is given.
+    seeds : array_like of int, optional
+        Explicit per-sample noise seeds (e.g. to rerun sample i of a batch alone).
+    divergence_limit : float
+        A sample whose state exceeds this in absolute value is marked DIVERGED.
+
+    Returns
+    -------
+    SimResult
+        Trajectories (sample, time, channel) with a per-sample status.
+
+    Examples
+    --------
+    >>> import robustctl as rc
+    >>> from robustctl.plants.linear import LinearPlant
+    >>> from robustctl.controllers.state_feedback import StateFeedback
+    >>> p = LinearPlant(A=[[0, 1], [0, 0]], B=[[0], [1]])
+    >>> res = rc.simulate(p, StateFeedback(K=[[1.0, 2.0]]), [1.0, 0.0], t_final=10.0, Ts=0.01)
+    >>> bool(abs(res.x[0, -1, 0]) < 1e-2)
+    True
+    """
+    plants = _as_list("plant", plant, Plant)
+    ctrls = _as_list("controller", controller, Controller)
+    p0, c0 = plants[0], ctrls[0]
+    ref = reference if reference is not None else Zero(0)
+    if not isinstance(ref, Reference):
+        fail("reference", type(ref).__name__, "is not a Reference", "pass a robustctl Reference")
+    dists = _as_list("disturbance", disturbance if disturbance is not None else NoDisturbance(p0.nd), Disturbance)
+    acts = _as_list("actuator", actuator if actuator is not None else Identity(), Actuator)
+    nx, nu, nd = p0.nx, p0.nu, p0.nd
+    if c0.nu != nu:
+        fail("controller", type(c0).__name__, f"outputs {c0.nu} controls but the plant takes {nu}",
+             "build the controller for this plant's inputs")
+    if dists[0].nd != nd:
+        fail("disturbance", type(dists[0]).__name__, f"has {dists[0].nd} channels but the plant takes {nd}",
+             f"give a disturbance with {nd} channels")
+    X0 = as_matrix("x0", x0)
+    if X0.shape[1] != nx:
+        fail("x0", x0, f"has {X0.shape[1]} states per sample, the plant has {nx}", f"give {nx} initial states")
+    N = max(len(plants), len(ctrls), len(dists), len(acts), X0.shape[0], 1 if seeds is None else len(seeds))
+    for name, n in (("plant", len(plants)), ("controller", len(ctrls)), ("disturbance", len(dists)),
+                    ("actuator", len(acts)), ("x0", X0.shape[0])):
+        if n not in (1, N):
+            fail(name, f"{n} entries", f"does not match the batch size {N}", f"give 1 or {N} entries")
+    X0 = np.ascontiguousarray(np.broadcast_to(X0, (N, nx)))
+
+    Ts = positive("Ts", Ts)
+    t_final = positive("t_final", t_final)
+    t0 = finite("t0", t0)
+    nsteps = int(round(t_final / Ts))
+    if abs(nsteps * Ts - t_final) > 1e-9 * max(1.0, t_final):
+        fail("t_final", t_final, f"is not a whole number of periods Ts = {Ts}", "choose t_final = n * Ts")
+    substeps = positive_int("substeps", substeps)
+    record_every = positive_int("record_every", record_every)
+    tab = get_method(method)
+    TA, TB, TC = tab.arrays()
+    divergence_limit = positive("divergence_limit", divergence_limit)
+
+    noise = noise if noise is not None else GaussianNoise(0.0)
+    if not isinstance(noise, GaussianNoise):
+        fail("noise", type(noise).__name__, "is not a GaussianNoise", "pass robustctl.GaussianNoise(std, every)")
+    sensor = sensor if sensor is not None else Sensor()
+    limits = limits if limits is not None else Limits()
+    umin, umax, rate = limits.arrays(nu)
+
+    if seeds is None:
+        root = int(seed)
+        seed_arr = derive_seeds(root, N)
+    else:
+        root = None
+        seed_arr = np.asarray(seeds, dtype=np.uint64).ravel()
+        if seed_arr.size not in (1, N):
+            fail("seeds", seeds, f"has {seed_arr.size} entries for a batch of {N}", f"give {N} seeds")
+        seed_arr = np.ascontiguousarray(np.broadcast_to(seed_arr, (N,)))
+
+    nt = nsteps // record_every + 1
+    nr, nz = ref.nr, c0.nz
+    nbytes = N * nt * (nx + 2 * nu + nr + nz) * 8
+    if nbytes > MAX_RECORD_BYTES:
+        fail("record_every", record_every, f"would record {nbytes / 2**30:.1f} GiB of trajectories",
+             f"raise record_every (e.g. {int(np.ceil(nbytes / MAX_RECORD_BYTES * record_every))}) or use fewer samples")
+    out = {k: np.full((N, nt, n), np.nan) for k, n in (("x", nx), ("u", nu), ("v", nu), ("r", nr), ("z", nz))}
+    status = np.zeros(N, dtype=np.int8)
+    t_fail = np.full(N, np.nan)
+    u_peak = np.zeros((N, nu))
+
+    refs = (type(p0).function_refs()["deriv"], type(c0).function_refs()["init"], type(c0).function_refs()["step"],
+            type(ref).function_refs()["ref"], type(dists[0]).function_refs()["dist"],
+            type(acts[0]).function_refs()["act"])
+    kern = load_kernel(refs)
+    kern.run_batch(_stack(plants), _stack(ctrls), _stack([ref]), _stack(dists), _stack(acts), X0, seed_arr,
+                   t0, Ts, nsteps, substeps, record_every, int(sensor.delay),
+                   noise.vector(nd), int(noise.every), sensor.std_vector(nx), umin, umax, rate, divergence_limit,
+                   TA, TB, TC, nu, nz, nr, nd,
+                   out["x"], out["u"], out["v"], out["r"], out["z"], status, t_fail, u_peak)
+    t = t0 + np.arange(nt) * record_every * Ts
+    return SimResult(t=t, x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status,
+                     t_fail=t_fail, u_peak=u_peak, seeds=seed_arr, root_seed=root, Ts=Ts, substeps=substeps,
+                     method=tab.name, state_names=tuple(p0.state_names), input_names=tuple(p0.input_names),
+                     controller_state_names=tuple(c0.state_names),
+                     info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
+                           "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(nx).tolist(),
+                           "delay": sensor.delay})

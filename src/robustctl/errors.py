@@ -1,0 +1,22 @@
+"""Exceptions raised by robustctl.
+
+Every exception subclasses a builtin so callers can catch either (python-control style).
+"""
+
+
+class RobustCtlError(Exception):
+    """Base class of all robustctl errors."""
+
+
+class ParameterError(RobustCtlError, ValueError):
+    """A parameter has a bad value, type or shape.
+
+    The message names the field, the value received and the fix.
+    """
+
+
+class UnknownNameError(RobustCtlError, KeyError):
+    """An unknown scenario, parameter, method or component name; the message lists valid ones."""
+
+    def __str__(self):  # KeyError would repr() the message
+        return str(self.args[0]) if self.args else ""

@@ -1,0 +1,75 @@
+"""Writing a scenario's files atomically: built in a hidden temporary folder, then renamed.
+
+Layout of ``OUT/NAME/``: one PNG and one SVG per figure, one CSV per table (opens with
+``pandas.read_csv``), and ``summary.json`` (metrics, claims, seed, the full parameter set,
+package version, timing). A failed run leaves nothing behind.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _jsonable(v):
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, (np.floating, float)):
+        return None if not np.isfinite(v) else float(v)
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    return v
+
+
+def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLike) -> tuple[Path, dict]:
+    """Run ``scenario`` and write its files to ``out_dir/scenario.name`` atomically."""
+    from . import __version__
+    import matplotlib.pyplot as plt
+
+    params = scenario.resolve(overrides)           # errors here happen before anything is created
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    final = out_dir / scenario.name
+    tmp = Path(tempfile.mkdtemp(prefix=f".{scenario.name}.", dir=out_dir))
+    try:
+        t0 = time.perf_counter()
+        result = scenario.run_fn(params, int(seed))
+        elapsed = time.perf_counter() - t0
+        files = []
+        for name, fig in result.figures.items():
+            for ext in ("png", "svg"):
+                fig.savefig(tmp / f"{name}.{ext}", dpi=110)
+                files.append(f"{name}.{ext}")
+            plt.close(fig)
+        for name, df in result.tables.items():
+            df.to_csv(tmp / f"{name}.csv", index=False)
+            files.append(f"{name}.csv")
+        summary = {"scenario": scenario.name, "chapter": scenario.chapter, "title": scenario.title,
+                   "robustctl_version": __version__, "seed": int(seed), "parameters": params,
+                   "overrides": overrides, "metrics": result.metrics,
+                   "claims": [c.as_dict() for c in result.claims], "passed": result.passed,
+                   "notes": result.notes, "files": files, "elapsed_s": round(elapsed, 3)}
+        (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2))
+        if final.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{scenario.name}.old.", dir=out_dir))
+            os.replace(final, old / "x")
+            os.replace(tmp, final)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, final)
+        return final, summary
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        plt.close("all")
+        raise

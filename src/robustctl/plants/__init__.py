@@ -1,0 +1,4 @@
+"""True plant models: one per file, each a frozen dataclass plus a numba ``deriv``."""
+from .base import Plant
+
+__all__ = ["Plant"]

@@ -1,0 +1,53 @@
+"""LTI plant, Section 2.1.1, (2.3): xdot = A x + B u + d."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_matrix, fail
+from .base import Plant
+
+
+@njit(cache=True)
+def deriv(t, x, u, d, p, dx):
+    n, m = int(p[0]), int(p[1])
+    for i in range(n):
+        acc = d[i]
+        for j in range(n):
+            acc += p[2 + i * n + j] * x[j]
+        for j in range(m):
+            acc += p[2 + n * n + i * m + j] * u[j]
+        dx[i] = acc
+
+
+@dataclass(frozen=True)
+class LinearPlant(Plant):
+    """xdot = A x + B u + d with A (n, n), B (n, m)."""
+
+    A: tuple = ((0.0,),)
+    B: tuple = ((1.0,),)
+    deriv = staticmethod(deriv)
+
+    def __post_init__(self):
+        A = as_matrix("A", self.A)
+        if A.shape[0] != A.shape[1]:
+            fail("A", self.A, f"has shape {A.shape}", "give a square state matrix")
+        as_matrix("B", self.B, (A.shape[0], None))
+
+    @property
+    def matrices(self):
+        return as_matrix("A", self.A), as_matrix("B", self.B)
+
+    @property
+    def state_names(self):
+        return tuple(f"x{i + 1}" for i in range(self.matrices[0].shape[0]))
+
+    @property
+    def input_names(self):
+        return tuple(f"u{i + 1}" for i in range(self.matrices[1].shape[1]))
+
+    def pack(self) -> np.ndarray:
+        A, B = self.matrices
+        return np.concatenate([[A.shape[0], B.shape[1]], A.ravel(), B.ravel()])

@@ -1,0 +1,31 @@
+"""Reference contract: ``ref(t, p, out)`` writes the desired-state vector at time ``t``.
+
+For second-order plants the layout is [q_d, qd_d] (position then velocity), matching the
+plant's state, so a controller forms errors as ``y - r``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ..component import Component
+
+
+@dataclass(frozen=True)
+class Reference(Component):
+    numba_functions: ClassVar[tuple[str, ...]] = ("ref",)
+
+    @property
+    def nr(self) -> int:
+        raise NotImplementedError
+
+    def __call__(self, t) -> np.ndarray:
+        """Evaluate at one time or an array of times; returns shape (nr,) or (len(t), nr)."""
+        ts = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((ts.size, self.nr))
+        p = self.pack()
+        for i, ti in enumerate(ts):
+            type(self).ref(float(ti), p, out[i])
+        return out[0] if np.ndim(t) == 0 else out

@@ -1,0 +1,1 @@
+"""Registered scenarios; see registry.py."""

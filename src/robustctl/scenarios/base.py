@@ -1,0 +1,98 @@
+"""Scenario contract: a named, parameterised, reproducible experiment with checked claims.
+
+A scenario module defines ``SCENARIO = Scenario(...)`` whose ``run(params, seed)`` returns a
+:class:`ScenarioOutput`. Its default parameters are data, in ``params/<name>.toml``;
+they are validated on load (unknown keys list the valid ones, types must match the
+defaults) and again by the components built from them.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from typing import Any, Callable
+
+from .._validate import choice
+from ..errors import ParameterError
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the dissertation beside what this run measured."""
+
+    name: str
+    claim: str              # what the source claims (or what the theory implies)
+    measured: str           # what was measured, with numbers
+    passed: bool
+
+    def as_dict(self):
+        return {"name": self.name, "claim": self.claim, "measured": self.measured, "passed": bool(self.passed)}
+
+
+@dataclass
+class ScenarioOutput:
+    metrics: dict[str, float]
+    claims: list[Claim]
+    figures: dict[str, Any] = field(default_factory=dict)      # name -> matplotlib Figure
+    tables: dict[str, Any] = field(default_factory=dict)       # name -> pandas DataFrame
+    results: dict[str, Any] = field(default_factory=dict)      # name -> SimResult (for tests, not written)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.claims)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    chapter: int
+    title: str
+    summary: str
+    run_fn: Callable[[dict, int], ScenarioOutput]
+
+    def defaults(self) -> dict:
+        text = resources.files("robustctl.scenarios").joinpath("params", f"{self.name}.toml").read_text()
+        return tomllib.loads(text)
+
+    def resolve(self, overrides: dict | None = None) -> dict:
+        """Defaults with ``overrides`` ({"dotted.key": value}) applied and type-checked."""
+        params = self.defaults()
+        for key, value in (overrides or {}).items():
+            node, parts = params, key.split(".")
+            for i, part in enumerate(parts):
+                valid = sorted(k for k in node)
+                choice(f"parameter of scenario {self.name!r}", ".".join(parts[:i] + [part]) if i else part,
+                       [".".join(parts[:i] + [k]) if i else k for k in valid])
+                if i < len(parts) - 1:
+                    node = node[part]
+                    if not isinstance(node, dict):
+                        raise ParameterError(f"`{key}`: {'.'.join(parts[:i + 1])} is not a table. "
+                                             "Fix: set it directly")
+            node[parts[-1]] = _coerce(key, node[parts[-1]], value)
+        return params
+
+    def run(self, overrides: dict | None = None, seed: int = 0) -> ScenarioOutput:
+        return self.run_fn(self.resolve(overrides), int(seed))
+
+
+def _coerce(key, default, value):
+    def kind(v):
+        if isinstance(v, bool):
+            return "boolean"
+        if isinstance(v, (int, float)):
+            return "number"
+        if isinstance(v, str):
+            return "string"
+        if isinstance(v, list):
+            return "list"
+        return "table"
+    if kind(default) != kind(value):
+        raise ParameterError(f"`{key}` = {value!r}: is a {kind(value)}, expected a {kind(default)} like the default "
+                             f"{default!r}. Fix: give a {kind(default)}")
+    if kind(default) == "list" and default and value and kind(default[0]) != kind(value[0]):
+        raise ParameterError(f"`{key}` = {value!r}: entries are {kind(value[0])}s, expected {kind(default[0])}s. "
+                             f"Fix: give a list like {default!r}")
+    if isinstance(default, float) and isinstance(value, int):
+        return float(value)
+    return value

@@ -1,0 +1,1 @@
+"""Chapter 2 background examples as scenarios."""

@@ -1,0 +1,44 @@
+"""2.2 Linearisation: Jacobian at equilibria, the three verdicts of Theorem 1, and what simulation shows."""
+from __future__ import annotations
+
+import numpy as np
+
+from ...analysis.linearization import classify
+from ...controllers.constant import ConstantControl
+from ...engine import simulate
+from ...plants.pendulum import Pendulum
+from ..base import Claim, Scenario, ScenarioOutput
+from ..plotting import phase
+
+
+def run(p: dict, seed: int) -> ScenarioOutput:
+    cases = [("hanging, damped", Pendulum(a=p["a"], c=p["c"]), [0.0, 0.0], "locally asymptotically stable"),
+             ("inverted, damped", Pendulum(a=p["a"], c=p["c"]), [np.pi, 0.0], "unstable"),
+             ("hanging, undamped", Pendulum(a=p["a"], c=0.0), [0.0, 0.0], "inconclusive")]
+    claims, metrics, curves, results = [], {}, [], {}
+    for label, plant, xs, expected in cases:
+        v = classify(plant.f, xs)
+        x0 = np.array(xs) + np.array(p["offset"])
+        res = simulate(plant, ConstantControl(value=(0.0,)), x0, t_final=p["t_final"], Ts=p["Ts"], seed=seed)
+        dist = np.linalg.norm(res.x[0] - np.array(xs), axis=1)
+        results[label] = res
+        key = label.replace(", ", "_").replace(" ", "_")
+        metrics[f"{key}_eigenvalues"] = [str(np.round(e, 6)) for e in v.eigenvalues]
+        metrics[f"{key}_final_distance"] = float(dist[-1])
+        behaviour = ("converges" if dist[-1] < 0.1 * dist[0] else "leaves" if dist.max() > 5 * dist[0] else "neither")
+        want = {"locally asymptotically stable": "converges", "unstable": "leaves", "inconclusive": "neither"}[expected]
+        claims.append(Claim(f"verdict {label}", f"Theorem 1: {expected}",
+                            f"eig {np.round(v.eigenvalues, 4).tolist()} -> {v.verdict}; simulation {behaviour} "
+                            f"(distance {dist[0]:.3g} -> {dist[-1]:.3g})",
+                            v.verdict == expected and behaviour == want))
+        curves.append((res.x[0, :, 0], res.x[0, :, 1], f"{label}: {v.verdict}"))
+    fig = phase(curves, title="2.2 Lyapunov's indirect method on a pendulum", xlabel="angle [rad]",
+                ylabel="rate [rad/s]")
+    return ScenarioOutput(metrics=metrics, claims=claims, figures={"phase": fig},
+                          tables={"trajectories": __import__("pandas").concat(
+                              [r.to_dataframe().assign(case=k) for k, r in results.items()])},
+                          results=results)
+
+
+SCENARIO = Scenario("linearization", 2, "Lyapunov's indirect method (Theorem 1, (2.13))",
+                    "Jacobian eigenvalues at three pendulum equilibria: stable, unstable, inconclusive", run)

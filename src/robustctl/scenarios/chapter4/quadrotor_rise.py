@@ -1,0 +1,64 @@
+"""Chapter 4: RISE tracking of the quadrotor with uncertain input gain (Figs. 4.1, 4.2)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...analysis.metrics import chattering, max_increment, peak
+from ...controllers.rise_quadrotor import RiseQuadrotor
+from ...disturbances import GaussianNoise
+from ...engine import simulate
+from ...plants.quadrotor import Quadrotor
+from ...references.ramp_sine import quadrotor_trajectory
+from ..base import Claim, Scenario, ScenarioOutput
+from ..plotting import stacked
+
+CH = ("z1", "phi", "theta", "psi")
+CHATTER_HZ = 20.0
+
+
+def run(p: dict, seed: int) -> ScenarioOutput:
+    plant = Quadrotor(b=tuple(p["b"]))
+    ctrl = RiseQuadrotor(k1=tuple(p["k1"]), beta=tuple(p["beta"]), a1=tuple(p["a1"]), a2=tuple(p["a2"]))
+    ref = quadrotor_trajectory(math.radians(p["amplitude_deg"]))
+    kw = dict(t_final=p["t_final"], Ts=p["Ts"], reference=ref, seed=seed)
+    noisy = simulate(plant, ctrl, p["x0"], noise=GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"]), **kw)
+    clean = simulate(plant, ctrl, p["x0"], **kw)
+    out = {}
+    for name, res in (("noise", noisy), ("no_noise", clean)):
+        e = res.error()[0, :, :4]
+        after = res.t >= 10.0
+        out[name] = {"max_abs_e_after_10s": np.max(np.abs(e[after]), 0).tolist(),
+                     "norm_e1": {f"{t:g}": float(np.linalg.norm(e[np.searchsorted(res.t, t)])) for t in (10, 20, 30)},
+                     "peak_u": res.u_peak[0].tolist(),
+                     "max_du": max_increment(res.u[0]).tolist()}
+    # above 20 Hz: clear of the closed loop's own modes (~1 Hz), where sensor/process noise shows
+    chat_noise = float(chattering(noisy.t, noisy.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=5.0))
+    chat_clean = float(chattering(clean.t, clean.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=5.0))
+    out["noise"]["chattering_u1"], out["no_noise"]["chattering_u1"] = chat_noise, chat_clean
+    tol = np.array(p["tol"])
+    ok_noise = np.all(np.array(out["noise"]["max_abs_e_after_10s"]) <= tol)
+    ok_clean = np.all(np.array(out["no_noise"]["max_abs_e_after_10s"]) <= tol)
+    claims = [
+        Claim("tracking by ~10 s", f"errors of z1, phi, theta, psi converge in about 10 s (tolerance {p['tol']})",
+              f"max |e| after 10 s: noise {np.round(out['noise']['max_abs_e_after_10s'], 4).tolist()}, "
+              f"no noise {np.round(out['no_noise']['max_abs_e_after_10s'], 5).tolist()}", bool(ok_noise and ok_clean)),
+        Claim("thrust below 152 N", "largest control command stays below 152 N",
+              f"peak u1 {out['noise']['peak_u'][0]:.2f} N (noise), {out['no_noise']['peak_u'][0]:.2f} N (no noise)",
+              max(out["noise"]["peak_u"][0], out["no_noise"]["peak_u"][0]) < p["thrust_limit"]),
+        Claim("chattering comes from the noise", "u chatters only because of the injected noise",
+              f"u1 content above {CHATTER_HZ:g} Hz (RMS): noise {chat_noise:.3g} N, no noise {chat_clean:.3g} N "
+              "(the remainder is the dither of the sampled sgn term, ~beta Ts)", chat_clean < 0.3 * chat_noise),
+    ]
+    e = noisy.error()[0]
+    fig1 = stacked(noisy.t, [(f"e {c}", [(e[:, j], "")]) for j, c in enumerate(CH)],
+                   title="Fig. 4.1: tracking errors (RISE, Dg = diag(%s), noise)" % ", ".join(map(str, p["b"])))
+    fig2 = stacked(noisy.t, [(f"u{j + 1}", [(noisy.u[0, :, j], "")]) for j in range(4)],
+                   title="Fig. 4.2: control commands [N]")
+    return ScenarioOutput(metrics=out, claims=claims, figures={"fig4_1_errors": fig1, "fig4_2_controls": fig2},
+                          tables={"trajectory": noisy.to_dataframe()}, results={"noise": noisy, "no_noise": clean})
+
+
+SCENARIO = Scenario("quadrotor-rise", 4, "RISE attitude and altitude tracking of a quadrotor (4.1)-(4.39)",
+                    "errors converge in ~10 s with Dg = diag(0.8, 0.5, 0.7, 0.6); peak thrust < 152 N", run)

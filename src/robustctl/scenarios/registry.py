@@ -1,0 +1,41 @@
+"""Registry of scenarios by name (lists the valid names when a lookup fails)."""
+from __future__ import annotations
+
+import importlib
+
+from .._validate import choice
+from .base import Scenario
+
+#: module of each scenario, in the order `robustctl list` and `reproduce` use
+MODULES = (
+    "chapter2.lti_pole_placement",
+    "chapter2.linearization",
+    "chapter2.backstepping",
+    "chapter2.adaptive",
+    "chapter2.vsc",
+    "chapter2.sat_vs_sign",
+    "chapter2.sliding_slope",
+    "chapter2.rise",
+    "chapter2.equivalent_control",
+    "chapter2.filippov",
+    "chapter4.quadrotor_rise",
+)
+
+_cache: dict[str, Scenario] = {}
+
+
+def all_scenarios() -> list[Scenario]:
+    if not _cache:
+        for m in MODULES:
+            sc = importlib.import_module(f"robustctl.scenarios.{m}").SCENARIO
+            _cache[sc.name] = sc
+    return list(_cache.values())
+
+
+def names() -> list[str]:
+    return [s.name for s in all_scenarios()]
+
+
+def get(name: str) -> Scenario:
+    all_scenarios()
+    return _cache[choice("scenario", name, list(_cache))]

@@ -1,0 +1,43 @@
+import json
+import os
+
+import pandas as pd
+
+from robustctl.cli import main
+
+
+def test_list_shows_scenarios(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("lti-pole-placement", "linearization", "backstepping", "adaptive", "vsc", "sat-vs-sign",
+                 "sliding-slope", "rise", "equivalent-control", "filippov"):
+        assert name in out
+
+
+def test_run_writes_files(tmp_path, capsys):
+    assert main(["run", "backstepping", "--set", "k=2.0", "--seed", "7", "--out", str(tmp_path)]) == 0
+    d = tmp_path / "backstepping"
+    names = set(os.listdir(d))
+    assert {"backstepping.png", "backstepping.svg", "trajectory.csv", "summary.json"} <= names
+    s = json.loads((d / "summary.json").read_text())
+    assert s["seed"] == 7 and s["parameters"]["k"] == 2.0 and s["passed"]
+    assert len(pd.read_csv(d / "trajectory.csv")) > 100
+    assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
+
+
+def test_bad_input_exit_2_and_no_output(tmp_path, capsys):
+    assert main(["run", "rise", "--set", "beta=-1.0", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "`beta`" in err and "Fix" in err
+    assert main(["run", "nope", "--out", str(tmp_path)]) == 2
+    assert "valid:" in capsys.readouterr().err
+    assert main(["run", "rise", "--set", "x0=[1.0, 2.0, 3.0]", "--out", str(tmp_path)]) == 2
+    assert os.listdir(tmp_path) == []
+
+
+def test_help_everywhere(capsys):
+    import pytest
+    for argv in (["--help"], ["run", "--help"], ["reproduce", "--help"], ["list", "--help"]):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 0
