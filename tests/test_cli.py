@@ -32,6 +32,10 @@ def test_bad_input_exit_2_and_no_output(tmp_path, capsys):
     assert main(["run", "nope", "--out", str(tmp_path)]) == 2
     assert "valid:" in capsys.readouterr().err
     assert main(["run", "rise", "--set", "x0=[1.0, 2.0, 3.0]", "--out", str(tmp_path)]) == 2
+    assert main(["run", "lti-pole-placement", "--set", "poles=[1.0, -3.0]", "--out", str(tmp_path)]) == 2
+    assert "unstable" in capsys.readouterr().err
+    assert main(["run", "rise", "--set", "beta=nan", "--out", str(tmp_path)]) == 2
+    assert "NaN" in capsys.readouterr().err
     assert os.listdir(tmp_path) == []
 
 

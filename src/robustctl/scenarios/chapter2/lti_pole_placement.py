@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._validate import fail
 from ...analysis import lti
 from ...controllers.state_feedback import StateFeedback
 from ...engine import simulate
@@ -24,6 +25,10 @@ def discrete_reference(A, B, K, Ts, x0, nsteps):
 def run(p: dict, seed: int) -> ScenarioOutput:
     A, B = np.array(p["A"], float), np.array(p["B"], float)
     plant = LinearPlant(A=p["A"], B=p["B"])
+    poles = np.asarray(p["poles"], dtype=complex)
+    if np.any(poles.real >= 0):
+        fail("poles", p["poles"], "ask for an unstable closed-loop (reference) model",
+             "give poles with negative real parts")
     rank = lti.controllability_rank(A, B)
     K = lti.place_gain(A, B, p["poles"])
     eig = np.sort(lti.closed_loop_eigenvalues(A, B, K).real)
