@@ -1,7 +1,9 @@
 import doctest
 from pathlib import Path
 
-import robustctl.engine.simulate as sim
+import importlib
+
+sim = importlib.import_module("robustctl.engine.simulate")
 
 ROOT = Path(__file__).resolve().parents[1]
 
