@@ -47,3 +47,16 @@ class Component:
             py = getattr(fn, "py_func", fn)
             refs[attr] = (py.__module__, py.__name__)
         return refs
+
+
+def evaluate_over_time(fn, p: np.ndarray, t, n: int, *extra) -> np.ndarray:
+    """Call a component function ``fn(t, *extra, p, out)`` at one time or each of an array of times.
+
+    Returns shape (n,) for a scalar ``t``, else (len(t), n). Used by the Python-side
+    ``__call__`` of references and disturbances (the engine calls ``fn`` directly).
+    """
+    ts = np.atleast_1d(np.asarray(t, dtype=float))
+    out = np.empty((ts.size, n))
+    for i, ti in enumerate(ts):
+        fn(float(ti), *extra, p, out[i])
+    return out[0] if np.ndim(t) == 0 else out

@@ -13,7 +13,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._validate import as_vector, fail, positive_int
-from ..component import Component
+from ..component import Component, evaluate_over_time
 
 
 @dataclass(frozen=True)
@@ -25,12 +25,8 @@ class Disturbance(Component):
         raise NotImplementedError
 
     def __call__(self, t, x=None) -> np.ndarray:
-        ts = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((ts.size, self.nd))
         x = np.zeros(1) if x is None else np.ascontiguousarray(x, dtype=float)
-        for i, ti in enumerate(ts):
-            type(self).dist(float(ti), x, self.pack(), out[i])
-        return out[0] if np.ndim(t) == 0 else out
+        return evaluate_over_time(type(self).dist, self.pack(), t, self.nd, x)
 
 
 @dataclass(frozen=True)

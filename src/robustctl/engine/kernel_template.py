@@ -27,6 +27,14 @@ from {dist_mod} import {dist_fn} as dist_eval
 from {act_mod} import {act_fn} as act_eval
 
 
+@njit(cache=True)
+def any_positive(a):
+    for j in range(a.shape[0]):
+        if a[j] > 0.0:
+            return True
+    return False
+
+
 @njit(cache=True, fastmath=False)
 def run_sample(i, P, C, R, Q, AP, X0, seeds, t0, Ts, nsteps, nsub, rec_every, delay,
                noise_std, noise_every, meas_std, umin, umax, rate, div_lim,
@@ -58,14 +66,8 @@ def run_sample(i, P, C, R, Q, AP, X0, seeds, t0, Ts, nsteps, nsub, rec_every, de
     dd = np.zeros(nd)
     d = np.zeros(nd)
     mnoise = np.zeros(nx)
-    any_dnoise = False
-    for j in range(nd):
-        if noise_std[j] > 0.0:
-            any_dnoise = True
-    any_mnoise = False
-    for j in range(nx):
-        if meas_std[j] > 0.0:
-            any_mnoise = True
+    any_dnoise = any_positive(noise_std)
+    any_mnoise = any_positive(meas_std)
     any_rate = False
     for j in range(nu):
         if rate[j] < np.inf:

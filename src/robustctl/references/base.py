@@ -10,7 +10,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..component import Component
+from ..component import Component, evaluate_over_time
 
 
 @dataclass(frozen=True)
@@ -23,9 +23,4 @@ class Reference(Component):
 
     def __call__(self, t) -> np.ndarray:
         """Evaluate at one time or an array of times; returns shape (nr,) or (len(t), nr)."""
-        ts = np.atleast_1d(np.asarray(t, dtype=float))
-        out = np.empty((ts.size, self.nr))
-        p = self.pack()
-        for i, ti in enumerate(ts):
-            type(self).ref(float(ti), p, out[i])
-        return out[0] if np.ndim(t) == 0 else out
+        return evaluate_over_time(type(self).ref, self.pack(), t, self.nr)
