@@ -59,3 +59,10 @@ def test_unknown_method_lists_valid():
 def test_memory_guard():
     with pytest.raises(rc.ParameterError, match="record_every"):
         rc.simulate([P] * 100000, K, [1.0, 0.0], t_final=100.0, Ts=1e-3)
+
+
+def test_noise_std_must_be_a_standard_deviation():
+    with pytest.raises(rc.ParameterError, match="noise.std"):
+        rc.GaussianNoise(std=(-1.0, 0.5))
+    with pytest.raises(rc.ParameterError, match="noise.every"):
+        rc.GaussianNoise(std=1.0, every=0)

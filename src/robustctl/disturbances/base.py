@@ -40,8 +40,11 @@ class GaussianNoise:
     every: int = 1
 
     def __post_init__(self):
-        s = np.atleast_1d(np.asarray(self.std, dtype=float)) if np.all(np.isfinite(np.atleast_1d(self.std))) else None
-        if s is None or np.any(s < 0):
+        try:
+            s = np.atleast_1d(np.asarray(self.std, dtype=float))
+        except (TypeError, ValueError):
+            s = np.array([np.nan])
+        if not np.all(np.isfinite(s)) or np.any(s < 0):
             fail("noise.std", self.std, "must be finite and >= 0 (a standard deviation)", "give non-negative numbers")
         positive_int("noise.every", self.every)
 

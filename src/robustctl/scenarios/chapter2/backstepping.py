@@ -31,7 +31,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     res, vdot, claim, V = out["corrected"]
     err = float(np.max(np.abs(vdot - claim)) / np.max(np.abs(claim)))
     mono = bool(np.all(np.diff(V) <= 1e-12))
-    _, vdot_p, claim_p, _ = out["as printed"]
+    vdot_p = out["as printed"][1]
     zp = out["as printed"][0].x[0, :, 1] + 2 * out["as printed"][0].x[0, :, 0]
     printed_err = float(np.max(np.abs(vdot_p - (-out["as printed"][0].x[0, :, 0] ** 2 - (p["k"] - 1) * zp ** 2))))
     claims = [
