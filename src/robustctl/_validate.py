@@ -40,6 +40,19 @@ def as_vector(field: str, value, n: int | None = None, *, finite: bool = True) -
     return arr
 
 
+def std_vector(field: str, value, n: int | None = None) -> np.ndarray:
+    """Standard deviations: finite and >= 0; a scalar broadcasts to ``n`` channels."""
+    try:
+        s = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        s = np.array([np.nan])
+    if s.ndim != 1 or not np.all(np.isfinite(s)) or np.any(s < 0):
+        fail(field, value, "must be finite and >= 0 (a standard deviation)", "give non-negative numbers")
+    if n is None:
+        return s
+    return np.full(n, float(s[0])) if s.size == 1 else as_vector(field, s, n)
+
+
 def as_matrix(field: str, value, shape: tuple[int | None, int | None] | None = None) -> np.ndarray:
     try:
         arr = np.atleast_2d(np.asarray(value, dtype=float))

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_vector, fail, positive_int
+from ._validate import positive_int, std_vector
 
 
 @dataclass(frozen=True)
@@ -17,10 +17,7 @@ class Sensor:
 
     def __post_init__(self):
         positive_int("sensor.delay", self.delay, minimum=0)
-        s = np.atleast_1d(np.asarray(self.noise_std, dtype=float))
-        if not np.all(np.isfinite(s)) or np.any(s < 0):
-            fail("sensor.noise_std", self.noise_std, "must be finite and >= 0", "give non-negative standard deviations")
+        std_vector("sensor.noise_std", self.noise_std)
 
     def std_vector(self, nx: int) -> np.ndarray:
-        s = np.atleast_1d(np.asarray(self.noise_std, dtype=float))
-        return np.full(nx, float(s[0])) if s.size == 1 else as_vector("sensor.noise_std", s, nx)
+        return std_vector("sensor.noise_std", self.noise_std, nx)

@@ -12,7 +12,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._validate import as_vector, fail, positive_int
+from .._validate import positive_int, std_vector
 from ..component import Component, evaluate_over_time
 
 
@@ -40,16 +40,8 @@ class GaussianNoise:
     every: int = 1
 
     def __post_init__(self):
-        try:
-            s = np.atleast_1d(np.asarray(self.std, dtype=float))
-        except (TypeError, ValueError):
-            s = np.array([np.nan])
-        if not np.all(np.isfinite(s)) or np.any(s < 0):
-            fail("noise.std", self.std, "must be finite and >= 0 (a standard deviation)", "give non-negative numbers")
+        std_vector("noise.std", self.std)
         positive_int("noise.every", self.every)
 
     def vector(self, n: int) -> np.ndarray:
-        s = np.atleast_1d(np.asarray(self.std, dtype=float))
-        if s.size == 1:
-            return np.full(n, float(s[0]))
-        return as_vector("noise.std", s, n)
+        return std_vector("noise.std", self.std, n)

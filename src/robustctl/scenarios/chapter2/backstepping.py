@@ -26,14 +26,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         x, u = res.x[0], res.u[0]
         vdot, z = lyapunov_rate(plant, x, u)
         claim = -x[:, 0] ** 2 - p["k"] * z ** 2
-        out[label] = (res, vdot, claim, Backstepping.lyapunov(x))
+        out[label] = (res, vdot, claim, Backstepping.lyapunov(x), z)
         metrics[f"max_abs_Vdot_minus_claim_{label.replace(' ', '_')}"] = float(np.max(np.abs(vdot - claim)))
-    res, vdot, claim, V = out["corrected"]
+    res, vdot, claim, V, _ = out["corrected"]
     err = float(np.max(np.abs(vdot - claim)) / np.max(np.abs(claim)))
     mono = bool(np.all(np.diff(V) <= 1e-12))
-    vdot_p = out["as printed"][1]
-    zp = out["as printed"][0].x[0, :, 1] + 2 * out["as printed"][0].x[0, :, 0]
-    printed_err = float(np.max(np.abs(vdot_p - (-out["as printed"][0].x[0, :, 0] ** 2 - (p["k"] - 1) * zp ** 2))))
+    res_p, vdot_p, _, _, zp = out["as printed"]
+    printed_err = float(np.max(np.abs(vdot_p - (-res_p.x[0, :, 0] ** 2 - (p["k"] - 1) * zp ** 2))))
     claims = [
         Claim("Vdot = -x1^2 - k z^2", "(2.49) along the closed loop", f"max relative deviation {err:.2e}", err < 1e-9),
         Claim("V decreases", "V22 is non-increasing", f"monotone: {mono}; V {V[0]:.3g} -> {V[-1]:.3g}", mono),
