@@ -1,4 +1,5 @@
-"""Every registered scenario's claims, run with its default (dissertation or documented) parameters."""
+"""Every registered scenario's claims, run with its default (dissertation or documented) parameters
+(large studies with their ``quick`` overrides: fewer samples, same code)."""
 import numpy as np
 import pytest
 
@@ -12,7 +13,8 @@ def outputs():
 
 def run(name, outputs):
     if name not in outputs:
-        outputs[name] = registry.get(name).run()
+        sc = registry.get(name)
+        outputs[name] = sc.run(sc.quick)
     return outputs[name]
 
 

@@ -10,14 +10,13 @@ Gain condition (4.19): beta > (zeta_Nd + zeta_Nddot / a2) / (1 - eps).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from .._validate import as_vector, positive_vector
-from ..plants.quadrotor import QuadrotorParams
+from ..plants.quadrotor import QuadrotorParams, gain
 from .base import Controller
 from .rise import rise_channel, rise_init
 
@@ -25,9 +24,7 @@ from .rise import rise_channel, rise_init
 @njit(inline="always", cache=True)
 def g_nominal(y, c, j):
     """Diagonal entry j of g_o(x); c = [m, Jx, Jy, Jz, l, ...]."""
-    if j == 0:
-        return math.cos(y[2]) * math.cos(y[1]) / c[0]
-    return c[4] / c[j]
+    return gain(y, c[0], c[1], c[2], c[3], c[4], j)
 
 
 @njit(cache=True)

@@ -45,3 +45,15 @@ class GaussianNoise:
 
     def vector(self, n: int) -> np.ndarray:
         return std_vector("noise.std", self.std, n)
+
+    def sequence(self, seed: int, n_periods: int, n: int) -> np.ndarray:
+        """The noise the engine adds over ``n_periods`` control periods for sample seed ``seed``
+        (``result.seeds[i]``), shape (n_periods, n): the same generator and holding as the kernel."""
+        from ..engine.rng import normals
+        std = self.vector(n)
+        out, buf = np.empty((int(n_periods), n)), np.empty(n)
+        for k in range(int(n_periods)):
+            if k % self.every == 0:
+                normals(np.uint64(seed), k // self.every, buf)
+            out[k] = buf * std
+        return out

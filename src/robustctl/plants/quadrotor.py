@@ -20,19 +20,38 @@ from .._validate import as_vector, positive
 from .base import Plant
 
 
+@njit(inline="always", cache=True)
+def drift(x, g0, Jx, Jy, Jz, j):
+    """Entry j of f(x, xdot) of (4.1)-(4.4); also the controllers' nominal model (nominal g0, J)."""
+    if j == 0:
+        return -g0
+    if j == 1:
+        return -x[6] * x[7] * (Jz - Jy) / Jx
+    if j == 2:
+        return -x[5] * x[7] * (Jx - Jz) / Jy
+    return -x[6] * x[5] * (Jy - Jx) / Jz
+
+
+@njit(inline="always", cache=True)
+def gain(x, m, Jx, Jy, Jz, l, j):
+    """Diagonal entry j of g_o(x) = diag(cos(theta) cos(phi)/m, l/Jx, l/Jy, l/Jz)."""
+    if j == 0:
+        return math.cos(x[2]) * math.cos(x[1]) / m
+    return l / (Jx if j == 1 else (Jy if j == 2 else Jz))
+
+
+@njit(inline="always", cache=True)
+def dynamics(x, u, d, p, o, dx):
+    """(4.1)-(4.4), (4.10) with the input multipliers b = p[o:o + 4]."""
+    g0, m, Jx, Jy, Jz, l = p[0], p[1], p[2], p[3], p[4], p[5]
+    for j in range(4):
+        dx[j] = x[4 + j]
+        dx[4 + j] = drift(x, g0, Jx, Jy, Jz, j) + gain(x, m, Jx, Jy, Jz, l, j) * (p[o + j] * u[j]) + d[j]
+
+
 @njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    g0, m, Jx, Jy, Jz, l = p[0], p[1], p[2], p[3], p[4], p[5]
-    phi, theta = x[1], x[2]
-    zd, phid, thetad, psid = x[4], x[5], x[6], x[7]
-    dx[0] = zd
-    dx[1] = phid
-    dx[2] = thetad
-    dx[3] = psid
-    dx[4] = -g0 + math.cos(theta) * math.cos(phi) / m * (p[6] * u[0]) + d[0]          # (4.1)
-    dx[5] = -thetad * psid * (Jz - Jy) / Jx + l / Jx * (p[7] * u[1]) + d[1]          # (4.2)
-    dx[6] = -phid * psid * (Jx - Jz) / Jy + l / Jy * (p[8] * u[2]) + d[2]            # (4.3)
-    dx[7] = -thetad * phid * (Jy - Jx) / Jz + l / Jz * (p[9] * u[3]) + d[3]          # (4.4)
+    dynamics(x, u, d, p, 6, dx)
 
 
 @dataclass(frozen=True)
@@ -68,6 +87,52 @@ class Quadrotor(Plant):
     def nd(self) -> int:
         return 4
 
+    def drift(self, q, qd) -> np.ndarray:
+        """f(x, xdot) of (4.1)-(4.4) on rows of configurations ``q`` and rates ``qd`` (..., 4)."""
+        x = np.concatenate(np.broadcast_arrays(np.asarray(q, float), np.asarray(qd, float)), -1)
+        flat = x.reshape(-1, 8)
+        p = self.params
+        f = np.array([[drift(xi, p.g0, p.Jx, p.Jy, p.Jz, j) for j in range(4)] for xi in flat])
+        return f.reshape(x.shape[:-1] + (4,))
+
+    def input_gain(self, q, t=None) -> np.ndarray:
+        """True diagonal input gain g_o(x) Dg on rows of configurations ``q`` (..., 4) (at times ``t``)."""
+        q = np.asarray(q, float)
+        p = self.params
+        go = np.stack([np.cos(q[..., 2]) * np.cos(q[..., 1]) / p.m] + [np.full(q.shape[:-1], p.l / J)
+                                                                          for J in (p.Jx, p.Jy, p.Jz)], -1)
+        return go * (self.b_at(t) if t is not None else np.asarray(self.b, float))
+
+    def b_at(self, t) -> np.ndarray:
+        return np.broadcast_to(np.asarray(self.b, float), np.shape(t) + (4,))
+
     def pack(self) -> np.ndarray:
         q = self.params
         return np.concatenate([[q.g0, q.m, q.Jx, q.Jy, q.Jz, q.l], as_vector("b", self.b, 4)])
+
+
+@njit(cache=True)
+def deriv_flip(t, x, u, d, p, dx):
+    dynamics(x, u, d, p, 6 if t < p[14] else 10, dx)     # b before / after the flip time
+
+
+@dataclass(frozen=True)
+class QuadrotorSignFlip(Quadrotor):
+    """The quadrotor whose input multipliers change from ``b`` to ``b_after`` at ``t_flip`` (any signs:
+    Chapter 6's unknown, changing control direction)."""
+
+    b_after: tuple = (1.0, 1.0, 1.0, 1.0)
+    t_flip: float = math.inf
+    deriv = staticmethod(deriv_flip)
+
+    def __post_init__(self):
+        as_vector("b", self.b, 4)
+        as_vector("b_after", self.b_after, 4)
+
+    def pack(self) -> np.ndarray:
+        return np.concatenate([super().pack(), as_vector("b_after", self.b_after, 4), [self.t_flip]])
+
+    def b_at(self, t) -> np.ndarray:
+        """Multipliers in force at times t, (..., 4)."""
+        t = np.asarray(t, float)[..., None]
+        return np.where(t < self.t_flip, np.asarray(self.b, float), np.asarray(self.b_after, float))

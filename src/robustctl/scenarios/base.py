@@ -50,6 +50,9 @@ class Scenario:
     title: str
     summary: str
     run_fn: Callable[[dict, int], ScenarioOutput]
+    #: overrides that shrink a large study for the test suite (same code path, fewer samples);
+    #: ``robustctl reproduce`` and ``run`` use the full defaults
+    quick: dict = field(default_factory=dict)
 
     def defaults(self) -> dict:
         text = resources.files("robustctl.scenarios").joinpath("params", f"{self.name}.toml").read_text()

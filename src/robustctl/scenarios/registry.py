@@ -18,7 +18,16 @@ MODULES = (
     "chapter2.rise",
     "chapter2.equivalent_control",
     "chapter2.filippov",
+    "chapter3.sequential_smc",
+    "chapter3.roa",
+    "chapter3.robustness",
+    "chapter3.sampling",
+    "chapter3.lqr_comparison",
     "chapter4.quadrotor_rise",
+    "chapter4.quadrotor_montecarlo",
+    "chapter4.quadrotor_sensitivity",
+    "chapter6.quadrotor_as_printed",
+    "chapter6.quadrotor_srsmc",
 )
 
 _cache: dict[str, Scenario] = {}

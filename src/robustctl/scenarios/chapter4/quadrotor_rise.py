@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 
-from ...analysis.metrics import chattering, max_increment, peak
+from ...analysis.metrics import chattering, max_increment
+from ...analysis.rise_gain import check_assumption4, check_gain, estimate_bounds, nd_along_reference
 from ...controllers.rise_quadrotor import RiseQuadrotor
 from ...disturbances import GaussianNoise
 from ...engine import simulate
@@ -32,7 +33,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         out[name] = {"max_abs_e_after_10s": np.max(np.abs(e[after]), 0).tolist(),
                      "norm_e1": {f"{t:g}": float(np.linalg.norm(e[np.searchsorted(res.t, t)])) for t in (10, 20, 30)},
                      "peak_u": res.u_peak[0].tolist(),
-                     "max_du": max_increment(res.u[0]).tolist()}
+                     "max_du": max_increment(res.u[0], axis=0).tolist()}
     # above 20 Hz: clear of the closed loop's own modes (~1 Hz), where sensor/process noise shows
     chat_noise = float(chattering(noisy.t, noisy.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=5.0))
     chat_clean = float(chattering(clean.t, clean.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=5.0))
@@ -51,6 +52,8 @@ def run(p: dict, seed: int) -> ScenarioOutput:
               f"u1 content above {CHATTER_HZ:g} Hz (RMS): noise {chat_noise:.3g} N, no noise {chat_clean:.3g} N "
               "(the remainder is the dither of the sampled sgn term, ~beta Ts)", chat_clean < 0.3 * chat_noise),
     ]
+    gain_claims, out["gain_condition"] = gain_condition(p, plant, ref, noisy)
+    claims += gain_claims
     e = noisy.error()[0]
     fig1 = stacked(noisy.t, [(f"e {c}", [(e[:, j], "")]) for j, c in enumerate(CH)],
                    title="Fig. 4.1: tracking errors (RISE, Dg = diag(%s), noise)" % ", ".join(map(str, p["b"])))
@@ -58,6 +61,37 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                    title="Fig. 4.2: control commands [N]")
     return ScenarioOutput(metrics=out, claims=claims, figures={"fig4_1_errors": fig1, "fig4_2_controls": fig2},
                           tables={"trajectory": noisy.to_dataframe()}, results={"noise": noisy, "no_noise": clean})
+
+
+def gain_condition(p: dict, plant: Quadrotor, ref, res):
+    """Assumption 4 (4.11) and the gain condition (4.19), with N_d of (4.13) estimated along the run:
+    f of the true plant evaluated on the desired trajectory, xddot_d by differencing the reference
+    rate, and the disturbance the engine actually drew (regenerated from the run's seed)."""
+    a4 = check_assumption4(p["b"], p["eps"])
+    t, r = res.t, res.r[0]
+    q_d, qd_d = r[:, :4], r[:, 4:]
+    det = nd_along_reference(t, q_d, qd_d, drift=plant.drift)
+    noise = GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"])
+    d = noise.sequence(res.seeds[0], t.size, 4)
+    withd = nd_along_reference(t, q_d, qd_d, drift=plant.drift, d=d)
+    eps = max(p["eps"], a4.eps_needed_per_channel)   # the reading the proof needs (see Assumption4)
+    g_det = check_gain(p["beta"], p["a2"], *estimate_bounds(t, det), eps=eps)
+    g_noise = check_gain(p["beta"], p["a2"], *estimate_bounds(t, withd), eps=eps)
+    m = {"assumption4": a4.summary(), "eps_used": eps,
+         "deterministic": {"zeta_Nd": g_det.zeta_Nd.tolist(), "zeta_Nddot": g_det.zeta_Nddot.tolist(),
+                           "required_beta": g_det.required.tolist(), "margin": g_det.margin.tolist()},
+         "with_noise": {"zeta_Nd": g_noise.zeta_Nd.tolist(), "required_beta": g_noise.required.tolist(),
+                        "margin": g_noise.margin.tolist()}}
+    claims = [
+        Claim("gain condition (4.19), smooth part", "beta > (zeta_Nd + zeta_Nddot / a2) / (1 - eps) with bounds "
+              "estimated along the run (no noise)", f"{a4.summary()}; eps = {eps:.3g}: {g_det.summary()}",
+              bool(np.all(g_det.satisfied))),
+        Claim("(4.19) is sufficient, not necessary", "with the sampled Gaussian noise, d has jumps: N_d = d' is "
+              "of order std / Ts and no constant beta of this size meets (4.19), yet tracking holds",
+              f"with noise: required beta {np.round(g_noise.required, 0).tolist()} vs beta {p['beta']}",
+              bool(not np.any(g_noise.satisfied))),
+    ]
+    return claims, m
 
 
 SCENARIO = Scenario("quadrotor-rise", 4, "RISE attitude and altitude tracking of a quadrotor (4.1)-(4.39)",

@@ -1,0 +1,55 @@
+"""Monte Carlo over uncertain plants through the batch engine, in memory-bounded chunks.
+
+:func:`run_chunked` splits N samples into chunks, runs each through :func:`robustctl.simulate`
+(one kernel call per chunk, ``prange`` over its samples) with the per-sample seeds of the whole
+study, and keeps only the per-sample numbers a ``reduce`` function extracts: a 10,000-sample
+study never holds 10,000 trajectories. Chunking does not change any sample (seeds are per
+sample). :func:`tracking_summary` is the usual reduction: status, settling time of the
+normalised error, peak command, final error.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .._validate import as_vector, positive_int
+from ..engine import simulate
+from ..engine.rng import derive_seeds
+from .metrics import settling_time
+
+
+def run_chunked(plants, controller, x0, *, seed: int, reduce: Callable, chunk: int = 1000, **kw) -> dict:
+    """Run one sample per plant; ``x0`` is one state or one per plant; returns the concatenated
+    ``reduce(result)`` dicts plus ``seeds`` (uint64 per sample, derived from ``seed``)."""
+    n = len(plants)
+    chunk = positive_int("chunk", chunk)
+    seeds = derive_seeds(seed, n)
+    x0 = np.asarray(x0, dtype=float)
+    parts = []
+    for i in range(0, n, chunk):
+        j = min(n, i + chunk)
+        xi = x0[i:j] if x0.ndim == 2 else x0
+        ctrl = controller[i:j] if isinstance(controller, (list, tuple)) else controller
+        parts.append(reduce(simulate(plants[i:j], ctrl, xi, seeds=seeds[i:j], **kw)))
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    out["seeds"] = seeds
+    return out
+
+
+def tracking_summary(tol, *, channels=None, u_channel: int = 0):
+    """A ``reduce`` for :func:`run_chunked`: per sample ``status``, ``settle`` (first time after
+    which every tracked channel j (default: the first len(tol)) stays within tol_j, NaN if it never does or the run failed),
+    ``peak_u`` (max abs command ``u_channel``, before limits), ``final_err`` (max_j abs(e_j)/tol_j at
+    the last record)."""
+    tol = as_vector("tol", np.atleast_1d(tol))
+
+    def reduce(res):
+        e = res.error()
+        e = e[:, :, :tol.size] if channels is None else e[:, :, channels]
+        ne = np.max(np.abs(e) / tol, axis=2)
+        settle = settling_time(res.t, ne, 1.0)
+        settle = np.where(res.ok, settle, np.nan)
+        return {"status": res.status.copy(), "settle": settle, "peak_u": res.u_peak[:, u_channel].copy(),
+                "final_err": ne[:, -1].copy()}
+    return reduce

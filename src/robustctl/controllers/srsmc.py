@@ -1,0 +1,100 @@
+"""Self-reconfigurable sliding mode control for unknown control direction, Chapter 6, (6.20)-(6.21).
+
+Per channel i (n channels; ``order`` 1: y = [q], r = [q_d]; order 2: y = [q, qdot], r = [q_d, qd_d]):
+
+    sigma_i       = c_i e_i + d_i edot_i            (linear surface; order 1: sigma_i = c_i e_i)
+    sigma_tilde_i = sigma_i + lambda_i integral_0^t sgn(sigma_i) dtau                   (6.21)
+    u_i           = M0_i(x) sgn( sin( pi sigma_tilde_i / eps_i ) )                       (6.20)
+    M0_i(x)       = M0_i + sum_k M0x_ik abs(y_k)     (constant unless M0x is given)
+
+The manifolds sigma_tilde = k eps alternate between attracting for one sign of G b M0 and the
+other, so the state slides on one of them whatever the (unknown) sign; then sigma_dot =
+-lambda sgn(sigma) (6.28). Sufficient condition (6.23): abs(G b M0) > abs(G f) + lambda + delta
+(see :mod:`robustctl.analysis.srsmc_condition`). The integral advances with the engine's
+period; controller state: the integrals (n).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_matrix, as_vector, choice, fail, positive_vector
+from .base import Controller
+from .rise import sgn
+
+
+@njit(cache=True)
+def init(t, y, r, c, z):
+    for j in range(int(c[0])):
+        z[j] = 0.0
+
+
+@njit(cache=True)
+def step(t, Ts, y, r, c, z, u, znew):
+    n, order, ny = int(c[0]), int(c[1]), int(c[2])
+    o = 3                              # c = [n, order, ny, c (n), d (n), M0 (n), lam (n), eps (n), M0x (n*ny)]
+    for j in range(n):
+        sig = c[o + 0 * n + j] * (y[j] - (r[j] if r.shape[0] > j else 0.0))     # no reference: regulate to 0
+        if order == 2:
+            sig += c[o + 1 * n + j] * (y[n + j] - (r[n + j] if r.shape[0] > n + j else 0.0))
+        M0 = c[o + 2 * n + j]
+        for k in range(ny):
+            M0 += c[o + 5 * n + j * ny + k] * abs(y[k])
+        st = sig + c[o + 3 * n + j] * z[j]
+        u[j] = M0 * sgn(math.sin(math.pi * st / c[o + 4 * n + j]))
+        znew[j] = z[j] + Ts * sgn(sig)
+
+
+@dataclass(frozen=True)
+class SelfReconfiguringSMC(Controller):
+    """SR-SMC with per-channel ``c``, ``d`` (surface), ``M0``, ``lam`` (lambda), ``eps``."""
+
+    n: int = 1
+    order: int = 1
+    c: tuple = (1.0,)
+    d: tuple = (0.0,)
+    M0: tuple = (1.0,)
+    lam: tuple = (0.1,)
+    eps: tuple = (0.01,)
+    M0x: tuple | None = None           # (n, ny) gains on abs(y) in M0(x)
+    init = staticmethod(init)
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        n = self.n
+        if self.order not in (1, 2):
+            choice("order", str(self.order), ("1", "2"))
+        positive_vector("c", self.c, n)
+        positive_vector("d", self.d, n, strict=False)
+        for f in ("M0", "lam", "eps"):
+            positive_vector(f, getattr(self, f), n)
+        if self.M0x is not None:
+            m = as_matrix("M0x", self.M0x, (n, None))
+            if np.any(m < 0):
+                fail("M0x", self.M0x, "has negative entries", "M0(x) = M0 + M0x abs(y) needs M0x >= 0")
+
+    @property
+    def nu(self) -> int:
+        return self.n
+
+    @property
+    def state_names(self) -> tuple:
+        return tuple(f"I_sgn_sigma{j}" for j in range(self.n))
+
+    @property
+    def ny(self) -> int:
+        return self.n * self.order
+
+    def pack(self) -> np.ndarray:
+        n, ny = self.n, self.ny
+        M0x = np.zeros((n, ny)) if self.M0x is None else as_matrix("M0x", self.M0x, (n, ny))
+        return np.concatenate([[n, self.order, ny], *(as_vector(f, getattr(self, f), n)
+                                                      for f in ("c", "d", "M0", "lam", "eps")), M0x.ravel()])
+
+    def sigma(self, e, edot=None) -> np.ndarray:
+        """sigma on arrays of errors (..., n)."""
+        s = np.asarray(self.c) * np.asarray(e, float)
+        return s if self.order == 1 or edot is None else s + np.asarray(self.d) * np.asarray(edot, float)

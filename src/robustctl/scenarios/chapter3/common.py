@@ -1,0 +1,44 @@
+"""Shared pieces of the Chapter 3 scenarios: the law from parameters, the dissertation's start,
+and the convergence test used by every study."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...controllers.sequential_smc_cartpole import SequentialSmcCartPole
+from ...plants.cartpole import CartPoleParams
+
+
+def law(p: dict) -> SequentialSmcCartPole:
+    return SequentialSmcCartPole(nominal=CartPoleParams(**p["nominal"]), k=math.radians(p["k_deg"]), k2=p["k2"],
+                                 M1=p["M1"], delta=p["delta"])
+
+
+def x0(p: dict) -> list:
+    """[z, zdot, theta, thetadot] from the parameters (angles in degrees there)."""
+    return [p["z0"], p["zdot0"], math.radians(p["theta0_deg"]), math.radians(p["thetadot0_deg"])]
+
+
+def converged(res, tol, window: float) -> np.ndarray:
+    """Per sample: ran without failure and max over the last ``window`` seconds of abs(x_j) / tol_j <= 1."""
+    tol = np.asarray(tol, float)
+    late = res.t >= res.t[-1] - window
+    worst = np.max(np.abs(res.x[:, late, :]) / tol, axis=(1, 2))
+    return res.ok & (worst <= 1.0)
+
+
+CONVERGED, RETURNING, FAILED = 2, 1, 0
+
+
+def classify(res, tol, window: float, k2: float) -> np.ndarray:
+    """Per sample: CONVERGED (see :func:`converged`); RETURNING (pendulum held within tol over the
+    window and the cart on sigma = zdot + k2 tanh(z) ~ 0, coming back at up to k2 m/s: it converges,
+    later than the horizon); FAILED otherwise (pendulum lost, diverged or non-finite)."""
+    tol = np.asarray(tol, float)
+    late = res.t >= res.t[-1] - window
+    x = res.x[:, late, :]
+    pend = np.max(np.abs(x[:, :, 2:]) / tol[2:], axis=(1, 2)) <= 1.0
+    sigma = np.max(np.abs(x[:, :, 1] + k2 * np.tanh(x[:, :, 0])), axis=1)
+    out = np.where(res.ok & pend & (sigma <= tol[1]), RETURNING, FAILED)
+    return np.where(converged(res, tol, window), CONVERGED, out)

@@ -1,0 +1,55 @@
+"""Chapter 3 baseline: LQR designed on the cart-pole linearised at upright (python-control), against
+sequential SMC from the same starts (the dissertation's, and the region-of-attraction grids)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ...analysis.lti import lqr_gain
+from ...analysis.metrics import chattering, settling_time
+from ...controllers.state_feedback import StateFeedback
+from ...engine import simulate
+from ...plants.cartpole import CartPole, CartPoleParams
+from ..base import Claim, Scenario, ScenarioOutput
+from ..plotting import stacked
+from .common import CONVERGED, classify, law, x0
+from .roa import grid_study, map_figure, table
+
+
+def run(p: dict, seed: int) -> ScenarioOutput:
+    A, B = CartPole(CartPoleParams(**p["nominal"])).linearized()
+    K = lqr_gain(A, B, np.diag(p["lqr_Q"]), np.atleast_2d(p["lqr_R"]))
+    laws = {"sequential SMC": law(p), "LQR": StateFeedback(K=tuple(map(tuple, K)))}
+    plant = CartPole(CartPoleParams(**p["true"]))
+    m, runs = {"K_lqr": K.ravel().tolist()}, {}
+    for name, c in laws.items():
+        res = simulate(plant, c, x0(p), t_final=p["t_final"], Ts=p["Ts"], seed=seed)
+        runs[name] = res
+        ne = np.max(np.abs(res.x[0]) / np.asarray(p["conv_tol"]), axis=1)
+        cls = int(classify(res, p["conv_tol"], p["window"], p["k2"])[0])
+        m[name] = {"outcome": ("failed", "returning", "converged")[cls],
+                   "settle": float(settling_time(res.t, ne, 1.0)) if cls == CONVERGED else float("nan"),
+                   "max_abs_u": float(res.u_peak[0, 0]), "min_z": float(res.x[0, :, 0].min()),
+                   "chattering_u": float(chattering(res.t, res.u[0, :, 0], cutoff_hz=p["chatter_hz"],
+                                                    t_start=p["t_final"] - 10.0))}
+    maps = {name: grid_study(p, c, seed) for name, c in laws.items()}
+    for name, mp in maps.items():
+        m[name]["roa_converged_fraction"] = [float(x["ok"].mean()) for x in mp]
+    s, q = m["sequential SMC"], m["LQR"]
+    claims = [Claim("both stabilise the dissertation's start", "same start, same metrics",
+                    f"SMC: {s['outcome']} at {s['settle']:.1f} s, max |u| {s['max_abs_u']:.3f} N, chattering "
+                    f"{s['chattering_u']:.3g} N, min z {s['min_z']:.2f} m; LQR: {q['outcome']} at {q['settle']:.1f} s, "
+                    f"max |u| {q['max_abs_u']:.3f} N, chattering {q['chattering_u']:.3g} N, min z {q['min_z']:.2f} m; "
+                    f"grid fractions converged SMC {s['roa_converged_fraction']}, LQR {q['roa_converged_fraction']}",
+                    s["outcome"] == "converged" and q["outcome"] == "converged")]
+    a, b = runs["sequential SMC"], runs["LQR"]
+    fig = stacked(a.t, [("theta [rad]", [(a.x[0, :, 2], "sequential SMC"), (b.x[0, :, 2], "LQR")]),
+                        ("z [m]", [(a.x[0, :, 0], "sequential SMC"), (b.x[0, :, 0], "LQR")]),
+                        ("u [N]", [(a.u[0, :, 0], "sequential SMC"), (b.u[0, :, 0], "LQR")])],
+                  title="Sequential SMC vs LQR (linearised design) from the dissertation's start")
+    return ScenarioOutput(metrics=m, claims=claims,
+                          figures={"lqr_vs_smc": fig, "lqr_vs_smc_roa": map_figure(maps, "Same starts, both laws")},
+                          tables={"starts": table(maps)})
+
+
+SCENARIO = Scenario("cartpole-lqr", 3, "Cart-pole: sequential SMC against LQR on the linearised model",
+                    "same starts, same metrics (python-control LQR)", run, quick={"theta_grid.n": 5, "z_grid.n": 5})

@@ -1,0 +1,64 @@
+"""Chapter 3 study: the law designed on the nominal cart-pole, run on true plants whose M, m, l are
+off by up to +-``spread`` (independent uniform factors), from the dissertation's start."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ...analysis.metrics import settling_time
+from ...engine import simulate
+from ...plants.cartpole import CartPole, CartPoleParams
+from ..base import Claim, Scenario, ScenarioOutput
+from ..plotting import plt
+from .common import CONVERGED, FAILED, classify, law, x0
+
+
+def run(p: dict, seed: int) -> ScenarioOutput:
+    n, w = int(p["n_samples"]), p["spread"]
+    f = 1.0 + w * (2.0 * np.random.default_rng(seed).random((n, 3)) - 1.0)      # factors on M, m, l
+    nominal = CartPoleParams(**p["nominal"])
+    plants = [CartPole(nominal.scaled(*row)) for row in f]
+    m, rows, out = {"n_samples": n, "spread": w}, [], {}
+    for M1 in p["M1_values"]:
+        res = simulate(plants, law({**p, "M1": M1}), x0(p), t_final=p["t_final"], Ts=p["Ts"],
+                       record_every=p["record_every"], seed=seed)
+        cls = classify(res, p["conv_tol"], p["window"], p["k2"])
+        ne = np.max(np.abs(res.x) / np.asarray(p["conv_tol"]), axis=2)
+        ok = cls == CONVERGED
+        settle = np.where(ok, settling_time(res.t, ne, 1.0), np.nan)
+        out[M1] = (cls, settle)
+        m[f"M1={M1:g}"] = {"success_rate": float(ok.mean()), "failed": float(np.mean(cls == FAILED)),
+                           "settle_median": float(np.nanmedian(settle)) if ok.any() else float("nan"),
+                           "settle_p95": float(np.nanpercentile(settle, 95)) if ok.any() else float("nan"),
+                           "peak_u_max": float(np.nanmax(res.u_peak[:, 0]))}
+        rows.append(pd.DataFrame({"M1": M1, "M_factor": f[:, 0], "m_factor": f[:, 1], "l_factor": f[:, 2],
+                                  "outcome": cls, "settle": settle, "peak_u": res.u_peak[:, 0], "status": res.status}))
+    first, last = m[f"M1={p['M1_values'][0]:g}"], m[f"M1={p['M1_values'][-1]:g}"]
+    desc = "; ".join(f"{k}: {100 * v['success_rate']:.1f} % converge (failed {100 * v['failed']:.1f} %), settling "
+                     f"median {v['settle_median']:.1f} s, p95 {v['settle_p95']:.1f} s" for k, v in m.items()
+                     if k.startswith("M1="))
+    claims = [Claim("robustness needs a larger M1", "Chapter 3 assumes no model uncertainty; with M, m, l off by up to "
+                    f"+-{100 * w:.0f} % the dissertation's M1 = {p['M1_values'][0]:g} cannot dominate the model error "
+                    "in sdot, a larger M1 can", f"{n} plants, {p['t_final']:g} s: {desc}",
+                    last["success_rate"] >= p["min_success"] and last["success_rate"] > first["success_rate"])]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for M1, (cls, settle) in out.items():
+        axes[0].hist(settle[cls == CONVERGED], bins=30, histtype="step", label=f"M1 = {M1:g}")
+    axes[0].set_xlabel("settling time [s]")
+    axes[0].set_ylabel("plants")
+    axes[0].legend(fontsize=8)
+    cls0 = out[p["M1_values"][0]][0]
+    sc = axes[1].scatter(f[:, 0], f[:, 2], c=cls0, cmap="RdYlGn", vmin=0, vmax=2, s=8)
+    axes[1].set_xlabel("M true / nominal")
+    axes[1].set_ylabel("l true / nominal")
+    axes[1].set_title(f"outcome with M1 = {p['M1_values'][0]:g}", fontsize=9)
+    fig.colorbar(sc, ax=axes[1], label="0 failed, 1 returning, 2 converged")
+    fig.suptitle(f"Sequential SMC on {n} plants with M, m, l off by up to +-{100 * w:.0f} %", fontsize=10)
+    fig.tight_layout()
+    return ScenarioOutput(metrics=m, claims=claims, figures={"robustness": fig},
+                          tables={"samples": pd.concat(rows, ignore_index=True)})
+
+
+SCENARIO = Scenario("cartpole-robustness", 3, "Cart-pole sequential SMC: Monte Carlo over M, m, l (+-30 %)",
+                    "nominal design on perturbed true plants: success rate and settling times", run,
+                    quick={"n_samples": 60})

@@ -1,0 +1,136 @@
+"""Chapter 4 robustness: Monte Carlo over Dg (each b_i in (b_min, 1]) and noise seeds, RISE beside
+PID and sign / boundary-layer SMC on the same samples, plus the continuity of each law's u."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from ...analysis.metrics import chattering, max_increment
+from ...analysis.montecarlo import run_chunked, tracking_summary
+from ...disturbances import GaussianNoise
+from ...engine import simulate
+from ...plants.quadrotor import Quadrotor
+from ...references.ramp_sine import quadrotor_trajectory
+from ..base import Claim, Scenario, ScenarioOutput
+from ..plotting import plt
+from .laws import LABELS, LAWS, build
+
+CHATTER_HZ = 20.0
+
+
+def draw_b(n: int, b_min: float, seed: int) -> np.ndarray:
+    """b_i uniform on (b_min, 1], (n, 4), from ``seed``."""
+    u = np.random.default_rng(seed).random((n, 4))          # [0, 1)
+    return 1.0 - (1.0 - b_min) * u
+
+
+def min_b_bins(b, ok, edges):
+    mb = b.min(1)
+    idx = np.clip(np.digitize(mb, edges) - 1, 0, len(edges) - 2)
+    return [float(ok[idx == k].mean()) if np.any(idx == k) else float("nan") for k in range(len(edges) - 1)]
+
+
+def run(p: dict, seed: int) -> ScenarioOutput:
+    n = int(p["n_samples"])
+    b = draw_b(n, p["b_min"], seed)
+    plants = [Quadrotor(b=tuple(row)) for row in b]
+    ref = quadrotor_trajectory(math.radians(p["amplitude_deg"]))
+    noise = GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"])
+    reduce = tracking_summary(p["tol"], channels=slice(0, 4))
+    kw = dict(t_final=p["t_final"], Ts=p["Ts"], reference=ref, noise=noise, record_every=p["record_every"])
+    study = {law: run_chunked(plants, build(law, p), p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"], **kw)
+             for law in p["laws"]}
+    edges = np.linspace(0.0, 1.0, 11)
+    half = b.min(1) >= 0.5                                    # the dissertation's "up to 50 %"
+    m, rows = {"n_samples": n, "b_min": p["b_min"], "tol": p["tol"], "min_b_bin_edges": edges.tolist()}, []
+    for law, s in study.items():
+        ok = (s["status"] == 0) & np.isfinite(s["settle"]) & (s["settle"] <= p["t_final"] - p["hold"])
+        st = s["settle"][ok]
+        m[law] = {"success_rate": float(ok.mean()), "success_rate_b_ge_0.5": float(ok[half].mean()),
+                  "failed_numerically": int(np.sum(s["status"] != 0)),
+                  "settle_median": float(np.median(st)) if st.size else float("nan"),
+                  "settle_p95": float(np.percentile(st, 95)) if st.size else float("nan"),
+                  "peak_u1_median": float(np.nanmedian(s["peak_u"])), "peak_u1_max": float(np.nanmax(s["peak_u"])),
+                  "frac_peak_above_limit": float(np.mean(s["peak_u"] > p["thrust_limit"])),
+                  "success_by_min_b": min_b_bins(b, ok, edges)}
+        study[law]["ok"] = ok
+        rows.append(pd.DataFrame({"law": law, "b1": b[:, 0], "b2": b[:, 1], "b3": b[:, 2], "b4": b[:, 3],
+                                  "seed": s["seeds"].astype(np.uint64).astype(str), "status": s["status"],
+                                  "settle": s["settle"], "peak_u1": s["peak_u"], "success": ok}))
+    cont = continuity(p, ref, seed)
+    m["continuity"] = cont
+    r = m["rise"]
+    claims = [
+        Claim("robust to 50 % input-gain uncertainty", "the loop converges even when b_i are off by up to 50 %",
+              f"RISE success {100 * r['success_rate_b_ge_0.5']:.2f} % of {int(half.sum())} samples with all b_i >= 0.5 "
+              f"(settling to tol {p['tol']} within {p['t_final'] - p['hold']:g} s)", r["success_rate_b_ge_0.5"] >= 0.99),
+        Claim("where it fails", "failures concentrate where some b_i is small (weak actuation)",
+              "RISE success by min b bin [0,.1),..,[.9,1]: " + ", ".join(f"{x:.2f}" for x in r["success_by_min_b"]),
+              bool(np.nanmin(r["success_by_min_b"][5:]) >= np.nanmax(r["success_by_min_b"][:1]))),
+        Claim("continuous control (RISE) vs switching (sign SMC)",
+              "RISE's sample-to-sample change shrinks with Ts, sign SMC's does not",
+              "max |du1| ratio Ts -> Ts/2: " + ", ".join(f"{k} {v['du_ratio']:.2f}" for k, v in cont.items()),
+              cont["rise"]["du_ratio"] > 1.6 and cont["smc-sign"]["du_ratio"] < 1.3),
+        Claim("less chattering than sign SMC", "RISE rejects the disturbance with a continuous control",
+              f"u1 RMS above {CHATTER_HZ:g} Hz (no noise): " + ", ".join(f"{k} {v['chattering_u1']:.3g} N"
+                                                                   for k, v in cont.items()),
+              cont["rise"]["chattering_u1"] < 0.01 * cont["smc-sign"]["chattering_u1"]),
+    ]
+    return ScenarioOutput(metrics=m, claims=claims, figures=figures(p, b, study, m),
+                          tables={"samples": pd.concat(rows, ignore_index=True),
+                                  "summary": pd.DataFrame({k: v for k, v in m.items() if k in study}).T.drop(
+                                      columns="success_by_min_b")})
+
+
+def continuity(p, ref, seed) -> dict:
+    """Each law on the nominal-case plant (Dg of Section 4.5), no noise, at Ts and Ts/2."""
+    plant = Quadrotor(b=tuple(p["b_nominal"]))
+    out = {}
+    for law in p["laws"]:
+        du, chat = [], None
+        for Ts in (p["Ts"], p["Ts"] / 2):
+            res = simulate(plant, build(law, p), p["x0"], t_final=p["t_detail"], Ts=Ts, reference=ref, seed=seed)
+            du.append(float(max_increment(res.u[0, int(1.0 / Ts):, 0])))      # after the first second
+            if chat is None:
+                chat = float(chattering(res.t, res.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=2.0))
+        out[law] = {"max_du1": du[0], "max_du1_half_Ts": du[1], "du_ratio": du[0] / du[1], "chattering_u1": chat}
+    return out
+
+
+def figures(p, b, study, m):
+    laws = list(study)
+    fig1, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    centers = 0.5 * (np.array(m["min_b_bin_edges"][1:]) + np.array(m["min_b_bin_edges"][:-1]))
+    for law in laws:
+        axes[0].plot(centers, m[law]["success_by_min_b"], "o-", label=LABELS[law])
+        st = study[law]["settle"][study[law]["ok"]]
+        if st.size:
+            axes[1].hist(st, bins=40, histtype="step", label=LABELS[law])
+        axes[2].hist(np.clip(study[law]["peak_u"], 0, 1000), bins=60, histtype="step", label=LABELS[law])
+    axes[2].axvline(p["thrust_limit"], color="k", ls="--", lw=1, label="152 N")
+    for ax, xl in zip(axes, ("min_i b_i", "settling time [s]", "peak |u1| [N] (clipped at 1000)")):
+        ax.set_xlabel(xl)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("success rate")
+    axes[1].set_ylabel("samples")
+    axes[0].legend(fontsize=7)
+    axes[2].legend(fontsize=7)
+    fig1.suptitle(f"Monte Carlo over Dg, {m['n_samples']} samples, b_i ~ U({p['b_min']:g}, 1], noise seeds", fontsize=10)
+    fig1.tight_layout()
+    ok = study["rise"]["ok"] if "rise" in study else study[laws[0]]["ok"]
+    fig2, ax = plt.subplots(figsize=(5.5, 4.5))
+    ax.scatter(b[ok, 0], b[ok, 1:].min(1), s=2, c="tab:green", label="converged")
+    ax.scatter(b[~ok, 0], b[~ok, 1:].min(1), s=6, c="tab:red", label="failed")
+    ax.set_xlabel("b1 (thrust gain)")
+    ax.set_ylabel("min(b2, b3, b4) (attitude gains)")
+    ax.set_title("Where RISE fails (each point one sample)", fontsize=10)
+    ax.legend(fontsize=8)
+    fig2.tight_layout()
+    return {"montecarlo_distributions": fig1, "montecarlo_failure_region": fig2}
+
+
+SCENARIO = Scenario("quadrotor-montecarlo", 4, "Monte Carlo over Dg: RISE vs PID vs sign / boundary-layer SMC",
+                    "10,000 samples of b_i in (0, 1] with noise; success, settling, peak thrust, failure region",
+                    run, quick={"n_samples": 200, "chunk": 100})

@@ -1,0 +1,1 @@
+"""Chapter 6: self-reconfigurable SMC for unknown control direction."""

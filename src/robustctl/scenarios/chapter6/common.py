@@ -1,0 +1,64 @@
+"""Shared pieces of the Chapter 6 quadrotor scenarios."""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from ...analysis.srsmc_condition import check_condition, quadrotor_terms, sampling_check
+from ...controllers.srsmc import SelfReconfiguringSMC
+from ...disturbances import SumOfSines
+from ...engine import simulate
+from ...plants.quadrotor import QuadrotorSignFlip
+from ...references.ramp_sine import RampSine
+
+CH = ("z1", "phi", "theta", "psi")
+
+
+def reference(p: dict) -> RampSine:
+    """x_d of Section 6.4: [3, a sin t, a sin(pi/3 + t), a sin(pi/6 + t)]."""
+    a = math.radians(p["amplitude_deg"])
+    return RampSine(offset=(p["altitude"], 0, 0, 0), slope=(0, 0, 0, 0), amplitude=(0, a, a, a),
+                    omega=(0, 1, 1, 1), phase=(0, 0, math.pi / 3, math.pi / 6))
+
+
+def law(p: dict) -> SelfReconfiguringSMC:
+    return SelfReconfiguringSMC(n=4, order=2, c=tuple(p["c"]), d=tuple(p["d"]), M0=tuple(p["M0"]),
+                                lam=tuple(p["lam"]), eps=tuple(p["eps"]))
+
+
+def disturbance(p: dict) -> SumOfSines:
+    return SumOfSines(amplitude=tuple((a,) for a in p["dist_amp"]), omega=tuple((w,) for w in p["dist_omega"]))
+
+
+def sign_patterns():
+    return [np.array(s, float) for s in itertools.product((1.0, -1.0), repeat=4)]
+
+
+def run_patterns(p: dict, seed: int, *, flips: bool):
+    """All 16 sign patterns of b (magnitudes ``b_mag``); with ``flips`` every pattern flips to its
+    opposite at ``t_flip`` mid-flight."""
+    mag = np.asarray(p["b_mag"], float)
+    pats = sign_patterns()
+    plants = [QuadrotorSignFlip(b=tuple(s * mag), b_after=tuple((-s if flips else s) * mag),
+                                t_flip=p["t_flip"] if flips else math.inf) for s in pats]
+    res = simulate(plants, law(p), p["x0"], t_final=p["t_final"], Ts=p["Ts"], reference=reference(p),
+                   disturbance=disturbance(p), record_every=p["record_every"], seed=seed)
+    return pats, plants, res
+
+
+def settle_per_sample(res, tol, *, t_from: float = 0.0):
+    """Per sample: first time after ``t_from`` from which all four errors stay within tol (NaN: never)."""
+    from ...analysis.metrics import settling_time
+    keep = res.t >= t_from
+    ne = np.max(np.abs(res.error()[:, keep, :4]) / np.asarray(tol), axis=2)
+    return np.where(res.ok, settling_time(res.t[keep], ne, 1.0), np.nan)
+
+
+def condition_report(p, plant, res, i: int = 0):
+    ctrl = law(p)
+    Gb, Gf = quadrotor_terms(res, plant, ctrl, i)
+    chk = check_condition(res.t, Gb, Gf, p["M0"], p["lam"])
+    ratio = sampling_check(np.nanmax(np.abs(Gb), 0), p["M0"], p["Ts"], p["eps"], warn=False, names=list(CH))
+    return chk, ratio
