@@ -14,8 +14,11 @@ from .errors import ParameterError, UnknownNameError
 
 
 def _fmt(value) -> str:
-    arr = np.asarray(value)
-    if arr.ndim == 0:
+    try:
+        arr = np.asarray(value)
+    except ValueError:                       # ragged nested sequences
+        return repr(value)
+    if arr.ndim == 0 or arr.dtype == object:
         return repr(value)
     return np.array2string(arr, precision=6, threshold=12)
 

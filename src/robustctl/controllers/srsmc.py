@@ -26,6 +26,15 @@ from .base import Controller
 from .rise import sgn
 
 
+@njit(inline="always", cache=True)
+def surface(y, r, cc, dd, j, n, order):
+    """sigma_j = cc e_j (+ dd edot_j for order 2); a missing reference means regulation to 0."""
+    sig = cc * (y[j] - (r[j] if r.shape[0] > j else 0.0))
+    if order == 2:
+        sig += dd * (y[n + j] - (r[n + j] if r.shape[0] > n + j else 0.0))
+    return sig
+
+
 @njit(cache=True)
 def init(t, y, r, c, z):
     for j in range(int(c[0])):
@@ -37,9 +46,7 @@ def step(t, Ts, y, r, c, z, u, znew):
     n, order, ny = int(c[0]), int(c[1]), int(c[2])
     o = 3                              # c = [n, order, ny, c (n), d (n), M0 (n), lam (n), eps (n), M0x (n*ny)]
     for j in range(n):
-        sig = c[o + 0 * n + j] * (y[j] - (r[j] if r.shape[0] > j else 0.0))     # no reference: regulate to 0
-        if order == 2:
-            sig += c[o + 1 * n + j] * (y[n + j] - (r[n + j] if r.shape[0] > n + j else 0.0))
+        sig = surface(y, r, c[o + j], c[o + n + j], j, n, order)
         M0 = c[o + 2 * n + j]
         for k in range(ny):
             M0 += c[o + 5 * n + j * ny + k] * abs(y[k])

@@ -26,8 +26,14 @@ MODULES = (
     "chapter4.quadrotor_rise",
     "chapter4.quadrotor_montecarlo",
     "chapter4.quadrotor_sensitivity",
+    "chapter5.aircraft_sja_rise",
+    "chapter5.remark12",
+    "chapter5.gain_condition",
+    "chapter5.no_inverse",
+    "chapter6.srsmc_scalar",
     "chapter6.quadrotor_as_printed",
     "chapter6.quadrotor_srsmc",
+    "chapter6.quadrotor_baselines",
 )
 
 _cache: dict[str, Scenario] = {}

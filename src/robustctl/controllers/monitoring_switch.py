@@ -1,0 +1,83 @@
+"""Baseline for unknown control direction: switching the assumed sign on a monitoring function.
+
+Per channel j, on the surface of :mod:`.srsmc` (sigma_j = c_j e_j, plus d_j edot_j for order 2),
+with an assumed sign s_j in {+1, -1}:
+
+    u_j = -s_j K_j sigma_j;   s_j -> -s_j (monitor restarted: t_j = t, m_j = abs(sigma_j)) when
+    abs(sigma_j(t)) > (m_j + mu_j) exp(-a_j (t - t_j)) + mu_j
+
+i.e. when sigma leaves the envelope a correct sign would keep it in.
+Controller state per channel: [s, t_j, m_j, number of switches] (4 n).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_vector, fail, positive_vector
+from .base import Controller
+from .srsmc import surface
+
+
+@njit(cache=True)
+def init(t, y, r, c, z):
+    n, order = int(c[0]), int(c[1])
+    for j in range(n):
+        z[4 * j] = c[2 + 5 * n + j]
+        z[4 * j + 1] = t
+        z[4 * j + 2] = abs(surface(y, r, c[2 + j], c[2 + n + j], j, n, order))
+        z[4 * j + 3] = 0.0
+
+
+@njit(cache=True)
+def step(t, Ts, y, r, c, z, u, znew):
+    n, order = int(c[0]), int(c[1])
+    for j in range(n):
+        K, a, mu = c[2 + 2 * n + j], c[2 + 3 * n + j], c[2 + 4 * n + j]
+        s = surface(y, r, c[2 + j], c[2 + n + j], j, n, order)
+        for q in range(4):
+            znew[4 * j + q] = z[4 * j + q]
+        if abs(s) > (z[4 * j + 2] + mu) * math.exp(-a * (t - z[4 * j + 1])) + mu:
+            znew[4 * j] = -z[4 * j]
+            znew[4 * j + 1] = t
+            znew[4 * j + 2] = abs(s)
+            znew[4 * j + 3] = z[4 * j + 3] + 1.0
+        u[j] = -znew[4 * j] * K * s
+
+
+@dataclass(frozen=True)
+class MonitoringSwitch(Controller):
+    n: int = 1
+    order: int = 1
+    c: tuple = (1.0,)
+    d: tuple = (0.0,)
+    K: tuple = (5.0,)
+    a: tuple = (1.0,)
+    mu: tuple = (0.05,)
+    s0: tuple = (1.0,)
+    init = staticmethod(init)
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        positive_vector("c", self.c, self.n)
+        positive_vector("d", self.d, self.n, strict=False)
+        for f in ("K", "a", "mu"):
+            positive_vector(f, getattr(self, f), self.n)
+        s0 = as_vector("s0", self.s0, self.n)
+        if not np.all(np.abs(s0) == 1.0):
+            fail("s0", self.s0, "entries must be +1 or -1", "give the initially assumed sign of each channel")
+
+    @property
+    def nu(self) -> int:
+        return self.n
+
+    @property
+    def state_names(self) -> tuple:
+        return tuple(f"{q}{j}" for j in range(self.n) for q in ("sign", "t_switch", "m_switch", "switches"))
+
+    def pack(self) -> np.ndarray:
+        return np.concatenate([[self.n, self.order], *(as_vector(f, getattr(self, f), self.n)
+                                                       for f in ("c", "d", "K", "a", "mu", "s0"))])

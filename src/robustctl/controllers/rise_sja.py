@@ -1,0 +1,133 @@
+"""RISE with a robust SJA inverse for the aircraft, Chapter 5, (5.4)-(5.5), (5.16), (5.25), (5.26).
+
+Errors e = x - xm (5.7) against the reference model (the engine's reference). The law:
+
+    mu0 = -(ks + I) e(t) + (ks + I) e(0) - integral_0^t alpha (ks + I) e dtau      (5.25), sign of e(0) corrected
+    mu1 = integral_0^t beta sgn(e) dtau                                             (5.26)
+    u_d = pinv(Omega_hat) (mu0 - mu1)                                               (5.16)
+
+and the voltages through the robust inverse with the best guesses theta1_hat, theta2_hat:
+
+    u_d,i <- theta2_hat_i - delta   if u_d,i >= theta2_hat_i - delta                 (5.5)  (the cap; counted)
+    v_i    = theta1_hat_i / (theta2_hat_i - u_d,i)                                   (5.4)
+
+``mu0_sign = "as-printed"`` uses -(ks + I) e(0) (the text's sign; NOTES.md). ``inverse = "linear"``
+is the baseline without the robust inverse: v_i = v0_i + (u_d,i) theta1_hat_i / theta2_hat_i^2 (the
+inverse linearised at u = 0, v0 = theta1_hat / theta2_hat), floored at ``v_min``.
+Controller state: [integral alpha (ks + I) e (n), integral beta sgn(e) (n), e(0) (n), cap count].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_matrix, as_vector, choice, fail, positive, positive_vector
+from .base import Controller
+from .rise import sgn
+
+MU0_SIGN = ("corrected", "as-printed")
+INVERSE = ("robust", "linear")
+
+
+@njit(cache=True)
+def init(t, y, r, c, z):
+    n = int(c[0])
+    for j in range(n):
+        z[j] = 0.0
+        z[n + j] = 0.0
+        z[2 * n + j] = y[j] - r[j]
+    z[3 * n] = 0.0
+
+
+@njit(cache=True)
+def step(t, Ts, y, r, c, z, u, znew):
+    n, m, s0, lin, delta, vmin = int(c[0]), int(c[1]), c[2], c[3], c[4], c[5]
+    o = 6
+    alpha = c[o]
+    ks, beta = c[o + 1:o + 1 + n], c[o + 1 + n:o + 1 + 2 * n]
+    t1, t2 = c[o + 1 + 2 * n:o + 1 + 2 * n + m], c[o + 1 + 2 * n + m:o + 1 + 2 * n + 2 * m]
+    P = c[o + 1 + 2 * n + 2 * m:]                      # pinv(Omega_hat), (m, n) row-major
+    mu = np.empty(n)
+    for j in range(n):
+        e = y[j] - r[j]
+        g = ks[j] + 1.0
+        mu[j] = -g * e + s0 * g * z[2 * n + j] - z[j] - z[n + j]        # mu0 - mu1
+        znew[j] = z[j] + Ts * alpha * g * e
+        znew[n + j] = z[n + j] + Ts * beta[j] * sgn(e)
+        znew[2 * n + j] = z[2 * n + j]
+    caps = 0.0
+    for i in range(m):
+        ud = 0.0
+        for j in range(n):
+            ud += P[i * n + j] * mu[j]
+        if lin > 0.5:
+            v = t1[i] / t2[i] + ud * t1[i] / (t2[i] * t2[i])
+            if v < vmin:
+                v = vmin
+                caps += 1.0
+        else:
+            if ud >= t2[i] - delta:
+                ud = t2[i] - delta
+                caps += 1.0
+            v = t1[i] / (t2[i] - ud)
+        u[i] = v
+    znew[3 * n] = z[3 * n] + caps
+
+
+@dataclass(frozen=True)
+class RiseSja(Controller):
+    """RISE + robust inverse built from Omega_hat (n x m, the nominal B) and the best guesses."""
+
+    Omega_hat: tuple
+    alpha: float = 0.3
+    beta: tuple = (3.3, 0.3, 0.8)
+    ks: tuple = (0.10, 0.15, 2.3)
+    theta1_hat: tuple = (16.5, 15.9, 14.5, 13.4, 12.1, 11.9)
+    theta2_hat: tuple = (9.1, 8.3, 7.2, 6.8, 6.5, 5.6)
+    delta: float = 1e-3
+    mu0_sign: str = "corrected"
+    inverse: str = "robust"
+    v_min: float = 0.1
+    init = staticmethod(init)
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        Om = as_matrix("Omega_hat", self.Omega_hat)
+        n, m = Om.shape
+        positive("alpha", self.alpha)
+        positive_vector("beta", self.beta, n)
+        positive_vector("ks", self.ks, n, strict=False)
+        positive_vector("theta1_hat", self.theta1_hat, m)
+        positive_vector("theta2_hat", self.theta2_hat, m)
+        positive("delta", self.delta)
+        positive("v_min", self.v_min)
+        choice("mu0_sign", self.mu0_sign, MU0_SIGN)
+        choice("inverse", self.inverse, INVERSE)
+        if np.linalg.matrix_rank(Om) < n:
+            fail("Omega_hat", self.Omega_hat, f"has rank {np.linalg.matrix_rank(Om)} < {n}",
+                 "give an estimate with full row rank so pinv(Omega_hat) is a right inverse")
+
+    @property
+    def shape(self):
+        return as_matrix("Omega_hat", self.Omega_hat).shape
+
+    @property
+    def nu(self) -> int:
+        return self.shape[1]
+
+    @property
+    def state_names(self) -> tuple:
+        n = self.shape[0]
+        return tuple([f"I_e{j}" for j in range(n)] + [f"mu1_{j}" for j in range(n)] + [f"e0_{j}" for j in range(n)]
+                     + ["cap_count"])
+
+    def pack(self) -> np.ndarray:
+        Om = as_matrix("Omega_hat", self.Omega_hat)
+        n, m = Om.shape
+        return np.concatenate([[n, m, 1.0 if self.mu0_sign == "corrected" else -1.0,
+                                1.0 if self.inverse == "linear" else 0.0, self.delta, self.v_min, self.alpha],
+                               as_vector("ks", self.ks, n), as_vector("beta", self.beta, n),
+                               as_vector("theta1_hat", self.theta1_hat, m), as_vector("theta2_hat", self.theta2_hat, m),
+                               np.linalg.pinv(Om).ravel()])

@@ -1,0 +1,66 @@
+"""Reference model (5.6): xm_dot = Am xm + Bm delta(t), tabulated once and interpolated.
+
+The response to the user's input ``delta(t)`` is computed with python-control
+(``forced_response``, exact for the input linearly interpolated between the grid points) on a
+grid of spacing ``dt`` up to ``t_final`` and packed; the compiled ``ref`` interpolates linearly
+(error about dt^2 max|xm''| / 8). Am must be Hurwitz.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_matrix, as_vector, hurwitz, positive
+from .base import Reference
+
+
+@njit(cache=True)
+def ref(t, p, out):
+    n, dt, N = int(p[0]), p[1], int(p[2])
+    s = t / dt
+    k = min(max(int(s), 0), N - 2)
+    w = min(max(s - k, 0.0), 1.0)
+    for j in range(n):
+        a = p[3 + k * n + j]
+        b = p[3 + (k + 1) * n + j]
+        out[j] = a + w * (b - a)
+
+
+@dataclass(frozen=True)
+class ReferenceModel(Reference):
+    Am: tuple
+    Bm: tuple
+    delta: Callable                      # delta(t) on an array of times
+    t_final: float
+    dt: float = 1e-3
+    xm0: tuple | None = None
+    ref = staticmethod(ref)
+
+    def __post_init__(self):
+        hurwitz("Am", as_matrix("Am", self.Am))
+        as_vector("Bm", self.Bm, as_matrix("Am", self.Am).shape[0])
+        positive("t_final", self.t_final)
+        positive("dt", self.dt)
+
+    @property
+    def nr(self) -> int:
+        return as_matrix("Am", self.Am).shape[0]
+
+    def response(self):
+        """(t, xm (len(t), n), delta(t)) on the table grid."""
+        import control
+        Am = as_matrix("Am", self.Am)
+        n = Am.shape[0]
+        Bm = as_vector("Bm", self.Bm, n).reshape(n, 1)
+        t = np.arange(0.0, self.t_final + 1.5 * self.dt, self.dt)
+        d = np.asarray(self.delta(t), float)
+        x0 = np.zeros(n) if self.xm0 is None else as_vector("xm0", self.xm0, n)
+        resp = control.forced_response(control.ss(Am, Bm, np.eye(n), np.zeros((n, 1))), T=t, U=d, X0=x0)
+        return t, np.asarray(resp.states).T, d
+
+    def pack(self) -> np.ndarray:
+        t, xm, _ = self.response()
+        return np.concatenate([[xm.shape[1], self.dt, t.size], xm.ravel()])

@@ -1,0 +1,1 @@
+"""Chapter 5: RISE tracking of an aircraft with SJA arrays (stand-in rate model)."""
