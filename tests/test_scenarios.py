@@ -1,6 +1,5 @@
 """Every registered scenario's claims, run with its default (dissertation or documented) parameters
 (large studies with their ``quick`` overrides: fewer samples, same code)."""
-import numpy as np
 import pytest
 
 from robustctl.scenarios import registry

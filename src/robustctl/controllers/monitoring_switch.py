@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_vector, fail, positive_vector
-from .base import Controller
-from .srsmc import surface
+from .._validate import as_vector, fail
+from .surface import SurfaceLaw, surface
 
 
 @njit(cache=True)
@@ -49,11 +48,7 @@ def step(t, Ts, y, r, c, z, u, znew):
 
 
 @dataclass(frozen=True)
-class MonitoringSwitch(Controller):
-    n: int = 1
-    order: int = 1
-    c: tuple = (1.0,)
-    d: tuple = (0.0,)
+class MonitoringSwitch(SurfaceLaw):
     K: tuple = (5.0,)
     a: tuple = (1.0,)
     mu: tuple = (0.05,)
@@ -62,22 +57,14 @@ class MonitoringSwitch(Controller):
     step = staticmethod(step)
 
     def __post_init__(self):
-        positive_vector("c", self.c, self.n)
-        positive_vector("d", self.d, self.n, strict=False)
-        for f in ("K", "a", "mu"):
-            positive_vector(f, getattr(self, f), self.n)
+        self.check("K", "a", "mu")
         s0 = as_vector("s0", self.s0, self.n)
         if not np.all(np.abs(s0) == 1.0):
             fail("s0", self.s0, "entries must be +1 or -1", "give the initially assumed sign of each channel")
-
-    @property
-    def nu(self) -> int:
-        return self.n
 
     @property
     def state_names(self) -> tuple:
         return tuple(f"{q}{j}" for j in range(self.n) for q in ("sign", "t_switch", "m_switch", "switches"))
 
     def pack(self) -> np.ndarray:
-        return np.concatenate([[self.n, self.order], *(as_vector(f, getattr(self, f), self.n)
-                                                       for f in ("c", "d", "K", "a", "mu", "s0"))])
+        return self.pack_fields("K", "a", "mu", "s0")

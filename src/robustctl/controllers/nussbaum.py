@@ -17,9 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_vector, positive_vector
-from .base import Controller
-from .srsmc import surface
+from .surface import SurfaceLaw, surface
 
 
 @njit(cache=True)
@@ -40,11 +38,7 @@ def step(t, Ts, y, r, c, z, u, znew):
 
 
 @dataclass(frozen=True)
-class Nussbaum(Controller):
-    n: int = 1
-    order: int = 1
-    c: tuple = (1.0,)
-    d: tuple = (0.0,)
+class Nussbaum(SurfaceLaw):
     rho: tuple = (1.0,)
     gamma: tuple = (1.0,)
     k0: tuple = (0.0,)
@@ -52,20 +46,11 @@ class Nussbaum(Controller):
     step = staticmethod(step)
 
     def __post_init__(self):
-        positive_vector("c", self.c, self.n)
-        positive_vector("d", self.d, self.n, strict=False)
-        positive_vector("rho", self.rho, self.n)
-        positive_vector("gamma", self.gamma, self.n)
-        as_vector("k0", self.k0, self.n)
-
-    @property
-    def nu(self) -> int:
-        return self.n
+        self.check("rho", "gamma", free=("k0",))
 
     @property
     def state_names(self) -> tuple:
         return tuple(f"k{j}" for j in range(self.n))
 
     def pack(self) -> np.ndarray:
-        return np.concatenate([[self.n, self.order], *(as_vector(f, getattr(self, f), self.n)
-                                                       for f in ("c", "d", "rho", "gamma", "k0"))])
+        return self.pack_fields("rho", "gamma", "k0")

@@ -14,7 +14,6 @@ Controller state z = [I (n), e2(0) (n), B_o u0 (n)].
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 from numba import njit

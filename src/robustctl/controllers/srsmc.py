@@ -21,18 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_matrix, as_vector, choice, fail, positive_vector
-from .base import Controller
+from .._validate import as_matrix, fail
 from .rise import sgn
-
-
-@njit(inline="always", cache=True)
-def surface(y, r, cc, dd, j, n, order):
-    """sigma_j = cc e_j (+ dd edot_j for order 2); a missing reference means regulation to 0."""
-    sig = cc * (y[j] - (r[j] if r.shape[0] > j else 0.0))
-    if order == 2:
-        sig += dd * (y[n + j] - (r[n + j] if r.shape[0] > n + j else 0.0))
-    return sig
+from .surface import SurfaceLaw, surface
 
 
 @njit(cache=True)
@@ -56,13 +47,9 @@ def step(t, Ts, y, r, c, z, u, znew):
 
 
 @dataclass(frozen=True)
-class SelfReconfiguringSMC(Controller):
+class SelfReconfiguringSMC(SurfaceLaw):
     """SR-SMC with per-channel ``c``, ``d`` (surface), ``M0``, ``lam`` (lambda), ``eps``."""
 
-    n: int = 1
-    order: int = 1
-    c: tuple = (1.0,)
-    d: tuple = (0.0,)
     M0: tuple = (1.0,)
     lam: tuple = (0.1,)
     eps: tuple = (0.01,)
@@ -71,21 +58,11 @@ class SelfReconfiguringSMC(Controller):
     step = staticmethod(step)
 
     def __post_init__(self):
-        n = self.n
-        if self.order not in (1, 2):
-            choice("order", str(self.order), ("1", "2"))
-        positive_vector("c", self.c, n)
-        positive_vector("d", self.d, n, strict=False)
-        for f in ("M0", "lam", "eps"):
-            positive_vector(f, getattr(self, f), n)
+        self.check("M0", "lam", "eps")
         if self.M0x is not None:
-            m = as_matrix("M0x", self.M0x, (n, None))
+            m = as_matrix("M0x", self.M0x, (self.n, None))
             if np.any(m < 0):
                 fail("M0x", self.M0x, "has negative entries", "M0(x) = M0 + M0x abs(y) needs M0x >= 0")
-
-    @property
-    def nu(self) -> int:
-        return self.n
 
     @property
     def state_names(self) -> tuple:
@@ -98,10 +75,4 @@ class SelfReconfiguringSMC(Controller):
     def pack(self) -> np.ndarray:
         n, ny = self.n, self.ny
         M0x = np.zeros((n, ny)) if self.M0x is None else as_matrix("M0x", self.M0x, (n, ny))
-        return np.concatenate([[n, self.order, ny], *(as_vector(f, getattr(self, f), n)
-                                                      for f in ("c", "d", "M0", "lam", "eps")), M0x.ravel()])
-
-    def sigma(self, e, edot=None) -> np.ndarray:
-        """sigma on arrays of errors (..., n)."""
-        s = np.asarray(self.c) * np.asarray(e, float)
-        return s if self.order == 1 or edot is None else s + np.asarray(self.d) * np.asarray(edot, float)
+        return np.concatenate([self.pack_fields("M0", "lam", "eps", head=(ny,)), M0x.ravel()])

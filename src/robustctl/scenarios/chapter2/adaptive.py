@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis.metrics import peak
 from ...controllers.adaptive import AdaptiveInputGain
 from ...engine import simulate
 from ...plants.scalar_gain import ScalarInputGain

@@ -15,7 +15,7 @@ from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
 from ..base import Claim, Scenario, ScenarioOutput
 from ..plotting import plt
-from .laws import LABELS, LAWS, build
+from .laws import LABELS, build
 
 CHATTER_HZ = 20.0
 

@@ -7,7 +7,7 @@ import numpy as np
 from ...analysis.metrics import chattering
 from ..base import Claim, Scenario, ScenarioOutput
 from ..plotting import stacked
-from .common import LABEL, assumption3, gain_condition, run as simulate_case
+from .common import LABEL, gain_condition, run as simulate_case
 
 
 def run(p: dict, seed: int) -> ScenarioOutput:

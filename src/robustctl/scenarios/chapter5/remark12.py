@@ -58,7 +58,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                     f"{100 * m['assumption3_holds_fraction']:.1f} %, and then success is "
                     f"{100 * m['success_when_assumption3_holds']:.1f} %", m["success_rate"] >= p["min_success"])]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    sc = axes[0].scatter(r1.mean(1), r2.mean(1), c=ok, cmap="RdYlGn", vmin=0, vmax=1, s=10)
+    axes[0].scatter(r1.mean(1), r2.mean(1), c=ok, cmap="RdYlGn", vmin=0, vmax=1, s=10)
     axes[0].set_xlabel("mean theta1_hat / theta1*")
     axes[0].set_ylabel("mean theta2_hat / theta2*")
     axes[0].set_title(f"Monte Carlo: tracked {100 * m['success_rate']:.1f} % (green)", fontsize=9)

@@ -3,7 +3,6 @@ per-channel Nussbaum-gain law and a monitoring-function sign switch, on the same
 patterns of Dg that all flip at t_flip) and metrics."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pandas as pd

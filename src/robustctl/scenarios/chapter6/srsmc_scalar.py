@@ -3,7 +3,6 @@ switching in time and across the state space; and the baselines (Nussbaum gain, 
 of 2.4 started with the wrong sign, a monitoring-function switching law) on the same plant."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pandas as pd
