@@ -19,15 +19,18 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     worst = float(np.nanmax(st)) if np.all(np.isfinite(st)) else float("nan")
     worst_f = float(np.nanmax(st_flip)) if np.all(np.isfinite(st_flip)) else float("nan")
     peak = res.u_peak.max(0)
+    post = fres.t >= p["t_flip"]
+    e_post = np.nanmax(np.abs(fres.error()[:, post, :4]), axis=(0, 1))      # worst over the 16 patterns
     m = {"settle_all_patterns": st.tolist(), "settle_worst": worst, "recover_after_flip": st_flip.tolist(),
-         "recover_worst": worst_f, "condition_pattern0": chk.summary(list(CH)),
+         "recover_worst": worst_f, "max_abs_e_after_flip": e_post.tolist(), "condition_pattern0": chk.summary(list(CH)),
          "sampling_ratio": ratio.tolist(), "peak_u": peak.tolist()}
     claims = [
         Claim("converges in ~20 s for every sign pattern", f"errors within {p['tol']} by about {p['t_claim']:g} s "
               "despite the unknown control direction", f"16 patterns: settling {np.nanmin(st):.2f}-{worst:.2f} s",
               np.isfinite(worst) and worst <= p["t_claim"]),
         Claim("survives signs flipping mid-flight", f"every sign flips at t = {p['t_flip']:g} s: the law reconfigures",
-              f"16 patterns: back within tol {np.nanmin(st_flip):.2f}-{worst_f:.2f} s after the flip",
+              f"16 patterns: within tol {np.nanmin(st_flip):.2f}-{worst_f:.2f} s after the flip (0: it never left); "
+              f"worst |e| after the flip {np.round(e_post, 4).tolist()} vs tol {p['tol']}",
               np.isfinite(worst_f) and worst_f <= p["t_claim"]),
         Claim("condition (6.23) and sampling hold", "abs(G b M0) > abs(G f) + lambda along the run; abs(G b M0) Ts < eps",
               f"{chk.summary(list(CH))}; sampling ratio {np.round(ratio, 3).tolist()}",
