@@ -1,4 +1,4 @@
-"""The ``robustctl`` command line: list, run, reproduce."""
+"""The ``robustctl`` command line: list, run, reproduce, codegen."""
 from __future__ import annotations
 
 import argparse
@@ -59,6 +59,28 @@ def cmd_reproduce(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_codegen(args) -> int:
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from .codegen.c import generate
+    from .codegen.targets import c_name, target
+    ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
+    base = c_name(args.name)
+    h, c = generate(ctrl, Ts=Ts, ny=ny, nr=nr, precision=args.precision, name=base)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for fname, text in ((f"{base}.h", h), (f"{base}.c", c)):      # each file written whole, then renamed
+        fd, tmp = tempfile.mkstemp(dir=out, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, out / fname)
+    print(f"wrote {out / (base + '.h')} and {out / (base + '.c')} ({args.precision}, Ts = {Ts:g} s, "
+          f"{ctrl.nu} outputs, {ctrl.nz} states, {ny} measurements, {nr} references)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="robustctl", description="Robust nonlinear control: scenarios from Ton (2013).")
     sub = p.add_subparsers(dest="command", required=True)
@@ -74,6 +96,15 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="results", help="output folder (default: results)")
     rp.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     rp.set_defaults(fn=cmd_reproduce)
+    from .codegen.targets import TARGETS
+    cg = sub.add_parser("codegen", help="write C99 init/step code for a chapter's law",
+                        description="Generate a self-contained C99 header and source (no dynamic memory, only "
+                                    "math.h) for the law of a scenario: " + ", ".join(TARGETS) + ".")
+    cg.add_argument("name", help="scenario whose law to generate")
+    cg.add_argument("--precision", choices=("float64", "float32"), default="float64")
+    cg.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario parameter (gains...)")
+    cg.add_argument("--out", default="codegen", help="output folder (default: codegen)")
+    cg.set_defaults(fn=cmd_codegen)
     return p
 
 

@@ -47,19 +47,40 @@ class Controller(Component):
         return len(self.state_names)
 
     # ---- the step API: run the law one sample at a time outside the engine ----
+    def packed(self) -> np.ndarray:
+        """``pack()`` computed once per (immutable) instance."""
+        p = self.__dict__.get("_packed_cache")
+        if p is None:
+            p = np.ascontiguousarray(self.pack(), dtype=float)
+            object.__setattr__(self, "_packed_cache", p)
+        return p
+
+    def _sizes(self) -> tuple[int, int]:
+        sz = self.__dict__.get("_sizes_cache")
+        if sz is None:
+            sz = (self.nu, self.nz)
+            object.__setattr__(self, "_sizes_cache", sz)
+        return sz
+
     def initial_state(self, t: float, y, r=None) -> np.ndarray:
         """Controller state from the first measurement ``y`` (and reference ``r``)."""
         y = np.ascontiguousarray(y, dtype=float)
         r = np.zeros(0) if r is None else np.ascontiguousarray(r, dtype=float)
         z = np.zeros(self.nz)
-        type(self).init(float(t), y, r, self.pack(), z)
+        type(self).init(float(t), y, r, self.packed(), z)
         return z
+
+    def stepper(self, Ts: float):
+        """An allocation-free loop object for this law at period ``Ts`` (see :class:`.stepper.Stepper`)."""
+        from .stepper import Stepper
+        return Stepper(self, Ts)
 
     def step_once(self, state, t: float, y, r, Ts: float):
         """One controller tick: returns ``(u, next_state)``; ``state`` is not modified."""
         y = np.ascontiguousarray(y, dtype=float)
         r = np.zeros(0) if r is None else np.ascontiguousarray(r, dtype=float)
-        u = np.zeros(self.nu)
-        znew = np.zeros(self.nz)
-        type(self).step(float(t), float(Ts), y, r, self.pack(), np.ascontiguousarray(state, dtype=float), u, znew)
+        nu, nz = self._sizes()
+        u = np.zeros(nu)
+        znew = np.zeros(nz)
+        type(self).step(float(t), float(Ts), y, r, self.packed(), np.ascontiguousarray(state, dtype=float), u, znew)
         return u, znew

@@ -1,0 +1,110 @@
+"""Compile generated C with gcc and replay recorded measurements through it (golden vectors, timing).
+
+:func:`build` writes the generated files plus a small replay harness (not part of the generated
+code) into a folder and compiles a shared library; :func:`replay` feeds it the measurements and
+references of a recorded run and returns its controls; :func:`time_step` the mean time of one
+step in nanoseconds measured inside C. Needs ``gcc`` on PATH.
+"""
+from __future__ import annotations
+
+import ctypes
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import RobustCtlError
+from .c import generate
+
+HARNESS = """#define _POSIX_C_SOURCE 199309L
+#include <time.h>
+#include "{base}.h"
+void rc_replay(int n, const double *Y, const double *R, double *U) {{
+    {base}_state s; {R} y[{P}_NY], r[{P}_NR], u[{P}_NU]; int k, j;
+    for (k = 0; k < n; k++) {{
+        for (j = 0; j < {P}_NY; j++) y[j] = ({R})Y[k * {P}_NY + j];
+        for (j = 0; j < {P}_NR; j++) r[j] = ({R})R[k * {P}_NR + j];
+        if (k == 0) {base}_init(&s, ({R})0, y, r);
+        {base}_step(&s, ({R})(k * {P}_TS), y, r, u);
+        for (j = 0; j < {P}_NU; j++) U[k * {P}_NU + j] = (double)u[j];
+    }}
+}}
+double rc_time_step(int n, int reps, const double *Y, const double *R) {{
+    {base}_state s; {R} y[{P}_NY], r[{P}_NR], u[{P}_NU]; int k, j, q; struct timespec a, b; volatile {R} sink = 0;
+    for (j = 0; j < {P}_NY; j++) y[j] = ({R})Y[j];
+    for (j = 0; j < {P}_NR; j++) r[j] = ({R})R[j];
+    {base}_init(&s, ({R})0, y, r);
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (q = 0; q < reps; q++) for (k = 0; k < n; k++) {{
+        for (j = 0; j < {P}_NY; j++) y[j] = ({R})Y[k * {P}_NY + j];
+        {base}_step(&s, ({R})(k * {P}_TS), y, r, u);
+        sink += u[0];
+    }}
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    return ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / ((double)n * reps);
+}}
+"""
+
+
+class Built:
+    def __init__(self, lib, folder: Path, base: str, nu: int, ny: int, nr: int, object_bytes: int, text_bytes: int):
+        self.lib, self.folder, self.base = lib, folder, base
+        self.nu, self.ny, self.nr = nu, ny, nr
+        self.object_bytes, self.text_bytes = object_bytes, text_bytes
+
+
+def build(controller, folder, *, Ts: float, ny: int, nr: int, precision: str = "float64", name: str = "law",
+          cflags=("-O2",)) -> Built:
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        raise RobustCtlError("gcc not found on PATH. Fix: install gcc to compile generated code")
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    h, c = generate(controller, Ts=Ts, ny=ny, nr=nr, precision=precision, name=name)
+    (folder / f"{name}.h").write_text(h)
+    (folder / f"{name}.c").write_text(c)
+    R = "double" if precision == "float64" else "float"
+    (folder / "harness.c").write_text(HARNESS.format(base=name, P=name.upper(), R=R))
+    obj = folder / f"{name}.o"
+    for args in ([gcc, "-std=c99", "-Wall", "-Wextra", "-Werror", *cflags, "-fPIC", "-c", str(folder / f"{name}.c"),
+                  "-o", str(obj)],
+                 [gcc, "-std=c99", *cflags, "-fPIC", "-shared", str(folder / "harness.c"), str(obj), "-lm",
+                  "-o", str(folder / "lib.so")]):
+        r = subprocess.run(args, capture_output=True, text=True)
+        if r.returncode:
+            raise RobustCtlError(f"gcc failed on the generated code:\n{r.stderr[:4000]}")
+    size = subprocess.run(["size", str(obj)], capture_output=True, text=True)
+    text = int(size.stdout.splitlines()[1].split()[0]) if size.returncode == 0 else -1
+    lib = ctypes.CDLL(str(folder / "lib.so"))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.rc_replay.argtypes = [ctypes.c_int, dp, dp, dp]
+    lib.rc_time_step.argtypes = [ctypes.c_int, ctypes.c_int, dp, dp]
+    lib.rc_time_step.restype = ctypes.c_double
+    return Built(lib, folder, name, controller.nu, ny, max(nr, 1), obj.stat().st_size, text)
+
+
+def _ptr(a):
+    return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
+def _inputs(b: Built, Y, R):
+    Y = np.ascontiguousarray(Y, dtype=float).reshape(-1, b.ny)
+    R = np.ascontiguousarray(R, dtype=float).reshape(Y.shape[0], -1)
+    if R.shape[1] == 0:
+        R = np.zeros((Y.shape[0], 1))
+    return Y, np.ascontiguousarray(R)
+
+
+def replay(b: Built, Y, R) -> np.ndarray:
+    """Controls of the compiled law for measurements Y (n, ny) and references R (n, nr)."""
+    Y, R = _inputs(b, Y, R)
+    U = np.zeros((Y.shape[0], b.nu))
+    b.lib.rc_replay(Y.shape[0], _ptr(Y), _ptr(R), _ptr(U))
+    return U
+
+
+def time_step(b: Built, Y, R, reps: int = 20) -> float:
+    """Mean ns per step inside C over ``reps`` passes of the recorded measurements."""
+    Y, R = _inputs(b, Y, R)
+    return float(b.lib.rc_time_step(Y.shape[0], int(reps), _ptr(Y), _ptr(R)))

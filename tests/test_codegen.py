@@ -1,0 +1,69 @@
+"""Golden vectors: the generated C, compiled with gcc, replays recorded closed-loop runs of each
+chapter's controller; float64 matches the Python step to 1e-12 relative, float32 to a measured bound."""
+import shutil
+
+import numpy as np
+import pytest
+
+from robustctl.codegen.examples import CASES, record
+from robustctl.codegen.harness import build, replay
+
+pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+
+#: float32 bound on max |u_C - u_py| / max |u_py| over the run; switching laws (sgn of a surface
+#: near zero) may take the other branch at a few samples, so for them the bound is on the
+#: fraction of samples that differ by more than 1e-3 relative
+FLOAT32_REL = 2e-3
+SWITCHING = {"sequential SMC (Ch. 3)", "sign SMC (Ch. 4 baseline)", "SR-SMC (Ch. 6)", "monitoring switch (Ch. 6 baseline)"}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_generated_c_replays_the_run(name, tmp_path):
+    case, res, r = record(name)
+    ctrl, n = case["controller"], res.t.size - 1
+    Y, R, U = res.x[0, :n], r[:n], res.u[0, :n]
+    scale = np.max(np.abs(U))
+    b64 = build(ctrl, tmp_path / "f64", Ts=res.Ts, ny=Y.shape[1], nr=R.shape[1], precision="float64")
+    U64 = replay(b64, Y, R)
+    assert np.max(np.abs(U64 - U)) <= 1e-12 * max(scale, 1e-300), np.max(np.abs(U64 - U))
+    b32 = build(ctrl, tmp_path / "f32", Ts=res.Ts, ny=Y.shape[1], nr=R.shape[1], precision="float32")
+    U32 = replay(b32, Y, R)
+    rel = np.abs(U32 - U) / scale
+    if name in SWITCHING:
+        assert np.mean(rel > 1e-3) < 0.05
+    else:
+        assert np.max(rel) < FLOAT32_REL, np.max(rel)
+
+
+def test_cli_codegen_writes_compilable_c(tmp_path):
+    import subprocess
+    from robustctl.cli import main
+    assert main(["codegen", "quadrotor-rise", "--precision", "float32", "--set", "beta=[2.0, 2.0, 2.0, 2.0]",
+                 "--out", str(tmp_path)]) == 0
+    src = (tmp_path / "quadrotor_rise.c").read_text()
+    assert "2.0f" in src and "malloc" not in src and "#include <math.h>" in src
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-c", str(tmp_path / "quadrotor_rise.c"),
+                        "-o", str(tmp_path / "q.o")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert main(["codegen", "no-such-law", "--out", str(tmp_path)]) == 2
+
+
+def test_untranslatable_construct_is_named():
+    from numba import njit
+    from robustctl.codegen.c import CodegenError, Translator, REAL
+
+    @njit
+    def bad(x):
+        return [x]
+    with pytest.raises(CodegenError, match="bad, line"):
+        Translator().function(bad, (REAL,))
+
+
+def test_examples_run():
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    out = subprocess.run([sys.executable, str(root / "examples" / "step_over_pipe.py"), "--seconds", "0.2",
+                          "--rate", "100"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0 and "20 periods at 100 Hz" in out.stdout, out.stderr
