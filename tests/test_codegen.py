@@ -14,7 +14,7 @@ pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not ins
 #: near zero) may take the other branch at a few samples, so for them the bound is on the
 #: fraction of samples that differ by more than 1e-3 relative
 FLOAT32_REL = 2e-3
-SWITCHING = {"sequential SMC (Ch. 3)", "sign SMC (Ch. 4 baseline)", "SR-SMC (Ch. 6)", "monitoring switch (Ch. 6 baseline)"}
+SWITCHING = {"sliding mode (Ch. 2)", "sequential SMC (Ch. 3)", "sign SMC (Ch. 4 baseline)", "SR-SMC (Ch. 6)", "monitoring switch (Ch. 6 baseline)"}
 
 
 @pytest.mark.parametrize("name", list(CASES))

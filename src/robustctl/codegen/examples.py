@@ -13,7 +13,11 @@ from robustctl.controllers.sequential_smc_cartpole import SequentialSmcCartPole
 from robustctl.controllers.smc_quadrotor import SmcQuadrotor
 from robustctl.controllers.srsmc import SelfReconfiguringSMC
 from robustctl.plants import aircraft_standin as ac
+from robustctl.controllers.rise import Rise
+from robustctl.controllers.smc import SlidingMode
 from robustctl.plants.cartpole import CartPole
+from robustctl.plants.double_integrator import DoubleIntegrator
+from robustctl.references.ramp_sine import RampSine
 from robustctl.plants.quadrotor import Quadrotor
 from robustctl.plants.switching_direction import SwitchingDirection
 from robustctl.references.ramp_sine import quadrotor_trajectory
@@ -36,6 +40,9 @@ CASES = {
     "Nussbaum (Ch. 6 baseline)": lambda: dict(plant=SwitchingDirection(b0=-1.0), controller=Nussbaum(), x0=[1.0]),
     "monitoring switch (Ch. 6 baseline)": lambda: dict(plant=SwitchingDirection(b0=-1.0),
                                                        controller=MonitoringSwitch(), x0=[1.0]),
+    "RISE (Ch. 2)": lambda: dict(plant=DoubleIntegrator(b=2.0, c=0.5), controller=Rise(beta=(4.0,)), x0=[0.5, 0.0],
+                                 reference=RampSine(offset=(0.0,), amplitude=(1.0,), omega=(1.0,))),
+    "sliding mode (Ch. 2)": lambda: dict(plant=DoubleIntegrator(), controller=SlidingMode(k=2.0), x0=[1.0, 0.0]),
     "RISE (Ch. 4)": lambda: dict(plant=Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), controller=RiseQuadrotor(), x0=Q0,
                                  reference=quadrotor_trajectory()),
 }
