@@ -25,7 +25,7 @@ def _parse_set(items: list[str]) -> dict:
 def cmd_list(args) -> int:
     from .scenarios import registry
     for sc in registry.all_scenarios():
-        print(f"{sc.name:22s} ch{sc.chapter}  {sc.summary}")
+        print(f"{sc.name:28s} ch{sc.chapter}  {sc.summary}")
     return 0
 
 

@@ -38,4 +38,5 @@ def run(p: dict, seed: int) -> ScenarioOutput:
 
 
 SCENARIO = Scenario("quadrotor-srsmc-as-printed", 6, "SR-SMC quadrotor example with the printed parameters",
-                    "does not converge; (6.23) fails for roll and pitch (abs(G b M0) = 0.005 < lambda)", run)
+                    "does not converge; (6.23) fails for altitude, roll and pitch "
+                    "(roll: abs(G b M0) = 0.005 < lambda)", run)

@@ -49,4 +49,5 @@ def run(p: dict, seed: int) -> ScenarioOutput:
 
 
 SCENARIO = Scenario("quadrotor-srsmc", 6, "SR-SMC on the quadrotor with unknown, flipping control directions",
-                    "variant satisfying (6.23): all 16 sign patterns and mid-flight flips converge in ~20 s", run)
+                    "variant satisfying (6.23): all 16 sign patterns and mid-flight flips converge "
+                    "(23-26 s; ~20 s claimed)", run)
