@@ -24,23 +24,15 @@ from .base import Actuator
 @njit(cache=True)
 def act(u, p, v):
     fmin, fmax, kappa = p[0], p[1], p[2]
-    f = np.empty(4)
-    rotor_thrusts(u, kappa, f)
-    for i in range(4):
-        f[i] = min(fmax, max(fmin, f[i]))
-    v[0] = f[0] + f[1] + f[2] + f[3]
-    v[1] = f[3] - f[1]
-    v[2] = f[2] - f[0]
-    v[3] = kappa * (f[0] - f[1] + f[2] - f[3])
-
-
-@njit(inline="always", cache=True)
-def rotor_thrusts(u, kappa, f):
-    q, y = 0.25 * u[0], 0.25 * u[3] / kappa
-    f[0] = q - 0.5 * u[2] + y
-    f[1] = q - 0.5 * u[1] - y
-    f[2] = q + 0.5 * u[2] + y
-    f[3] = q + 0.5 * u[1] - y
+    q, y = 0.25 * u[0], 0.25 * u[3] / kappa       # rotor thrusts f = M^-1 u, each clipped (no allocation:
+    f0 = min(fmax, max(fmin, q - 0.5 * u[2] + y))  # this runs every period)
+    f1 = min(fmax, max(fmin, q - 0.5 * u[1] - y))
+    f2 = min(fmax, max(fmin, q + 0.5 * u[2] + y))
+    f3 = min(fmax, max(fmin, q + 0.5 * u[1] - y))
+    v[0] = f0 + f1 + f2 + f3
+    v[1] = f3 - f1
+    v[2] = f2 - f0
+    v[3] = kappa * (f0 - f1 + f2 - f3)
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,17 @@ def settling_time(t, y, tol: float, *, axis=None, target: float = 0.0):
     return np.where(nan, np.nan, res)
 
 
+def joint_settling_time(t, y, tol):
+    """First time after which every channel j of ``y`` (time on axis -2, channels on axis -1) stays
+    within its own absolute tolerance ``tol[j]`` until the end (NaN if never or if NaN)."""
+    tol = np.asarray(tol, dtype=float)
+    if np.any(tol <= 0):
+        from .._validate import fail
+        fail("tol", tol.tolist(), "must be > 0 for every channel", "give a positive tolerance per channel")
+    ne = np.max(np.abs(np.asarray(y, dtype=float)) / tol, axis=-1)
+    return settling_time(t, ne, 1.0, axis=-1)
+
+
 def rms(t, y, *, axis=None, t_start: float = -np.inf):
     """Root mean square over [t_start, end] (trapezoidal time average)."""
     y, ax = _axis(y, axis)

@@ -16,7 +16,7 @@ import numpy as np
 from .._validate import as_vector, positive_int
 from ..engine import simulate
 from ..engine.rng import derive_seeds
-from .metrics import settling_time
+from .metrics import joint_settling_time
 
 
 def run_chunked(plants, controller, x0, *, seed: int, reduce: Callable, chunk: int = 1000, **kw) -> dict:
@@ -47,9 +47,12 @@ def tracking_summary(tol, *, channels=None, u_channel: int = 0):
     def reduce(res):
         e = res.error()
         e = e[:, :, :tol.size] if channels is None else e[:, :, channels]
-        ne = np.max(np.abs(e) / tol, axis=2)
-        settle = settling_time(res.t, ne, 1.0)
-        settle = np.where(res.ok, settle, np.nan)
+        settle = np.where(res.ok, joint_settling_time(res.t, e, tol), np.nan)
         return {"status": res.status.copy(), "settle": settle, "peak_u": res.u_peak[:, u_channel].copy(),
-                "final_err": ne[:, -1].copy()}
+                "final_err": np.max(np.abs(e[:, -1]) / tol, axis=1)}
     return reduce
+
+
+def settled_by(summary: dict, deadline: float) -> np.ndarray:
+    """Per sample of a :func:`tracking_summary` result: ran without failure and settled by ``deadline``."""
+    return (summary["status"] == 0) & (summary["settle"] <= deadline)      # NaN settle compares False

@@ -12,6 +12,7 @@ naming the function and line, never silently wrong code.
 from __future__ import annotations
 
 import ast
+import functools
 import inspect
 import math
 import textwrap
@@ -31,6 +32,13 @@ class CodegenError(RobustCtlError):
 
 def _py(fn):
     return getattr(fn, "py_func", fn)
+
+
+@functools.lru_cache(maxsize=None)
+def _returns_value(py) -> bool:
+    """Whether the Python function ``py`` returns a value (parsed once per function)."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(py))).body[0]
+    return any(isinstance(n, ast.Return) and n.value is not None for n in ast.walk(tree))
 
 
 @dataclass
@@ -173,7 +181,7 @@ class _FuncBody:
             fn = self.callee(e)
             if fn in ("int",):
                 return INT
-            if fn in ("float",) or fn in MATH1 or fn == "math":
+            if fn == "float" or fn in MATH1:
                 return REAL
             if fn in ("abs", "min", "max"):
                 ks = [self.kind(a, soft) for a in e.args]
@@ -181,13 +189,9 @@ class _FuncBody:
             if fn in ("np.empty", "np.zeros", "reshape"):
                 return ARRAY
             if callable(fn):
-                return REAL if self._returns_value(fn) else None
+                return REAL if _returns_value(_py(fn)) else None
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
-
-    def _returns_value(self, fn):
-        tree = ast.parse(textwrap.dedent(inspect.getsource(_py(fn)))).body[0]
-        return any(isinstance(n, ast.Return) and n.value is not None for n in ast.walk(tree))
 
     def callee(self, call):
         f = call.func

@@ -66,7 +66,7 @@ class Controller(Component):
         """Controller state from the first measurement ``y`` (and reference ``r``)."""
         y = np.ascontiguousarray(y, dtype=float)
         r = np.zeros(0) if r is None else np.ascontiguousarray(r, dtype=float)
-        z = np.zeros(self.nz)
+        z = np.zeros(self._sizes()[1])
         type(self).init(float(t), y, r, self.packed(), z)
         return z
 

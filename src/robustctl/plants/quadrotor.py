@@ -49,6 +49,13 @@ def dynamics(x, u, d, p, o, dx):
         dx[4 + j] = drift(x, g0, Jx, Jy, Jz, j) + gain(x, m, Jx, Jy, Jz, l, j) * (p[o + j] * u[j]) + d[j]
 
 
+def _on_rows(fn, q, qd, *params) -> np.ndarray:
+    """Channel function ``fn(x, *params, j)`` (the ones the kernels use) on rows of (q, qd), (..., 4)."""
+    x = np.concatenate(np.broadcast_arrays(np.asarray(q, float), np.asarray(qd, float)), -1)
+    f = np.array([[fn(xi, *params, j) for j in range(4)] for xi in x.reshape(-1, 8)])
+    return f.reshape(x.shape[:-1] + (4,))
+
+
 @njit(cache=True)
 def deriv(t, x, u, d, p, dx):
     dynamics(x, u, d, p, 6, dx)
@@ -89,18 +96,13 @@ class Quadrotor(Plant):
 
     def drift(self, q, qd) -> np.ndarray:
         """f(x, xdot) of (4.1)-(4.4) on rows of configurations ``q`` and rates ``qd`` (..., 4)."""
-        x = np.concatenate(np.broadcast_arrays(np.asarray(q, float), np.asarray(qd, float)), -1)
-        flat = x.reshape(-1, 8)
         p = self.params
-        f = np.array([[drift(xi, p.g0, p.Jx, p.Jy, p.Jz, j) for j in range(4)] for xi in flat])
-        return f.reshape(x.shape[:-1] + (4,))
+        return _on_rows(drift, q, qd, p.g0, p.Jx, p.Jy, p.Jz)
 
     def input_gain(self, q, t=None) -> np.ndarray:
         """True diagonal input gain g_o(x) Dg on rows of configurations ``q`` (..., 4) (at times ``t``)."""
-        q = np.asarray(q, float)
         p = self.params
-        go = np.stack([np.cos(q[..., 2]) * np.cos(q[..., 1]) / p.m] + [np.full(q.shape[:-1], p.l / J)
-                                                                          for J in (p.Jx, p.Jy, p.Jz)], -1)
+        go = _on_rows(gain, q, np.zeros_like(np.asarray(q, float)), p.m, p.Jx, p.Jy, p.Jz, p.l)
         return go * (self.b_at(t) if t is not None else np.asarray(self.b, float))
 
     def b_at(self, t) -> np.ndarray:

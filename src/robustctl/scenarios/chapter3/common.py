@@ -29,6 +29,7 @@ def converged(res, tol, window: float) -> np.ndarray:
 
 
 CONVERGED, RETURNING, FAILED = 2, 1, 0
+OUTCOMES = ("failed", "returning", "converged")      # names of the codes above
 
 
 def classify(res, tol, window: float, k2: float) -> np.ndarray:
@@ -42,3 +43,16 @@ def classify(res, tol, window: float, k2: float) -> np.ndarray:
     sigma = np.max(np.abs(x[:, :, 1] + k2 * np.tanh(x[:, :, 0])), axis=1)
     out = np.where(res.ok & pend & (sigma <= tol[1]), RETURNING, FAILED)
     return np.where(converged(res, tol, window), CONVERGED, out)
+
+
+def run_summary(res, p: dict) -> dict:
+    """The metrics the single-run studies share, for sample 0: outcome (:func:`classify`), settling
+    time of every state to ``conv_tol`` (converged runs only), chattering of u over the last 10 s
+    above ``chatter_hz``, and peak abs(u)."""
+    from ...analysis.metrics import chattering, joint_settling_time
+    cls = int(classify(res, p["conv_tol"], p["window"], p["k2"])[0])
+    return {"outcome": OUTCOMES[cls],
+            "settle": float(joint_settling_time(res.t, res.x[0], p["conv_tol"])) if cls == CONVERGED else float("nan"),
+            "chattering_u": float(chattering(res.t, res.u[0, :, 0], cutoff_hz=p["chatter_hz"],
+                                             t_start=p["t_final"] - 10.0)),
+            "max_abs_u": float(res.u_peak[0, 0])}

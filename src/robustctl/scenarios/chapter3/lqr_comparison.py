@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from ...analysis.lti import lqr_gain
-from ...analysis.metrics import chattering, settling_time
 from ...controllers.state_feedback import StateFeedback
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
 from ..base import Claim, Scenario, ScenarioOutput
 from ..plotting import stacked
-from .common import CONVERGED, classify, law, x0
+from .common import law, run_summary, x0
 from .roa import grid_study, map_figure, table
 
 
@@ -24,13 +23,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     for name, c in laws.items():
         res = simulate(plant, c, x0(p), t_final=p["t_final"], Ts=p["Ts"], seed=seed)
         runs[name] = res
-        ne = np.max(np.abs(res.x[0]) / np.asarray(p["conv_tol"]), axis=1)
-        cls = int(classify(res, p["conv_tol"], p["window"], p["k2"])[0])
-        m[name] = {"outcome": ("failed", "returning", "converged")[cls],
-                   "settle": float(settling_time(res.t, ne, 1.0)) if cls == CONVERGED else float("nan"),
-                   "max_abs_u": float(res.u_peak[0, 0]), "min_z": float(res.x[0, :, 0].min()),
-                   "chattering_u": float(chattering(res.t, res.u[0, :, 0], cutoff_hz=p["chatter_hz"],
-                                                    t_start=p["t_final"] - 10.0))}
+        m[name] = {**run_summary(res, p), "min_z": float(res.x[0, :, 0].min())}
     maps = {name: grid_study(p, c, seed) for name, c in laws.items()}
     for name, mp in maps.items():
         m[name]["roa_converged_fraction"] = [float(x["ok"].mean()) for x in mp]

@@ -16,7 +16,7 @@ from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
 from ..base import Claim, Scenario, ScenarioOutput
 from ..plotting import plt
-from .common import CONVERGED, FAILED, RETURNING, classify, law, x0
+from .common import CONVERGED, FAILED, OUTCOMES, RETURNING, classify, law, x0
 
 SLICES = (("theta0 [deg]", "thetadot0 [deg/s]", 2, 3), ("z0 [m]", "zdot0 [m/s]", 0, 1))
 
@@ -72,7 +72,7 @@ def table(maps_by_law: dict) -> pd.DataFrame:
             rows.append(pd.DataFrame({"law": name, "slice": ("angles", "cart")[which], "z0": mp["X"][:, 0],
                                       "zdot0": mp["X"][:, 1], "theta0": mp["X"][:, 2], "thetadot0": mp["X"][:, 3],
                                       "status": mp["status"], "peak_u": mp["peak_u"],
-                                      "outcome": np.array(["failed", "returning", "converged"])[mp["class"].ravel()]}))
+                                      "outcome": np.array(OUTCOMES)[mp["class"].ravel()]}))
     return pd.concat(rows, ignore_index=True)
 
 

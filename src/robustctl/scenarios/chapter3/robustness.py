@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ...analysis.metrics import settling_time
+from ...analysis.metrics import joint_settling_time
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
 from ..base import Claim, Scenario, ScenarioOutput
@@ -23,9 +23,8 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         res = simulate(plants, law({**p, "M1": M1}), x0(p), t_final=p["t_final"], Ts=p["Ts"],
                        record_every=p["record_every"], seed=seed)
         cls = classify(res, p["conv_tol"], p["window"], p["k2"])
-        ne = np.max(np.abs(res.x) / np.asarray(p["conv_tol"]), axis=2)
         ok = cls == CONVERGED
-        settle = np.where(ok, settling_time(res.t, ne, 1.0), np.nan)
+        settle = np.where(ok, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
         out[M1] = (cls, settle)
         m[f"M1={M1:g}"] = {"success_rate": float(ok.mean()), "failed": float(np.mean(cls == FAILED)),
                            "settle_median": float(np.nanmedian(settle)) if ok.any() else float("nan"),

@@ -5,12 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ...analysis.metrics import chattering, settling_time
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
 from ..base import Claim, Scenario, ScenarioOutput
 from ..plotting import plt, stacked
-from .common import CONVERGED, classify, law, x0
+from .common import law, run_summary, x0
 
 
 def run(p: dict, seed: int) -> ScenarioOutput:
@@ -20,15 +19,10 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         sub = max(1, int(round(Ts / p["max_step"])))
         res = simulate(plant, ctrl, x0(p), t_final=p["t_final"], Ts=Ts, substeps=sub, seed=seed)
         runs[Ts] = res
-        cls = int(classify(res, p["conv_tol"], p["window"], p["k2"])[0])
-        ne = np.max(np.abs(res.x[0]) / np.asarray(p["conv_tol"]), axis=1)
-        rows.append({"Ts": Ts, "rate_hz": 1.0 / Ts, "outcome": ("failed", "returning", "converged")[cls],
-                     "settle": float(settling_time(res.t, ne, 1.0)) if cls == CONVERGED else float("nan"),
-                     "chattering_u": float(chattering(res.t, res.u[0, :, 0], cutoff_hz=p["chatter_hz"],
-                                                      t_start=p["t_final"] - 10.0)),
-                     "max_abs_theta_late": float(np.max(np.abs(res.x[0, res.t >= p["t_final"] - 10.0, 2]))),
-                     "s_band_late": float(np.max(np.abs(ctrl.s(res.x[0, res.t >= p["t_final"] - 10.0])))),
-                     "max_abs_u": float(res.u_peak[0, 0])})
+        late = res.t >= p["t_final"] - 10.0
+        rows.append({"Ts": Ts, "rate_hz": 1.0 / Ts, **run_summary(res, p),
+                     "max_abs_theta_late": float(np.max(np.abs(res.x[0, late, 2]))),
+                     "s_band_late": float(np.max(np.abs(ctrl.s(res.x[0, late]))))})
     table = pd.DataFrame(rows)
     conv = table[table.outcome == "converged"]
     first_bad = table[table.outcome != "converged"].Ts.min()

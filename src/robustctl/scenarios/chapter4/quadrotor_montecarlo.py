@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ...analysis.metrics import chattering, max_increment
-from ...analysis.montecarlo import run_chunked, tracking_summary
+from ...analysis.montecarlo import run_chunked, settled_by, tracking_summary
 from ...disturbances import GaussianNoise
 from ...engine import simulate
 from ...plants.quadrotor import Quadrotor
@@ -46,7 +46,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     half = b.min(1) >= 0.5                                    # the dissertation's "up to 50 %"
     m, rows = {"n_samples": n, "b_min": p["b_min"], "tol": p["tol"], "min_b_bin_edges": edges.tolist()}, []
     for law, s in study.items():
-        ok = (s["status"] == 0) & np.isfinite(s["settle"]) & (s["settle"] <= p["t_final"] - p["hold"])
+        ok = settled_by(s, p["t_final"] - p["hold"])
         st = s["settle"][ok]
         m[law] = {"success_rate": float(ok.mean()), "success_rate_b_ge_0.5": float(ok[half].mean()),
                   "failed_numerically": int(np.sum(s["status"] != 0)),

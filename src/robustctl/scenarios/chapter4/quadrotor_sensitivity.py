@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from ...actuators import RotorMixer
-from ...analysis.montecarlo import run_chunked, tracking_summary
+from ...analysis.montecarlo import run_chunked, settled_by, tracking_summary
 from ...disturbances import GaussianNoise
 from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
@@ -29,7 +29,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     def study(reduce, **kw):
         s = run_chunked(plants, law, p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"], reference=ref,
                         noise=noise, t_final=p["t_final"], **kw)
-        ok = (s["status"] == 0) & (s["settle"] <= p["t_final"] - p["hold"])
+        ok = settled_by(s, p["t_final"] - p["hold"])
         return s, ok
 
     rows = []

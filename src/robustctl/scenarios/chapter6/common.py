@@ -48,12 +48,12 @@ def run_patterns(p: dict, seed: int, *, flips: bool):
     return pats, plants, res
 
 
-def settle_per_sample(res, tol, *, t_from: float = 0.0):
-    """Per sample: first time after ``t_from`` from which all four errors stay within tol (NaN: never)."""
-    from ...analysis.metrics import settling_time
-    keep = res.t >= t_from
-    ne = np.max(np.abs(res.error()[:, keep, :4]) / np.asarray(tol), axis=2)
-    return np.where(res.ok, settling_time(res.t[keep], ne, 1.0), np.nan)
+def settle_per_sample(res, tol, *, t_from: float = 0.0, t_to: float = np.inf):
+    """Per sample: first time in [t_from, t_to) from which all four errors stay within tol until
+    t_to (NaN: never, or the run failed)."""
+    from ...analysis.metrics import joint_settling_time
+    keep = (res.t >= t_from) & (res.t < t_to)
+    return np.where(res.ok, joint_settling_time(res.t[keep], res.error()[:, keep, :4], tol), np.nan)
 
 
 def condition_report(p, plant, res, i: int = 0):

@@ -36,8 +36,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                        divergence_limit=p["divergence_limit"])
         runs[name] = res
         st = settle_per_sample(res, p["tol"])
-        before = res.t < p["t_flip"]
-        st_b = settle_per_sample(_window(res, before), p["tol"])
+        st_b = settle_per_sample(res, p["tol"], t_to=p["t_flip"])
         rec = settle_per_sample(res, p["tol"], t_from=p["t_flip"]) - p["t_flip"]
         for k, s in enumerate(pats):
             e = res.error()[k, :, :4]
@@ -65,13 +64,6 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                         f"{p['t_flip']:g} s): SR-SMC vs baselines")
     return ScenarioOutput(metrics={"comparison": table.to_dict(orient="records")}, claims=claims,
                           figures={"quadrotor_baselines": fig}, tables={"comparison": table})
-
-
-def _window(res, keep):
-    """res restricted to the records where ``keep`` (for settling before the flip)."""
-    import dataclasses
-    return dataclasses.replace(res, t=res.t[keep], x=res.x[:, keep], u=res.u[:, keep], v=res.v[:, keep],
-                               r=res.r[:, keep], z=res.z[:, keep])
 
 
 SCENARIO = Scenario("quadrotor-srsmc-baselines", 6, "Quadrotor with flipping directions: SR-SMC vs Nussbaum vs monitoring",

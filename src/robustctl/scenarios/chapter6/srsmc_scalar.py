@@ -35,7 +35,7 @@ def laws(p):
             "monitoring switch": MonitoringSwitch(K=(mo["K"],), a=(mo["a"],), mu=(mo["mu"],))}
 
 
-def sliding_analysis(p, plant, res):
+def sliding_analysis(p, plant, law, res):
     """Reaching of a manifold sigma_tilde = k eps, then sigma_dot = -lambda sgn(sigma) (6.28)."""
     s = p["srsmc"]
     t, x = res.t, res.x[0, :, 0]
@@ -49,7 +49,7 @@ def sliding_analysis(p, plant, res):
     k = int(np.round(st[np.searchsorted(t, t_slide)] / s["eps"]))
     seg = (t >= t_slide) & (t <= t_zero - 0.1)
     rate = float(np.polyfit(t[seg], np.abs(x[seg]), 1)[0]) if seg.sum() > 10 else float("nan")
-    Gb, Gf = scalar_terms(res, plant, laws(p)["SR-SMC"])
+    Gb, Gf = scalar_terms(res, plant, law)
     chk = check_condition(t, Gb, Gf, [s["M0"]], [s["lam"]])
     ratio = sampling_check(np.max(np.abs(Gb)), s["M0"], p["Ts"], s["eps"], warn=True)
     return {"t_slide": t_slide, "manifold_k": k, "t_sigma_zero": t_zero, "sigma_rate": rate,
@@ -64,7 +64,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     m, rows = {}, []
     for pn in P:
         res = runs[(pn, "SR-SMC")]
-        m[f"srsmc {pn}"] = sliding_analysis(p, P[pn], res)
+        m[f"srsmc {pn}"] = sliding_analysis(p, P[pn], L["SR-SMC"], res)
     flips = [0.0] + list(p["flip_times"])
     for (pn, ln), res in runs.items():
         t, x, u = res.t, res.x[0, :, 0], res.u[0, :, 0]
