@@ -1,4 +1,4 @@
-"""The ``robustctl`` command line: list, run, reproduce, codegen."""
+"""The ``robustctl`` command line: list, run, reproduce, sweep, codegen."""
 from __future__ import annotations
 
 import argparse
@@ -59,6 +59,46 @@ def cmd_reproduce(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_sweep(args) -> int:
+    from pathlib import Path
+
+    from .sweeps import load_sweep, run_sweep
+    spec = load_sweep(args.file)                        # every error here comes before anything is written
+    out = Path(args.out) if args.out else Path("results") / "sweeps" / Path(args.file).stem
+    where = f"on {args.scheduler}" if args.scheduler else "here"
+    print(f"sweep {spec.source}: {spec.scenario}, {spec.n_rows} samples in {spec.n_chunks} chunks of {spec.chunk}, "
+          f"{where} -> {out}", flush=True)
+    o = run_sweep(spec, out, scheduler=args.scheduler, progress=not args.no_progress)
+    if o.interrupted:
+        done = len(o.store.done())
+        print(f"interrupted: {done} of {spec.n_chunks} chunks are stored in {out}; rerun the same command to "
+              "resume (no stored sample is recomputed)", file=sys.stderr)
+        return 130
+    counts = ", ".join(f"{k} {v}" for k, v in o.store.manifest["status_counts"].items())
+    print(f"done in {o.wall_s:.1f} s ({o.computed} chunks computed, {o.kept} kept from earlier runs): "
+          f"{len(o.table)} rows, status: {counts}")
+    print(summarize(o.table, spec).to_string())
+    print(f"table: {out / 'samples.parquet'}   manifest: {out / 'manifest.json'}")
+    return 0
+
+
+def summarize(table, spec):
+    """Per grid point: rows, share ok, mean of boolean metrics, median of numeric ones."""
+    import pandas as pd
+    keys = list(spec.grid) or None
+    cols = {}
+    for name, col in table.items():
+        if name in ("sample", "point", "draw", "seed", "status", "error", *spec.grid, *spec.random):
+            continue
+        if col.dtype == bool:
+            cols[f"{name} (share)"] = (name, "mean")
+        elif pd.api.types.is_numeric_dtype(col):
+            cols[f"{name} (median)"] = (name, "median")
+    t = table.assign(ok=table["status"] == "ok")
+    agg = {"rows": ("sample", "size"), "ok (share)": ("ok", "mean"), **cols}
+    return t.groupby(keys).agg(**agg) if keys else t.agg(**{k: v for k, v in agg.items()}).T
+
+
 def cmd_codegen(args) -> int:
     import os
     import tempfile
@@ -96,6 +136,16 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="results", help="output folder (default: results)")
     rp.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     rp.set_defaults(fn=cmd_reproduce)
+    sw = sub.add_parser("sweep", help="run a sweep file (TOML) in chunks, here or on a Dask cluster",
+                        description="Run the samples of a sweep file through the batch engine in chunks; write a "
+                                    "Parquet table (one row per sample) and a manifest. Rerunning the same command "
+                                    "resumes an interrupted sweep without recomputing a stored chunk.")
+    sw.add_argument("file", help="sweep file (see sweeps/*.toml)")
+    sw.add_argument("--out", help="result folder (default: results/sweeps/<file name>)")
+    sw.add_argument("--scheduler", metavar="ADDRESS",
+                    help="address of a running Dask distributed scheduler (tcp://host:8786); default: run here")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.set_defaults(fn=cmd_sweep)
     from .codegen.targets import TARGETS
     cg = sub.add_parser("codegen", help="write C99 init/step code for a chapter's law",
                         description="Generate a self-contained C99 header and source (no dynamic memory, only "

@@ -53,6 +53,8 @@ class Scenario:
     #: overrides that shrink a large study for the test suite (same code path, fewer samples);
     #: ``robustctl reproduce`` and ``run`` use the full defaults
     quick: dict = field(default_factory=dict)
+    #: how ``robustctl sweep`` runs one batch of this scenario's samples (None: not sweepable)
+    sweep: "SweepTarget | None" = None
 
     def defaults(self) -> dict:
         text = resources.files("robustctl.scenarios").joinpath("params", f"{self.name}.toml").read_text()
@@ -77,6 +79,27 @@ class Scenario:
 
     def run(self, overrides: dict | None = None, seed: int = 0) -> ScenarioOutput:
         return self.run_fn(self.resolve(overrides), int(seed))
+
+
+@dataclass(frozen=True)
+class SweepTarget:
+    """What a sweep may vary in a scenario and how one batch of samples is evaluated.
+
+    ``variables`` maps each per-sample variable the scenario understands to its default
+    (a callable of the resolved parameters); those in ``batch`` may differ within one kernel
+    call (plant parameters), the others are constant per call (the runner groups rows by them,
+    as it does for varied scenario parameters). ``evaluate(params, values, seeds)`` gets the
+    resolved scenario parameters, one array per variable and the per-sample seeds, and returns
+    ``(metrics, result)``: one array per name in ``metrics`` (``status`` holds engine
+    :class:`~robustctl.engine.result.Status` codes) and the :class:`SimResult` (for decimated
+    trajectories).
+    """
+
+    variables: dict[str, Callable[[dict], Any]]
+    batch: frozenset
+    metrics: tuple[str, ...]
+    evaluate: Callable
+    descriptions: dict[str, str] = field(default_factory=dict)
 
 
 def _coerce(key, default, value):

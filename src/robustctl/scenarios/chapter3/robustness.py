@@ -8,9 +8,9 @@ import pandas as pd
 from ...analysis.metrics import joint_settling_time
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
-from .common import CONVERGED, FAILED, classify, law, x0
+from .common import CONVERGED, FAILED, OUTCOMES, classify, law, x0
 
 
 def run(p: dict, seed: int) -> ScenarioOutput:
@@ -58,6 +58,27 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                           tables={"samples": pd.concat(rows, ignore_index=True)})
 
 
+def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
+    """One batch of a sweep: the law with this study's M1, k, ... (scenario parameters) on plants
+    whose M, m, l are the nominal ones times ``M_factor``, ``m_factor``, ``l_factor``."""
+    nominal = CartPoleParams(**p["nominal"])
+    f = np.column_stack([np.asarray(values[k], dtype=float) for k in ("M_factor", "m_factor", "l_factor")])
+    res = simulate([CartPole(nominal.scaled(*row)) for row in f], law(p), x0(p), t_final=p["t_final"], Ts=p["Ts"],
+                   record_every=p["record_every"], seeds=seeds)
+    cls = classify(res, p["conv_tol"], p["window"], p["k2"])
+    settle = np.where(cls == CONVERGED, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
+    return {"status": res.status, "t_fail": res.t_fail, "outcome": np.asarray(OUTCOMES)[cls], "settle": settle,
+            "peak_u": res.u_peak[:, 0], "converged": cls == CONVERGED}, res
+
+
+SWEEP = SweepTarget(
+    variables={k: (lambda p: 1.0) for k in ("M_factor", "m_factor", "l_factor")},
+    batch=frozenset({"M_factor", "m_factor", "l_factor"}),
+    metrics=("status", "t_fail", "outcome", "settle", "peak_u", "converged"), evaluate=sweep_evaluate,
+    descriptions={"M_factor": "true cart mass / nominal", "m_factor": "true pole mass / nominal",
+                  "l_factor": "true pole length / nominal", "outcome": "failed, returning or converged",
+                  "settle": "s, every state within conv_tol for good (converged runs)", "peak_u": "N, max abs u"})
+
 SCENARIO = Scenario("cartpole-robustness", 3, "Cart-pole sequential SMC: Monte Carlo over M, m, l (+-30 %)",
                     "nominal design on perturbed true plants: success rate and settling times", run,
-                    quick={"n_samples": 60})
+                    quick={"n_samples": 60}, sweep=SWEEP)

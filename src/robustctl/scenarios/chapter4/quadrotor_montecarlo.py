@@ -13,7 +13,7 @@ from ...disturbances import GaussianNoise
 from ...engine import simulate
 from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
 from .laws import LABELS, build
 
@@ -131,6 +131,33 @@ def figures(p, b, study, m):
     return {"montecarlo_distributions": fig1, "montecarlo_failure_region": fig2}
 
 
+def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
+    """One batch of a sweep: law ``values["law"]`` (constant) on the plants b1..b4 (per sample),
+    with this study's noise, reference, horizon and success test; one noise seed per sample."""
+    laws = set(np.asarray(values["law"]).tolist())
+    if len(laws) != 1:
+        raise ValueError(f"one law per batch, got {sorted(laws)}")
+    b = np.column_stack([np.asarray(values[f"b{i}"], dtype=float) for i in range(1, 5)])
+    ref = quadrotor_trajectory(math.radians(p["amplitude_deg"]))
+    res = simulate([Quadrotor(b=tuple(row)) for row in b], build(laws.pop(), p), p["x0"], t_final=p["t_final"],
+                   Ts=p["Ts"], reference=ref, noise=GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"]),
+                   record_every=p["record_every"], seeds=seeds)
+    s = tracking_summary(p["tol"], channels=slice(0, 4))(res)
+    return {"status": s["status"], "t_fail": res.t_fail, "settle": s["settle"], "peak_u1": s["peak_u"],
+            "final_err": s["final_err"], "success": settled_by(s, p["t_final"] - p["hold"])}, res
+
+
+SWEEP = SweepTarget(
+    variables={"law": lambda p: "rise", **{f"b{i}": (lambda p, i=i: p["b_nominal"][i - 1]) for i in range(1, 5)}},
+    batch=frozenset({"b1", "b2", "b3", "b4"}),
+    metrics=("status", "t_fail", "settle", "peak_u1", "final_err", "success"),
+    evaluate=sweep_evaluate,
+    descriptions={"law": "one of " + ", ".join(LABELS), "b1": "true thrust gain (default b_nominal[0])",
+                  "b2": "true roll gain", "b3": "true pitch gain", "b4": "true yaw gain",
+                  "settle": "s, every channel within tol for good (NaN: never)",
+                  "success": f"settled by t_final - hold, no failure", "peak_u1": "N, max abs thrust command",
+                  "final_err": "max_j abs(e_j)/tol_j at t_final", "t_fail": "s, time of a numerical failure"})
+
 SCENARIO = Scenario("quadrotor-montecarlo", 4, "Monte Carlo over Dg: RISE vs PID vs sign / boundary-layer SMC",
                     "10,000 samples of b_i in (0, 1] with noise; success, settling, peak thrust, failure region",
-                    run, quick={"n_samples": 200, "chunk": 100})
+                    run, quick={"n_samples": 200, "chunk": 100}, sweep=SWEEP)

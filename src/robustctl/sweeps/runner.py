@@ -1,0 +1,158 @@
+"""Running a sweep's chunks: here (each chunk one batch-engine call on every core) or on Dask.
+
+:func:`evaluate_chunk` is the unit of work, a pure function of the sweep and the chunk's rows:
+the same rows give the same table whether it runs here, on a Dask worker, or again after a
+worker died (Dask reschedules the chunk of a lost worker; nothing else is recomputed).
+:func:`run_sweep` skips the chunks the store already has, shows a progress bar, writes each
+chunk as it completes, and on Ctrl-C keeps every finished chunk and returns.
+"""
+from __future__ import annotations
+
+import json
+import socket
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..engine.result import Status
+from .spec import SweepSpec, parse_sweep
+from .store import SweepStore
+
+ERROR = "error"
+
+
+@dataclass
+class SweepOutcome:
+    store: SweepStore
+    table: pd.DataFrame | None       # the assembled table when complete
+    computed: int                    # chunks computed in this run
+    kept: int                        # chunks found done and skipped
+    interrupted: bool
+    wall_s: float
+
+    @property
+    def complete(self) -> bool:
+        return self.table is not None
+
+
+def _scalar(v):
+    if isinstance(v, str) and v[:1] in "[{":
+        return json.loads(v)                     # a grid value that is a whole vector
+    return v.item() if isinstance(v, np.generic) else v
+
+
+def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame | None, dict]:
+    """The metrics of ``rows`` (a slice of :meth:`SweepSpec.design`), their kept trajectories,
+    and timing info. A group that raises (bad parameter value, singular matrix) gets status
+    ``error`` and the message in ``error``; it never fails the chunk."""
+    t0 = time.perf_counter()
+    spec = spec if isinstance(spec, SweepSpec) else parse_sweep(spec)
+    sc = spec.target()
+    target = sc.sweep
+    varied = [c for c in (*spec.grid, *spec.random)]
+    by = [c for c in varied if c not in target.batch]
+    groups = rows.groupby(by, sort=False, dropna=False) if by else [((), rows)]
+    parts, trajs = [], []
+    for _, g in groups:
+        part = pd.DataFrame(index=g.index)
+        part["status"], part["error"] = ERROR, ""
+        try:
+            first = g.iloc[0]
+            over = {c: _scalar(first[c]) for c in by if c not in target.variables}
+            p = sc.resolve({**spec.set, **over})
+            n = len(g)
+            values = {name: np.full(n, default(p), dtype=object) for name, default in target.variables.items()}
+            for c in varied:
+                if c in target.variables:
+                    values[c] = g[c].to_numpy()
+            metrics, res = target.evaluate(p, values, g["seed"].to_numpy(dtype=np.uint64))
+            for name in spec.metrics:
+                col = np.asarray(metrics[name])
+                part[name] = [Status(int(s)).name.lower() for s in col] if name == "status" else col
+            if "status" not in spec.metrics:
+                part["status"] = [Status(int(s)).name.lower() for s in metrics["status"]]
+            if spec.trajectories:
+                trajs.append(_trajectories(res, g["sample"].to_numpy(), spec.trajectories))
+        except Exception as e:                    # reported per row, never a crash of the batch
+            part["status"], part["error"] = ERROR, f"{type(e).__name__}: {e}"
+        parts.append(part)
+    out = pd.concat(parts).reindex(rows.index)
+    table = pd.concat([rows, out], axis=1)
+    table = table[[*rows.columns, "status", "error", *[m for m in spec.metrics if m != "status"]]]
+    traj = pd.concat(trajs, ignore_index=True) if trajs else None
+    info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname()}
+    return table.reset_index(drop=True), traj, info
+
+
+def _trajectories(res, samples: np.ndarray, opt: dict) -> pd.DataFrame:
+    keep = np.flatnonzero(samples % opt["every"] == 0)
+    stride = max(1, int(round(opt["dt"] / res.dt)))
+    frames = []
+    for i in keep:
+        df = res.sample(int(i)).to_dataframe().iloc[::stride]
+        df["sample"] = int(samples[i])
+        frames.append(df)
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"sample": []})
+
+
+def run_sweep(spec: SweepSpec, out, *, scheduler: str | None = None, progress: bool = True,
+              on_chunk=None) -> SweepOutcome:
+    """Run every chunk ``out`` does not hold yet, then assemble the table.
+
+    ``scheduler``: address of a running Dask distributed scheduler (``tcp://host:8786``); ``None``
+    runs here. ``on_chunk(k)`` is called after chunk ``k`` is stored (progress hooks, tests).
+    Ctrl-C (KeyboardInterrupt) stops after keeping every stored chunk: the outcome says
+    ``interrupted`` and rerunning resumes.
+    """
+    from tqdm.auto import tqdm
+
+    store = SweepStore(out, spec)
+    done = store.done()
+    pending = [k for k in range(spec.n_chunks) if k not in done]
+    design = spec.design()
+    t0 = time.perf_counter()
+    store.begin_run(scheduler or "local", len(done))
+    bar = tqdm(total=spec.n_rows, initial=sum(np.diff(spec.chunk_range(k))[0] for k in done), unit="sample",
+               desc=spec.scenario, disable=not progress, mininterval=1.0, smoothing=0.1, dynamic_ncols=True)
+    computed, interrupted = 0, False
+
+    def stored(k, result):
+        nonlocal computed
+        rows, traj, info = result
+        store.write_chunk(k, rows, traj, info)
+        computed += 1
+        bar.update(len(rows))
+        if on_chunk is not None:
+            on_chunk(k)
+
+    chunks = {k: design.iloc[slice(*spec.chunk_range(k))] for k in pending}
+    try:
+        if scheduler is None:
+            for k in pending:
+                stored(k, evaluate_chunk(spec, chunks[k]))
+        else:
+            _run_dask(spec, chunks, scheduler, stored)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+        store.end_run("interrupted" if interrupted else "complete", computed)
+    table = None if interrupted else store.assemble()
+    return SweepOutcome(store, table, computed, len(done), interrupted, time.perf_counter() - t0)
+
+
+def _run_dask(spec, chunks: dict, address: str, stored) -> None:
+    from distributed import Client, as_completed
+
+    with Client(address, set_as_default=False) as client:
+        payload = client.scatter(spec.as_dict(), broadcast=True)
+        futures = {client.submit(evaluate_chunk, payload, rows, key=f"robustctl-{spec.digest}-chunk-{k:05d}",
+                                 retries=2, pure=False): k for k, rows in chunks.items()}
+        try:
+            for fut in as_completed(futures, loop=client.loop):
+                stored(futures[fut], fut.result())
+        except BaseException:
+            client.cancel(list(futures))
+            raise

@@ -1,0 +1,267 @@
+"""A sweep as data: a TOML file naming a scenario, what to vary, how many samples, what to keep.
+
+::
+
+    scenario = "quadrotor-montecarlo"
+    samples = 100000          # random draws (per grid point)
+    seed = 2013               # root of every seed: per-sample noise seeds and distribution seeds
+    chunk = 1000              # samples per task (one kernel call); never changes a result
+    metrics = ["status", "settle", "success"]     # default: every metric the scenario offers
+
+    [set]                     # fixed overrides of the scenario's parameters, as `--set`
+    t_final = 30.0
+
+    [grid]                    # Cartesian product; every point gets the same `samples` draws
+    law = ["rise", "pid"]
+
+    [random.b1]               # one table per random variable
+    dist = "uniform"          # uniform(low, high) | normal(mean, std) | loguniform(low, high) | choice(values)
+    low = 0.0
+    high = 1.0
+    # seed = 7                # default: derived from `seed` and the variable's name (recorded)
+
+    [trajectories]            # optional decimated trajectories of some samples
+    every = 1000              # samples 0, 1000, 2000, ...
+    dt = 0.1                  # s between kept records
+
+A variable is either one the scenario's :class:`~robustctl.scenarios.base.SweepTarget` names
+(plant parameters such as ``b1``, which vary within one kernel call) or any scenario
+parameter by its dotted key (``rise.beta``, ``Ts``), constant within a call. Draw ``d`` of
+every grid point uses the same random values and the same noise seed (common random numbers:
+grid points are compared on the same samples). Row ``i = point * samples + d``.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import tomllib
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._validate import choice, fail, positive, positive_int
+from ..engine.rng import derive_seeds
+from ..errors import ParameterError
+
+KEYS = ("scenario", "samples", "seed", "chunk", "metrics", "set", "grid", "random", "trajectories")
+DISTS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "loguniform": ("low", "high"),
+         "choice": ("values",)}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep. Build with :func:`load_sweep` (a file) or :func:`parse_sweep` (a dict)."""
+
+    scenario: str
+    samples: int
+    seed: int
+    chunk: int
+    metrics: tuple
+    set: dict
+    grid: dict                       # name -> list of values (TOML order)
+    random: dict                     # name -> {"dist": ..., params..., "seed": int (effective)}
+    trajectories: dict | None        # {"every": int, "dt": float} or None
+    text: str = ""                   # the TOML it came from (recorded in the manifest)
+    source: str = ""
+
+    # -- derived ---------------------------------------------------------------------------
+    @property
+    def grid_points(self) -> list[dict]:
+        names = list(self.grid)
+        return [dict(zip(names, combo)) for combo in itertools.product(*(self.grid[k] for k in names))]
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.grid_points) * self.samples
+
+    @property
+    def n_chunks(self) -> int:
+        return -(-self.n_rows // self.chunk)
+
+    def chunk_range(self, k: int) -> tuple[int, int]:
+        return k * self.chunk, min(self.n_rows, (k + 1) * self.chunk)
+
+    def as_dict(self) -> dict:
+        """The canonical content (what the hash covers): everything that changes a row."""
+        return {"scenario": self.scenario, "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
+                "metrics": list(self.metrics), "set": self.set, "grid": self.grid, "random": self.random,
+                "trajectories": self.trajectories}
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def target(self):
+        from ..scenarios import registry
+        return registry.get(self.scenario)
+
+    def design(self) -> pd.DataFrame:
+        """Every row's inputs: ``sample``, ``point``, ``draw``, the varied variables, ``seed``."""
+        pts, n = self.grid_points, self.samples
+        cols = {"sample": np.arange(len(pts) * n, dtype=np.int64),
+                "point": np.repeat(np.arange(len(pts), dtype=np.int64), n),
+                "draw": np.tile(np.arange(n, dtype=np.int64), len(pts))}
+        for name in self.grid:
+            vals = [p[name] for p in pts]
+            cols[name] = _column([v for v in vals for _ in range(n)])
+        for name, r in self.random.items():
+            cols[name] = np.tile(draw(r, n), len(pts))
+        cols["seed"] = np.tile(derive_seeds(self.seed, n), len(pts))
+        return pd.DataFrame(cols)
+
+
+def _column(values):
+    if all(isinstance(v, (list, dict)) for v in values):
+        return pd.Series([json.dumps(v) for v in values], dtype=object)        # a whole vector per grid value
+    return np.asarray(values)
+
+
+def draw(r: dict, n: int) -> np.ndarray:
+    """``n`` values of random variable ``r`` from its own seed."""
+    rng = np.random.default_rng(int(r["seed"]))
+    if r["dist"] == "uniform":
+        return rng.uniform(r["low"], r["high"], n)
+    if r["dist"] == "normal":
+        return rng.normal(r["mean"], r["std"], n)
+    if r["dist"] == "loguniform":
+        return np.exp(rng.uniform(np.log(r["low"]), np.log(r["high"]), n))
+    return np.asarray(r["values"])[rng.integers(0, len(r["values"]), n)]
+
+
+def default_seed(root: int, name: str) -> int:
+    """Seed of a random variable that names none: from the sweep's seed and the variable's name."""
+    return int(np.random.SeedSequence([int(root), zlib.crc32(name.encode())]).generate_state(1, np.uint64)[0] >> 1)
+
+
+def load_sweep(path) -> SweepSpec:
+    """Read and validate a sweep file; every error names the key, the value and the fix."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"sweep file {str(path)!r} does not exist. Fix: give the path of a .toml sweep file")
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError(f"sweep file {str(path)!r} is not valid TOML: {e}. Fix: correct the syntax") from None
+    return parse_sweep(data, text=text, source=str(path))
+
+
+def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
+    for k in data:
+        choice("sweep key", k, KEYS)
+    for k in ("scenario", "samples"):
+        if k not in data:
+            raise ParameterError(f"sweep: `{k}` is missing. Fix: add e.g. "
+                                 + ('scenario = "quadrotor-montecarlo"' if k == "scenario" else "samples = 1000"))
+    from ..scenarios import registry
+    sc = registry.get(data["scenario"])
+    target = sc.sweep
+    if target is None:
+        sweepable = [s.name for s in registry.all_scenarios() if s.sweep is not None]
+        raise ParameterError(f"sweep: `scenario` = {sc.name!r} has no sweep target. "
+                             f"Fix: use one of {', '.join(sweepable)}")
+    samples = positive_int("samples", data["samples"])
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        fail("seed", seed, "is not a non-negative integer", "give e.g. seed = 2013")
+    chunk = positive_int("chunk", data.get("chunk", 1000))
+    metrics = data.get("metrics", list(target.metrics))
+    if not isinstance(metrics, list) or not metrics:
+        fail("metrics", metrics, "is not a non-empty list", f"list some of {', '.join(target.metrics)}")
+    for m in metrics:
+        choice("metric", m, target.metrics)
+    fixed = _table(data, "set")
+    sc.resolve(fixed)                                              # unknown keys / types fail here
+    params = sc.defaults()
+    grid = _table(data, "grid")
+    for name, vals in grid.items():
+        _variable(name, target, params, f"grid.{name}")
+        if not isinstance(vals, list) or not vals:
+            fail(f"grid.{name}", vals, "is not a non-empty list", f"give the values, e.g. {name} = [1.0, 2.0]")
+    for point in itertools.product(*[[(k, v) for v in vals] for k, vals in grid.items()]):
+        _check_point(sc, target, fixed, dict(point))
+    random = {}
+    for name, r in _table(data, "random").items():
+        where = f"random.{name}"
+        _variable(name, target, params, where)
+        if name in grid:
+            raise ParameterError(f"`{where}`: {name!r} is also in [grid]. Fix: vary it one way only")
+        if not isinstance(r, dict):
+            fail(where, r, "is not a table", 'write [random.NAME] with dist = "uniform", low = 0.0, high = 1.0')
+        dist = choice(f"{where}.dist", r.get("dist", "<missing>"), list(DISTS))
+        for k in r:
+            choice(f"{where} key", k, ("dist", "seed") + DISTS[dist])
+        for k in DISTS[dist]:
+            if k not in r:
+                raise ParameterError(f"`{where}`: {dist} needs `{k}`. Fix: add {k} = ...")
+        out = {"dist": dist}
+        if dist == "choice":
+            if not isinstance(r["values"], list) or not r["values"]:
+                fail(f"{where}.values", r["values"], "is not a non-empty list", "list the values to choose from")
+            out["values"] = r["values"]
+        else:
+            a, b = (float(_number(f"{where}.{k}", r[k])) for k in DISTS[dist])
+            if dist == "normal":
+                positive(f"{where}.std", b)
+            elif not a < b:
+                fail(f"{where}.high", b, f"is not greater than low = {a}", "give low < high")
+            if dist == "loguniform":
+                positive(f"{where}.low", a)
+            out.update(dict(zip(DISTS[dist], (a, b))))
+        s = r.get("seed", default_seed(seed, name))
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            fail(f"{where}.seed", s, "is not a non-negative integer", "give an integer >= 0 or leave it out")
+        out["seed"] = int(s)
+        random[name] = out
+    traj = data.get("trajectories")
+    if traj is not None:
+        if not isinstance(traj, dict):
+            fail("trajectories", traj, "is not a table", "write [trajectories] with every = 1000, dt = 0.1")
+        for k in traj:
+            choice("trajectories key", k, ("every", "dt"))
+        traj = {"every": positive_int("trajectories.every", traj.get("every", 1)),
+                "dt": float(positive("trajectories.dt", _number("trajectories.dt", traj.get("dt", 0.1))))}
+    return SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source)
+
+
+def _table(data, key) -> dict:
+    t = data.get(key, {})
+    if not isinstance(t, dict):
+        fail(key, t, "is not a table", f"write a TOML table [{key}]")
+    return t
+
+
+def _number(where, v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        fail(where, v, "is not a number", "give a number")
+    return v
+
+
+def _variable(name, target, params, where):
+    """``name`` is a target variable or an existing scenario parameter (dotted key)."""
+    if name in target.variables:
+        return
+    node = params
+    for part in name.split("."):
+        if not isinstance(node, dict) or part not in node:
+            valid = list(target.variables) + _keys(params)
+            raise ParameterError(f"`{where}`: {name!r} is neither a sweep variable of this scenario nor one of its "
+                                 f"parameters. Fix: use one of {', '.join(valid)}")
+        node = node[part]
+
+
+def _keys(params, prefix=""):
+    out = []
+    for k, v in params.items():
+        out += _keys(v, f"{prefix}{k}.") if isinstance(v, dict) else [prefix + k]
+    return out
+
+
+def _check_point(sc, target, fixed, point):
+    """A grid point's scenario parameters resolve (types match the defaults)."""
+    over = {k: v for k, v in point.items() if k not in target.variables}
+    sc.resolve({**fixed, **over})
