@@ -7,14 +7,12 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from robustctl.cli import main
-from robustctl.engine import simulate
 from robustctl.errors import ParameterError
 from robustctl.sweeps import load_sweep, parse_sweep, run_sweep
 
@@ -245,3 +243,24 @@ high = 1.2
     assert t["status"].eq("ok").all() and set(t["outcome"]) <= {"failed", "returning", "converged"}
     assert t[t["M1"] == 2.0]["converged"].mean() >= t[t["M1"] == 0.1]["converged"].mean()
     assert t[t["M1"] == 2.0]["converged"].all()
+
+
+def test_a_worker_killed_mid_sweep_costs_only_its_chunk(reference, tmp_path):
+    """SIGKILL one of two workers after the first chunk (the other chunks in flight): Dask reruns the
+    lost chunk elsewhere; every chunk is stored once and the table is the local one."""
+    distributed = pytest.importorskip("distributed")
+    spec, table, _ = reference
+    spec10 = parse_sweep({**spec.as_dict(), "chunk": 10})
+    stored = []
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster, distributed.Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+
+        def kill_once(k):
+            stored.append(k)
+            if len(stored) == 1:
+                os.kill(pids[0], signal.SIGKILL)
+        o = run_sweep(spec10, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False,
+                      on_chunk=kill_once)
+    assert o.complete and sorted(stored) == list(range(spec10.n_chunks))
+    pd.testing.assert_frame_equal(o.table, table)

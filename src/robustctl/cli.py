@@ -1,4 +1,4 @@
-"""The ``robustctl`` command line: list, run, reproduce, sweep, codegen."""
+"""The ``robustctl`` command line: list, run, reproduce, report, sweep, codegen."""
 from __future__ import annotations
 
 import argparse
@@ -47,16 +47,33 @@ def cmd_run(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from .output import run_and_write
+    from .report import build_report
     from .scenarios import registry
+    chosen = [registry.get(n) for n in args.only] if args.only else registry.all_scenarios()
     failed = []
-    for sc in registry.all_scenarios():
-        path, summary = run_and_write(sc, {}, args.seed, args.out)
+    for sc in chosen:
+        path, summary = run_and_write(sc, dict(sc.quick) if args.quick else {}, args.seed, args.out)
         _report(path, summary)
         if not summary["passed"]:
             failed.append(sc.name)
-    print(f"reproduced {len(registry.names())} scenarios into {args.out}; "
+    report = build_report(args.out, order=[sc.name for sc in chosen],
+                          subtitle=" (quick: the test suite's smaller studies)" if args.quick else "")
+    print(f"reproduced {len(chosen)} scenarios into {args.out}; "
           + ("every claim holds" if not failed else f"claims fail in: {', '.join(failed)}"))
+    print(f"report: {report}")
     return 1 if failed else 0
+
+
+def cmd_report(args) -> int:
+    from pathlib import Path
+
+    from .report import build_report
+    from .scenarios import registry
+    if not list(Path(args.results).glob("*/summary.json")):
+        raise RobustCtlError(f"`{args.results}` holds no scenario results (no */summary.json). "
+                             "Fix: give the folder `robustctl reproduce --out` wrote")
+    print(f"report: {build_report(args.results, order=registry.names())}")
+    return 0
 
 
 def cmd_sweep(args) -> int:
@@ -100,11 +117,10 @@ def summarize(table, spec):
 
 
 def cmd_codegen(args) -> int:
-    import os
-    import tempfile
     from pathlib import Path
 
     from .codegen.c import generate
+    from .output import atomic_text
     from .codegen.targets import c_name, target
     ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
     base = c_name(args.name)
@@ -112,10 +128,7 @@ def cmd_codegen(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for fname, text in ((f"{base}.h", h), (f"{base}.c", c)):      # each file written whole, then renamed
-        fd, tmp = tempfile.mkstemp(dir=out, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, out / fname)
+        atomic_text(out / fname, text)
     print(f"wrote {out / (base + '.h')} and {out / (base + '.c')} ({args.precision}, Ts = {Ts:g} s, "
           f"{ctrl.nu} outputs, {ctrl.nz} states, {ny} measurements, {nr} references)")
     return 0
@@ -135,7 +148,13 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("reproduce", help="run every scenario and check the dissertation's claims")
     rp.add_argument("--out", default="results", help="output folder (default: results)")
     rp.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
+    rp.add_argument("--only", action="append", metavar="NAME", help="only this scenario (repeatable)")
+    rp.add_argument("--quick", action="store_true",
+                    help="each study with the test suite's smaller sample counts (same code; for a quick look)")
     rp.set_defaults(fn=cmd_reproduce)
+    rr = sub.add_parser("report", help="(re)build report/index.html from a results folder")
+    rr.add_argument("results", nargs="?", default="results", help="folder `reproduce` wrote (default: results)")
+    rr.set_defaults(fn=cmd_report)
     sw = sub.add_parser("sweep", help="run a sweep file (TOML) in chunks, here or on a Dask cluster",
                         description="Run the samples of a sweep file through the batch engine in chunks; write a "
                                     "Parquet table (one row per sample) and a manifest. Rerunning the same command "

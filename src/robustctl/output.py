@@ -32,6 +32,24 @@ def _jsonable(v):
     return v
 
 
+def atomic_write(path: Path, write) -> None:
+    """``write(tmp_path)`` then rename onto ``path``: readers see the old file or the whole new one."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o644)                 # mkstemp's 0600 would hide results from other users
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda p: p.write_text(text))
+
+
 def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLike) -> tuple[Path, dict]:
     """Run ``scenario`` and write its files to ``out_dir/scenario.name`` atomically."""
     from . import __version__

@@ -16,9 +16,7 @@ resumes where it stopped and never computes or writes a sample twice. The manife
 from __future__ import annotations
 
 import json
-import os
 import platform
-import tempfile
 import time
 from datetime import datetime, timezone
 from pathlib import Path
@@ -26,24 +24,13 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import ParameterError
+from ..output import atomic_text, atomic_write
 
 FORMAT = 1
 
 
 def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
-
-
-def _atomic_write(path: Path, write) -> None:
-    """``write(tmp_path)`` then rename onto ``path``: readers see the old file or the whole new one."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def versions() -> dict:
@@ -101,8 +88,8 @@ class SweepStore:
 
     def write_chunk(self, k: int, rows: pd.DataFrame, traj: pd.DataFrame | None, info: dict) -> None:
         if traj is not None:                           # trajectories first: the chunk file marks "done"
-            _atomic_write(self.traj_path(k), lambda p: traj.to_parquet(p, index=False))
-        _atomic_write(self.chunk_path(k), lambda p: rows.to_parquet(p, index=False))
+            atomic_write(self.traj_path(k), lambda p: traj.to_parquet(p, index=False))
+        atomic_write(self.chunk_path(k), lambda p: rows.to_parquet(p, index=False))
         self.manifest["chunks"][f"{k:05d}"] = {"rows": list(self.spec.chunk_range(k)), "finished": _now(),
                                                "run": len(self.manifest["runs"]) - 1, **info}
         self.save()
@@ -122,20 +109,20 @@ class SweepStore:
 
     def save(self) -> None:
         text = json.dumps(self.manifest, indent=2, default=str)
-        _atomic_write(self.manifest_path, lambda p: p.write_text(text))
+        atomic_text(self.manifest_path, text)
 
     # -- the table ---------------------------------------------------------------------------
     def assemble(self) -> pd.DataFrame:
         """Concatenate every chunk into ``samples.parquet`` (and ``trajectories.parquet``)."""
         table = pd.concat([pd.read_parquet(self.chunk_path(k)) for k in range(self.spec.n_chunks)],
                           ignore_index=True)
-        _atomic_write(self.root / "samples.parquet", lambda p: table.to_parquet(p, index=False))
+        atomic_write(self.root / "samples.parquet", lambda p: table.to_parquet(p, index=False))
         if self.spec.trajectories:
             parts = [pd.read_parquet(self.traj_path(k)) for k in range(self.spec.n_chunks)
                      if self.traj_path(k).exists()]
             if parts:
                 tr = pd.concat(parts, ignore_index=True)
-                _atomic_write(self.root / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
+                atomic_write(self.root / "trajectories.parquet", lambda p: tr.to_parquet(p, index=False))
         chunks = self.manifest["chunks"].values()
         self.manifest.update(complete=True, assembled=_now(),
                              status_counts={str(k): int(v) for k, v in table["status"].value_counts().items()},

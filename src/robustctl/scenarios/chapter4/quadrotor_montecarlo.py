@@ -155,7 +155,7 @@ SWEEP = SweepTarget(
     descriptions={"law": "one of " + ", ".join(LABELS), "b1": "true thrust gain (default b_nominal[0])",
                   "b2": "true roll gain", "b3": "true pitch gain", "b4": "true yaw gain",
                   "settle": "s, every channel within tol for good (NaN: never)",
-                  "success": f"settled by t_final - hold, no failure", "peak_u1": "N, max abs thrust command",
+                  "success": "settled by t_final - hold, no failure", "peak_u1": "N, max abs thrust command",
                   "final_err": "max_j abs(e_j)/tol_j at t_final", "t_fail": "s, time of a numerical failure"})
 
 SCENARIO = Scenario("quadrotor-montecarlo", 4, "Monte Carlo over Dg: RISE vs PID vs sign / boundary-layer SMC",
