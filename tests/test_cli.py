@@ -36,12 +36,15 @@ def test_bad_input_exit_2_and_no_output(tmp_path, capsys):
     assert "unstable" in capsys.readouterr().err
     assert main(["run", "rise", "--set", "beta=nan", "--out", str(tmp_path)]) == 2
     assert "NaN" in capsys.readouterr().err
+    assert main(["reproduce", "--only", "rise", "--only", "nope", "--out", str(tmp_path / "r")]) == 2
+    assert "valid:" in capsys.readouterr().err
     assert os.listdir(tmp_path) == []
 
 
 def test_help_everywhere(capsys):
     import pytest
-    for argv in (["--help"], ["run", "--help"], ["reproduce", "--help"], ["list", "--help"]):
+    for argv in (["--help"], ["run", "--help"], ["reproduce", "--help"], ["list", "--help"],
+                 ["sweep", "--help"], ["report", "--help"], ["codegen", "--help"]):
         with pytest.raises(SystemExit) as e:
             main(argv)
         assert e.value.code == 0

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -264,3 +265,12 @@ def test_a_worker_killed_mid_sweep_costs_only_its_chunk(reference, tmp_path):
                       on_chunk=kill_once)
     assert o.complete and sorted(stored) == list(range(spec10.n_chunks))
     pd.testing.assert_frame_equal(o.table, table)
+
+
+def test_shipped_sweep_files_are_valid():
+    root = Path(__file__).resolve().parents[1] / "sweeps"
+    specs = {p.stem: load_sweep(p) for p in sorted(root.glob("*.toml"))}
+    assert specs["quadrotor-montecarlo-100k"].n_rows == 100_000
+    assert specs["quadrotor-laws"].n_rows == 8000 and specs["cartpole-robustness"].n_rows == 2000
+    d = specs["quadrotor-montecarlo-100k"].design()
+    assert d["b1"].between(0.0, 1.0).all() and d["seed"].is_unique

@@ -79,7 +79,7 @@ def cmd_report(args) -> int:
 def cmd_sweep(args) -> int:
     from pathlib import Path
 
-    from .sweeps import load_sweep, run_sweep
+    from .sweeps import load_sweep, run_sweep, summarize
     spec = load_sweep(args.file)                        # every error here comes before anything is written
     out = Path(args.out) if args.out else Path("results") / "sweeps" / Path(args.file).stem
     where = f"on {args.scheduler}" if args.scheduler else "here"
@@ -97,23 +97,6 @@ def cmd_sweep(args) -> int:
     print(summarize(o.table, spec).to_string())
     print(f"table: {out / 'samples.parquet'}   manifest: {out / 'manifest.json'}")
     return 0
-
-
-def summarize(table, spec):
-    """Per grid point: rows, share ok, mean of boolean metrics, median of numeric ones."""
-    import pandas as pd
-    keys = list(spec.grid) or None
-    cols = {}
-    for name, col in table.items():
-        if name in ("sample", "point", "draw", "seed", "status", "error", *spec.grid, *spec.random):
-            continue
-        if col.dtype == bool:
-            cols[f"{name} (share)"] = (name, "mean")
-        elif pd.api.types.is_numeric_dtype(col):
-            cols[f"{name} (median)"] = (name, "median")
-    t = table.assign(ok=table["status"] == "ok")
-    agg = {"rows": ("sample", "size"), "ok (share)": ("ok", "mean"), **cols}
-    return t.groupby(keys).agg(**agg) if keys else t.agg(**{k: v for k, v in agg.items()}).T
 
 
 def cmd_codegen(args) -> int:

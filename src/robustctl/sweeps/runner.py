@@ -156,3 +156,21 @@ def _run_dask(spec, chunks: dict, address: str, stored) -> None:
         except BaseException:
             client.cancel(list(futures))
             raise
+
+
+def summarize(table: pd.DataFrame, spec: SweepSpec) -> pd.DataFrame:
+    """Per grid point: rows, share ok, share of each boolean metric, median of each numeric one."""
+    skip = {"sample", "point", "draw", "seed", "status", "error", *spec.grid, *spec.random}
+    agg = {"rows": ("sample", "size"), "ok (share)": ("ok", "mean")}
+    for name, col in table.items():
+        if name in skip:
+            continue
+        if col.dtype == bool:
+            agg[f"{name} (share)"] = (name, "mean")
+        elif pd.api.types.is_numeric_dtype(col):
+            agg[f"{name} (median)"] = (name, "median")
+    t = table.assign(ok=table["status"] == "ok")
+    keys = list(spec.grid) or ["all"]
+    if not spec.grid:
+        t = t.assign(all="all samples")
+    return t.groupby(keys, sort=False).agg(**agg)
