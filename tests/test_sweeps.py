@@ -79,6 +79,7 @@ def test_table_layout_and_manifest(reference):
     assert m["complete"] and m["digest"] == spec.digest and m["sweep_text"] == SMALL
     assert m["seeds"]["root"] == 11 and set(m["seeds"]["random"]) == {"b1", "b2", "b3"}
     assert len(m["chunks"]) == spec.n_chunks and all(c["elapsed_s"] >= 0 for c in m["chunks"].values())
+    assert {c["worker"] for c in m["chunks"].values()} == {"local"}
     assert m["versions"]["robustctl"] and m["status_counts"] == {"ok": 120}
     tr = pd.read_parquet(d / "out" / "trajectories.parquet")
     assert sorted(tr["sample"].unique()) == [0, 50, 100]
@@ -217,11 +218,12 @@ def test_dask_local_cluster_gives_the_identical_table(reference, tmp_path):
         rc = main(["sweep", str(write(tmp_path, SMALL)), "--out", str(tmp_path / "out"), "--no-progress",
                    "--scheduler", cluster.scheduler_address])
         assert rc == 0
-        hosts = {c["host"] for c in json.loads((tmp_path / "out" / "manifest.json").read_text())["chunks"].values()}
+        chunks = json.loads((tmp_path / "out" / "manifest.json").read_text())["chunks"].values()
+        workers = {c["worker"] for c in chunks}
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "out" / "samples.parquet"), table)
     pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "out" / "trajectories.parquet"),
                                   pd.read_parquet(reference[2] / "out" / "trajectories.parquet"))
-    assert hosts
+    assert workers and all(w.startswith("tcp://") for w in workers)        # ran on the cluster's workers
 
 
 def test_cartpole_sweep_matches_the_scenario_classification(tmp_path):

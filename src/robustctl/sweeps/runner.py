@@ -82,8 +82,17 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
     table = pd.concat([rows, out], axis=1)
     table = table[[*rows.columns, "status", "error", *[m for m in spec.metrics if m != "status"]]]
     traj = pd.concat(trajs, ignore_index=True) if trajs else None
-    info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname()}
+    info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname(), "worker": _worker()}
     return table.reset_index(drop=True), traj, info
+
+
+def _worker() -> str:
+    """The Dask worker running this chunk, or "local"."""
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):
+        return "local"
 
 
 def _trajectories(res, samples: np.ndarray, opt: dict) -> pd.DataFrame:
