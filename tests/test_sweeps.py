@@ -128,6 +128,17 @@ def test_a_failing_group_is_reported_per_row(tmp_path):
     assert json.loads((tmp_path / "out" / "manifest.json").read_text())["status_counts"] == {"ok": 6, "error": 6}
 
 
+def test_a_chunk_whose_every_group_fails_is_stored_and_assembled(tmp_path):
+    """Chunk 0 mixes ok and failed rows, chunk 1 holds only failed ones: one dtype per column."""
+    text = SMALL.replace('[grid]\nlaw = ["rise"]', '[grid]\n"rise.beta" = [[1.0, 1.0, 1.0, 1.0], [-1.0, 1.0, 1.0, 1.0]]') \
+        .replace("samples = 120", "samples = 15")
+    o = run_sweep(load_sweep(write(tmp_path, text)), tmp_path / "out", progress=False)
+    t = o.table
+    assert t["status"].tolist() == ["ok"] * 15 + ["error"] * 15
+    assert str(t["success"].dtype) == "boolean" and t["success"][15:].isna().all()
+    assert t["success"][:15].notna().all()
+
+
 @pytest.mark.parametrize("edit, words", [
     (("samples = 120", "samples = 0"), ["samples", "0"]),
     (('scenario = "quadrotor-montecarlo"', 'scenario = "rise"'), ["scenario", "rise", "quadrotor-montecarlo"]),

@@ -78,12 +78,23 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
         except Exception as e:                    # reported per row, never a crash of the batch
             part["status"], part["error"] = ERROR, f"{type(e).__name__}: {e}"
         parts.append(part)
-    out = pd.concat(parts).reindex(rows.index)
+    cols = ["status", "error", *[m for m in spec.metrics if m != "status"]]
+    out = tidy(pd.concat(parts).reindex(index=rows.index, columns=cols))      # a metric no group made: NaN
     table = pd.concat([rows, out], axis=1)
-    table = table[[*rows.columns, "status", "error", *[m for m in spec.metrics if m != "status"]]]
     traj = pd.concat(trajs, ignore_index=True) if trajs else None
     info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname(), "worker": _worker()}
     return table.reset_index(drop=True), traj, info
+
+
+def tidy(df: pd.DataFrame) -> pd.DataFrame:
+    """Object columns of booleans with gaps (rows of a failed group) become nullable booleans, so
+    every chunk, and the assembled table, has one dtype per column."""
+    for name, col in df.items():
+        if col.dtype == object:
+            vals = col.dropna()
+            if len(vals) and all(isinstance(v, (bool, np.bool_)) for v in vals):
+                df[name] = col.astype("boolean")
+    return df
 
 
 def _worker() -> str:

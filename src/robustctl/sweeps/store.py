@@ -114,8 +114,9 @@ class SweepStore:
     # -- the table ---------------------------------------------------------------------------
     def assemble(self) -> pd.DataFrame:
         """Concatenate every chunk into ``samples.parquet`` (and ``trajectories.parquet``)."""
-        table = pd.concat([pd.read_parquet(self.chunk_path(k)) for k in range(self.spec.n_chunks)],
-                          ignore_index=True)
+        from .runner import tidy
+        table = tidy(pd.concat([pd.read_parquet(self.chunk_path(k)) for k in range(self.spec.n_chunks)],
+                               ignore_index=True))
         atomic_write(self.root / "samples.parquet", lambda p: table.to_parquet(p, index=False))
         if self.spec.trajectories:
             parts = [pd.read_parquet(self.traj_path(k)) for k in range(self.spec.n_chunks)
