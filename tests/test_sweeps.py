@@ -159,6 +159,14 @@ def test_bad_sweep_files_name_the_field_and_write_nothing(tmp_path, capsys, edit
     assert ("Fix" in err or "valid:" in err) and not (tmp_path / "out").exists()
 
 
+def test_a_bad_scheduler_address_is_refused_before_anything_is_written(tmp_path, capsys):
+    f = write(tmp_path, SMALL)
+    for addr in ("nonsense://x:1", "tcp://localhost"):
+        assert main(["sweep", str(f), "--out", str(tmp_path / "out"), "--scheduler", addr]) == 2
+        assert "not a Dask scheduler address" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
 def test_not_sweepable_and_missing_file(tmp_path):
     with pytest.raises(ParameterError, match="has no sweep target.*quadrotor-montecarlo"):
         parse_sweep({"scenario": "rise", "samples": 3})

@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..engine.result import Status
+from ..errors import RobustCtlError
 from .spec import SweepSpec, parse_sweep
 from .store import SweepStore
 
@@ -126,56 +127,76 @@ def run_sweep(spec: SweepSpec, out, *, scheduler: str | None = None, progress: b
     Ctrl-C (KeyboardInterrupt) stops after keeping every stored chunk: the outcome says
     ``interrupted`` and rerunning resumes.
     """
+    from contextlib import nullcontext
+
     from tqdm.auto import tqdm
 
-    store = SweepStore(out, spec)
-    done = store.done()
-    pending = [k for k in range(spec.n_chunks) if k not in done]
-    design = spec.design()
-    t0 = time.perf_counter()
-    store.begin_run(scheduler or "local", len(done))
-    bar = tqdm(total=spec.n_rows, initial=sum(np.diff(spec.chunk_range(k))[0] for k in done), unit="sample",
-               desc=spec.scenario, disable=not progress, mininterval=1.0, smoothing=0.1, dynamic_ncols=True)
-    computed, interrupted = 0, False
+    with (_connect(scheduler) if scheduler else nullcontext()) as client:     # fails before anything is written
+        store = SweepStore(out, spec)
+        done = store.done()
+        pending = [k for k in range(spec.n_chunks) if k not in done]
+        design = spec.design()
+        t0 = time.perf_counter()
+        store.begin_run(scheduler or "local", len(done))
+        bar = tqdm(total=spec.n_rows, initial=sum(spec.chunk_range(k)[1] - spec.chunk_range(k)[0] for k in done),
+                   unit="sample", desc=spec.scenario, disable=not progress, mininterval=1.0, smoothing=0.1,
+                   dynamic_ncols=True)
+        computed, interrupted = 0, False
 
-    def stored(k, result):
-        nonlocal computed
-        rows, traj, info = result
-        store.write_chunk(k, rows, traj, info)
-        computed += 1
-        bar.update(len(rows))
-        if on_chunk is not None:
-            on_chunk(k)
+        def stored(k, result):
+            nonlocal computed
+            rows, traj, info = result
+            store.write_chunk(k, rows, traj, info)
+            computed += 1
+            bar.update(len(rows))
+            if on_chunk is not None:
+                on_chunk(k)
 
-    chunks = {k: design.iloc[slice(*spec.chunk_range(k))] for k in pending}
-    try:
-        if scheduler is None:
-            for k in pending:
-                stored(k, evaluate_chunk(spec, chunks[k]))
-        else:
-            _run_dask(spec, chunks, scheduler, stored)
-    except KeyboardInterrupt:
-        interrupted = True
-    finally:
-        bar.close()
-        store.end_run("interrupted" if interrupted else "complete", computed)
+        chunks = {k: design.iloc[slice(*spec.chunk_range(k))] for k in pending}
+        try:
+            if client is None:
+                for k in pending:
+                    stored(k, evaluate_chunk(spec, chunks[k]))
+            else:
+                _run_dask(spec, chunks, client, stored)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            bar.close()
+            store.end_run("interrupted" if interrupted else "complete", computed)
     table = None if interrupted else store.assemble()
     return SweepOutcome(store, table, computed, len(done), interrupted, time.perf_counter() - t0)
 
 
-def _run_dask(spec, chunks: dict, address: str, stored) -> None:
-    from distributed import Client, as_completed
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
 
-    with Client(address, set_as_default=False) as client:
-        payload = client.scatter(spec.as_dict(), broadcast=True)
-        futures = {client.submit(evaluate_chunk, payload, rows, key=f"robustctl-{spec.digest}-chunk-{k:05d}",
-                                 retries=2, pure=False): k for k, rows in chunks.items()}
-        try:
-            for fut in as_completed(futures, loop=client.loop):
-                stored(futures[fut], fut.result())
-        except BaseException:
-            client.cancel(list(futures))
-            raise
+
+def _connect(address: str):
+    from distributed import Client
+    scheme = address.split("://", 1)[0] if "://" in address else "tcp"
+    if scheme not in SCHEMES or not address.rsplit(":", 1)[-1].isdigit():
+        raise RobustCtlError(f"`--scheduler {address}`: not a Dask scheduler address. Fix: give SCHEME://HOST:PORT "
+                             f"with SCHEME one of {', '.join(SCHEMES)}, e.g. tcp://10.0.0.5:8786")
+    try:
+        return Client(address, set_as_default=False, timeout=15)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise RobustCtlError(f"`--scheduler {address}`: cannot reach a Dask scheduler there ({type(e).__name__}: "
+                             f"{e}). Fix: start one (`dask scheduler`, then `dask worker ADDRESS` on each machine) "
+                             "and give the address it prints, e.g. tcp://10.0.0.5:8786") from None
+
+
+def _run_dask(spec, chunks: dict, client, stored) -> None:
+    from distributed import as_completed
+
+    payload = client.scatter(spec.as_dict(), broadcast=True)
+    futures = {client.submit(evaluate_chunk, payload, rows, key=f"robustctl-{spec.digest}-chunk-{k:05d}",
+                             retries=2, pure=False): k for k, rows in chunks.items()}
+    try:
+        for fut in as_completed(futures, loop=client.loop):
+            stored(futures[fut], fut.result())
+    except BaseException:
+        client.cancel(list(futures))
+        raise
 
 
 def summarize(table: pd.DataFrame, spec: SweepSpec) -> pd.DataFrame:
