@@ -12,8 +12,11 @@ def outputs():
 
 def run(name, outputs):
     if name not in outputs:
+        import matplotlib.pyplot as plt
         sc = registry.get(name)
         outputs[name] = sc.run(sc.quick)
+        for fig in outputs[name].figures.values():
+            plt.close(fig)                  # drop pyplot's reference; the Figure stays usable
     return outputs[name]
 
 
