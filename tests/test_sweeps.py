@@ -295,3 +295,20 @@ def test_shipped_sweep_files_are_valid():
     assert specs["quadrotor-laws"].n_rows == 8000 and specs["cartpole-robustness"].n_rows == 2000
     d = specs["quadrotor-montecarlo-100k"].design()
     assert d["b1"].between(0.0, 1.0).all() and d["seed"].is_unique
+
+
+def test_ctrl_c_on_dask_keeps_chunks_and_resumes_here(reference, tmp_path):
+    """Interrupted while chunks run on a cluster: the stored chunks are kept and the rest of the
+    sweep can finish here; the table is the same."""
+    distributed = pytest.importorskip("distributed")
+    spec, table, _ = reference
+
+    def stop(k):
+        raise KeyboardInterrupt
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=50) as cluster:
+        first = run_sweep(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False, on_chunk=stop)
+    assert first.interrupted and len(first.store.done()) == 1
+    second = run_sweep(spec, tmp_path / "out", progress=False)
+    assert second.kept == 1 and second.computed == spec.n_chunks - 1
+    pd.testing.assert_frame_equal(second.table, table)
