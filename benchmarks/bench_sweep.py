@@ -42,7 +42,7 @@ def main():
     cluster_out = Path(a.cluster_out or f"results/sweeps/{stem}-cluster")
     _, wall_l, rows = sweep(a.file, local, "--no-progress")
     from distributed import LocalCluster
-    with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                       env={"NUMBA_NUM_THREADS": "1"}) as cluster:
         _, wall_c, _ = sweep(a.file, cluster_out, "--scheduler", cluster.scheduler_address)
     t_l, t_c = pd.read_parquet(local / "samples.parquet"), pd.read_parquet(cluster_out / "samples.parquet")

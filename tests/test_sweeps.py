@@ -232,7 +232,7 @@ def test_ctrl_c_on_the_command_line_keeps_chunks_and_resumes(reference, tmp_path
 def test_dask_local_cluster_gives_the_identical_table(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
     spec, table, _ = reference
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=40) as cluster:
         rc = main(["sweep", str(write(tmp_path, SMALL)), "--out", str(tmp_path / "out"), "--no-progress",
                    "--scheduler", cluster.scheduler_address])
@@ -274,7 +274,7 @@ def test_a_worker_killed_mid_sweep_costs_only_its_chunk(reference, tmp_path):
     spec, table, _ = reference
     spec10 = parse_sweep({**spec.as_dict(), "chunk": 10})
     stored = []
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=50) as cluster, distributed.Client(cluster) as client:
         pids = list(client.run(os.getpid).values())
 
@@ -305,7 +305,7 @@ def test_ctrl_c_on_dask_keeps_chunks_and_resumes_here(reference, tmp_path):
 
     def stop(k):
         raise KeyboardInterrupt
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=50) as cluster:
         first = run_sweep(spec, tmp_path / "out", scheduler=cluster.scheduler_address, progress=False, on_chunk=stop)
     assert first.interrupted and len(first.store.done()) == 1

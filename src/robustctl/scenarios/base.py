@@ -99,7 +99,6 @@ class SweepTarget:
     batch: frozenset
     metrics: tuple[str, ...]
     evaluate: Callable
-    descriptions: dict[str, str] = field(default_factory=dict)
 
 
 def _coerce(key, default, value):

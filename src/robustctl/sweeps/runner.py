@@ -19,7 +19,7 @@ import pandas as pd
 from ..engine.result import Status
 from ..errors import RobustCtlError
 from .spec import SweepSpec, parse_sweep
-from .store import SweepStore
+from .store import SweepStore, tidy
 
 ERROR = "error"
 
@@ -52,7 +52,7 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
     spec = spec if isinstance(spec, SweepSpec) else parse_sweep(spec)
     sc = spec.target()
     target = sc.sweep
-    varied = [c for c in (*spec.grid, *spec.random)]
+    varied = [*spec.grid, *spec.random]
     by = [c for c in varied if c not in target.batch]
     groups = rows.groupby(by, sort=False, dropna=False) if by else [((), rows)]
     parts, trajs = [], []
@@ -69,11 +69,10 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
                 if c in target.variables:
                     values[c] = g[c].to_numpy()
             metrics, res = target.evaluate(p, values, g["seed"].to_numpy(dtype=np.uint64))
+            part["status"] = [Status(int(s)).name.lower() for s in metrics["status"]]
             for name in spec.metrics:
-                col = np.asarray(metrics[name])
-                part[name] = [Status(int(s)).name.lower() for s in col] if name == "status" else col
-            if "status" not in spec.metrics:
-                part["status"] = [Status(int(s)).name.lower() for s in metrics["status"]]
+                if name != "status":
+                    part[name] = np.asarray(metrics[name])
             if spec.trajectories:
                 trajs.append(_trajectories(res, g["sample"].to_numpy(), spec.trajectories))
         except Exception as e:                    # reported per row, never a crash of the batch
@@ -85,17 +84,6 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
     traj = pd.concat(trajs, ignore_index=True) if trajs else None
     info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname(), "worker": _worker()}
     return table.reset_index(drop=True), traj, info
-
-
-def tidy(df: pd.DataFrame) -> pd.DataFrame:
-    """Object columns of booleans with gaps (rows of a failed group) become nullable booleans, so
-    every chunk, and the assembled table, has one dtype per column."""
-    for name, col in df.items():
-        if col.dtype == object:
-            vals = col.dropna()
-            if len(vals) and all(isinstance(v, (bool, np.bool_)) for v in vals):
-                df[name] = col.astype("boolean")
-    return df
 
 
 def _worker() -> str:

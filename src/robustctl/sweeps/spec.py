@@ -35,6 +35,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 import tomllib
 import zlib
 from dataclasses import dataclass
@@ -76,7 +77,7 @@ class SweepSpec:
 
     @property
     def n_rows(self) -> int:
-        return len(self.grid_points) * self.samples
+        return math.prod(len(v) for v in self.grid.values()) * self.samples
 
     @property
     def n_chunks(self) -> int:

@@ -21,6 +21,7 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError
@@ -41,6 +42,17 @@ def versions() -> dict:
     from .. import __version__
     return {"robustctl": __version__, "python": platform.python_version(), "numpy": numpy.__version__,
             "scipy": scipy.__version__, "numba": numba.__version__, "pandas": pd.__version__}
+
+
+def tidy(df: pd.DataFrame) -> pd.DataFrame:
+    """Object columns of booleans with gaps (rows of a failed group) become nullable booleans, so
+    every chunk, and the assembled table, has one dtype per column."""
+    for name, col in df.items():
+        if col.dtype == object:
+            vals = col.dropna()
+            if len(vals) and all(isinstance(v, (bool, np.bool_)) for v in vals):
+                df[name] = col.astype("boolean")
+    return df
 
 
 class SweepStore:
@@ -114,7 +126,6 @@ class SweepStore:
     # -- the table ---------------------------------------------------------------------------
     def assemble(self) -> pd.DataFrame:
         """Concatenate every chunk into ``samples.parquet`` (and ``trajectories.parquet``)."""
-        from .runner import tidy
         table = tidy(pd.concat([pd.read_parquet(self.chunk_path(k)) for k in range(self.spec.n_chunks)],
                                ignore_index=True))
         atomic_write(self.root / "samples.parquet", lambda p: table.to_parquet(p, index=False))

@@ -16,15 +16,10 @@ from .common import CONVERGED, FAILED, OUTCOMES, classify, law, x0
 def run(p: dict, seed: int) -> ScenarioOutput:
     n, w = int(p["n_samples"]), p["spread"]
     f = 1.0 + w * (2.0 * np.random.default_rng(seed).random((n, 3)) - 1.0)      # factors on M, m, l
-    nominal = CartPoleParams(**p["nominal"])
-    plants = [CartPole(nominal.scaled(*row)) for row in f]
     m, rows, out = {"n_samples": n, "spread": w}, [], {}
     for M1 in p["M1_values"]:
-        res = simulate(plants, law({**p, "M1": M1}), x0(p), t_final=p["t_final"], Ts=p["Ts"],
-                       record_every=p["record_every"], seed=seed)
-        cls = classify(res, p["conv_tol"], p["window"], p["k2"])
+        res, cls, settle = evaluate({**p, "M1": M1}, f, seed=seed)
         ok = cls == CONVERGED
-        settle = np.where(ok, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
         out[M1] = (cls, settle)
         m[f"M1={M1:g}"] = {"success_rate": float(ok.mean()), "failed": float(np.mean(cls == FAILED)),
                            "settle_median": float(np.nanmedian(settle)) if ok.any() else float("nan"),
@@ -58,26 +53,28 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                           tables={"samples": pd.concat(rows, ignore_index=True)})
 
 
-def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
-    """One batch of a sweep: the law with this study's M1, k, ... (scenario parameters) on plants
-    whose M, m, l are the nominal ones times ``M_factor``, ``m_factor``, ``l_factor``."""
+def evaluate(p: dict, f: np.ndarray, **seeding):
+    """The law of ``p`` (its M1, k, ...) from the study's start on plants whose M, m, l are the nominal
+    ones times the rows of ``f``: the result, outcome codes and settling times (NaN unless converged)."""
     nominal = CartPoleParams(**p["nominal"])
-    f = np.column_stack([np.asarray(values[k], dtype=float) for k in ("M_factor", "m_factor", "l_factor")])
     res = simulate([CartPole(nominal.scaled(*row)) for row in f], law(p), x0(p), t_final=p["t_final"], Ts=p["Ts"],
-                   record_every=p["record_every"], seeds=seeds)
+                   record_every=p["record_every"], **seeding)
     cls = classify(res, p["conv_tol"], p["window"], p["k2"])
-    settle = np.where(cls == CONVERGED, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
+    return res, cls, np.where(cls == CONVERGED, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
+
+
+def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
+    """One batch of a sweep: :func:`evaluate` on the factors ``M_factor``, ``m_factor``, ``l_factor``."""
+    f = np.column_stack([np.asarray(values[k], dtype=float) for k in ("M_factor", "m_factor", "l_factor")])
+    res, cls, settle = evaluate(p, f, seeds=seeds)
     return {"status": res.status, "t_fail": res.t_fail, "outcome": np.asarray(OUTCOMES)[cls], "settle": settle,
             "peak_u": res.u_peak[:, 0], "converged": cls == CONVERGED}, res
 
 
-SWEEP = SweepTarget(
+SWEEP = SweepTarget(                   # settle [s]: every state within conv_tol for good; peak_u [N]
     variables={k: (lambda p: 1.0) for k in ("M_factor", "m_factor", "l_factor")},
     batch=frozenset({"M_factor", "m_factor", "l_factor"}),
-    metrics=("status", "t_fail", "outcome", "settle", "peak_u", "converged"), evaluate=sweep_evaluate,
-    descriptions={"M_factor": "true cart mass / nominal", "m_factor": "true pole mass / nominal",
-                  "l_factor": "true pole length / nominal", "outcome": "failed, returning or converged",
-                  "settle": "s, every state within conv_tol for good (converged runs)", "peak_u": "N, max abs u"})
+    metrics=("status", "t_fail", "outcome", "settle", "peak_u", "converged"), evaluate=sweep_evaluate)
 
 SCENARIO = Scenario("cartpole-robustness", 3, "Cart-pole sequential SMC: Monte Carlo over M, m, l (+-30 %)",
                     "nominal design on perturbed true plants: success rate and settling times", run,

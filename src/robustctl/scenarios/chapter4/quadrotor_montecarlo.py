@@ -32,21 +32,30 @@ def min_b_bins(b, ok, edges):
     return [float(ok[idx == k].mean()) if np.any(idx == k) else float("nan") for k in range(len(edges) - 1)]
 
 
+def setup(p: dict):
+    """The study's per-sample reduction and simulate keywords (reference, noise, horizon, records)."""
+    kw = dict(t_final=p["t_final"], Ts=p["Ts"], reference=quadrotor_trajectory(math.radians(p["amplitude_deg"])),
+              noise=GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"]), record_every=p["record_every"])
+    return tracking_summary(p["tol"], channels=slice(0, 4)), kw
+
+
+def deadline(p: dict) -> float:
+    """Success: settled (and staying) within tol by this time."""
+    return p["t_final"] - p["hold"]
+
+
 def run(p: dict, seed: int) -> ScenarioOutput:
     n = int(p["n_samples"])
     b = draw_b(n, p["b_min"], seed)
     plants = [Quadrotor(b=tuple(row)) for row in b]
-    ref = quadrotor_trajectory(math.radians(p["amplitude_deg"]))
-    noise = GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"])
-    reduce = tracking_summary(p["tol"], channels=slice(0, 4))
-    kw = dict(t_final=p["t_final"], Ts=p["Ts"], reference=ref, noise=noise, record_every=p["record_every"])
+    reduce, kw = setup(p)
     study = {law: run_chunked(plants, build(law, p), p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"], **kw)
              for law in p["laws"]}
     edges = np.linspace(0.0, 1.0, 11)
     half = b.min(1) >= 0.5                                    # the dissertation's "up to 50 %"
     m, rows = {"n_samples": n, "b_min": p["b_min"], "tol": p["tol"], "min_b_bin_edges": edges.tolist()}, []
     for law, s in study.items():
-        ok = settled_by(s, p["t_final"] - p["hold"])
+        ok = settled_by(s, deadline(p))
         st = s["settle"][ok]
         m[law] = {"success_rate": float(ok.mean()), "success_rate_b_ge_0.5": float(ok[half].mean()),
                   "failed_numerically": int(np.sum(s["status"] != 0)),
@@ -59,13 +68,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         rows.append(pd.DataFrame({"law": law, "b1": b[:, 0], "b2": b[:, 1], "b3": b[:, 2], "b4": b[:, 3],
                                   "seed": s["seeds"].astype(np.uint64).astype(str), "status": s["status"],
                                   "settle": s["settle"], "peak_u1": s["peak_u"], "success": ok}))
-    cont = continuity(p, ref, seed)
+    cont = continuity(p, kw["reference"], seed)
     m["continuity"] = cont
     r = m["rise"]
     claims = [
         Claim("robust to 50 % input-gain uncertainty", "the loop converges even when b_i are off by up to 50 %",
               f"RISE success {100 * r['success_rate_b_ge_0.5']:.2f} % of {int(half.sum())} samples with all b_i >= 0.5 "
-              f"(settling to tol {p['tol']} within {p['t_final'] - p['hold']:g} s)", r["success_rate_b_ge_0.5"] >= 0.99),
+              f"(settling to tol {p['tol']} within {deadline(p):g} s)", r["success_rate_b_ge_0.5"] >= 0.99),
         Claim("where it fails", "failures concentrate where some b_i is small (weak actuation)",
               "RISE success by min b bin [0,.1),..,[.9,1]: " + ", ".join(f"{x:.2f}" for x in r["success_by_min_b"]),
               bool(np.nanmin(r["success_by_min_b"][5:]) >= np.nanmax(r["success_by_min_b"][:1]))),
@@ -133,30 +142,23 @@ def figures(p, b, study, m):
 
 def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
     """One batch of a sweep: law ``values["law"]`` (constant) on the plants b1..b4 (per sample),
-    with this study's noise, reference, horizon and success test; one noise seed per sample."""
+    with this study's :func:`setup` and success test; one noise seed per sample."""
     laws = set(np.asarray(values["law"]).tolist())
     if len(laws) != 1:
         raise ValueError(f"one law per batch, got {sorted(laws)}")
     b = np.column_stack([np.asarray(values[f"b{i}"], dtype=float) for i in range(1, 5)])
-    ref = quadrotor_trajectory(math.radians(p["amplitude_deg"]))
-    res = simulate([Quadrotor(b=tuple(row)) for row in b], build(laws.pop(), p), p["x0"], t_final=p["t_final"],
-                   Ts=p["Ts"], reference=ref, noise=GaussianNoise(std=tuple(p["noise_std"]), every=p["noise_every"]),
-                   record_every=p["record_every"], seeds=seeds)
-    s = tracking_summary(p["tol"], channels=slice(0, 4))(res)
+    reduce, kw = setup(p)
+    res = simulate([Quadrotor(b=tuple(row)) for row in b], build(laws.pop(), p), p["x0"], seeds=seeds, **kw)
+    s = reduce(res)
     return {"status": s["status"], "t_fail": res.t_fail, "settle": s["settle"], "peak_u1": s["peak_u"],
-            "final_err": s["final_err"], "success": settled_by(s, p["t_final"] - p["hold"])}, res
+            "final_err": s["final_err"], "success": settled_by(s, deadline(p))}, res
 
 
-SWEEP = SweepTarget(
+SWEEP = SweepTarget(       # law: one of LABELS; b1..b4 default b_nominal; settle [s], peak_u1 [N], final_err (e/tol)
     variables={"law": lambda p: "rise", **{f"b{i}": (lambda p, i=i: p["b_nominal"][i - 1]) for i in range(1, 5)}},
     batch=frozenset({"b1", "b2", "b3", "b4"}),
     metrics=("status", "t_fail", "settle", "peak_u1", "final_err", "success"),
-    evaluate=sweep_evaluate,
-    descriptions={"law": "one of " + ", ".join(LABELS), "b1": "true thrust gain (default b_nominal[0])",
-                  "b2": "true roll gain", "b3": "true pitch gain", "b4": "true yaw gain",
-                  "settle": "s, every channel within tol for good (NaN: never)",
-                  "success": "settled by t_final - hold, no failure", "peak_u1": "N, max abs thrust command",
-                  "final_err": "max_j abs(e_j)/tol_j at t_final", "t_fail": "s, time of a numerical failure"})
+    evaluate=sweep_evaluate)
 
 SCENARIO = Scenario("quadrotor-montecarlo", 4, "Monte Carlo over Dg: RISE vs PID vs sign / boundary-layer SMC",
                     "10,000 samples of b_i in (0, 1] with noise; success, settling, peak thrust, failure region",
