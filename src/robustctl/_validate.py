@@ -140,3 +140,74 @@ def nonsingular(field: str, M: np.ndarray, *, tol: float = 1e-12) -> None:
     if s.size == 0 or s.min() <= tol * max(1.0, s.max()):
         fail(field, M, f"is singular (smallest singular value {s.min() if s.size else 0:.3g})",
              "use a nominal input matrix of full rank")
+
+
+SEED_MAX = 2**64 - 1
+
+
+def seed(field: str, value) -> int:
+    """A root seed: a whole number in [0, 2^64 - 1]. Floats, booleans and strings are refused
+    (never truncated), and so are negative seeds (they would alias 2^64 - |s|)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        fail(field, value, f"is a {type(value).__name__}, not a whole number",
+             "give an integer seed between 0 and 2^64 - 1, e.g. 2013")
+    v = int(value)
+    if not 0 <= v <= SEED_MAX:
+        fail(field, value, "is outside [0, 2^64 - 1]", "give a non-negative integer seed below 2^64, e.g. 2013")
+    return v
+
+
+def seeds(field: str, values, n: int | None = None) -> np.ndarray:
+    """Explicit per-sample seeds: each one a :func:`seed`; ``n`` entries (or one) when given."""
+    if isinstance(values, np.ndarray) and values.dtype.kind == "u":
+        arr = values.ravel()
+    else:
+        if isinstance(values, (str, bytes)) or np.ndim(values) == 0:
+            values = [values]
+        items = list(np.asarray(values, dtype=object).ravel())
+        for i, v in enumerate(items):
+            seed(f"{field}[{i}]", v.item() if isinstance(v, np.generic) else v)
+        arr = np.array([int(v) for v in items], dtype=np.uint64)
+    if arr.size == 0:
+        fail(field, values, "is empty", "give one seed per sample (or one for all)")
+    if n is not None and arr.size not in (1, n):
+        fail(field, f"{arr.size} seeds", f"does not match the batch size {n}", f"give 1 or {n} seeds")
+    return arr
+
+
+def count(field: str, value, *, minimum: int = 1) -> int:
+    """A count (samples, chunk size, grid points): a whole number >= ``minimum``; 2.5, True, "3" are refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        fail(field, value, f"is a {type(value).__name__}, not a whole number", f"give an integer >= {minimum}")
+    v = int(value)
+    if v < minimum:
+        fail(field, value, f"must be >= {minimum}", f"give an integer >= {minimum}")
+    return v
+
+
+def memory_available() -> int | None:
+    """Bytes this machine can still give (MemAvailable of /proc/meminfo, else free pages); None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def fits_in_memory(field: str, value, nbytes: float, fix: str, *, share: float = 0.5) -> None:
+    """Refuse a request that needs more than ``share`` of the machine's available memory."""
+    avail = memory_available()
+    if avail is None or not math.isfinite(nbytes):
+        if math.isfinite(nbytes):
+            return
+        avail = 0
+    if nbytes > share * avail:
+        fail(field, value, f"needs about {nbytes / 2**30:.3g} GiB, more than {share:.0%} of the "
+             f"{avail / 2**30:.3g} GiB this machine has available", fix)

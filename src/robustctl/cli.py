@@ -2,23 +2,34 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tomllib
 
 from .errors import RobustCtlError
 
 
+BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_+\-]*")
+
+
 def _parse_set(items: list[str]) -> dict:
+    """``KEY=VALUE`` pairs; VALUE is TOML (a bare word is a string). A value that is neither, such as
+    an unclosed list, is refused with TOML's reason."""
     out = {}
     for item in items or []:
         if "=" not in item:
             raise RobustCtlError(f"`--set {item}`: expected KEY=VALUE. Fix: e.g. --set k=2.0 or --set x0=[1,0]")
         key, value = item.split("=", 1)
         key = key.strip()
+        if not key or any(not part for part in key.split(".")):
+            raise RobustCtlError(f"`--set {item}`: the key is empty. Fix: e.g. --set k=2.0 or --set rise.beta=2.0")
         try:
             out[key] = tomllib.loads(f"v = {value}")["v"]
-        except tomllib.TOMLDecodeError:
-            out[key] = value          # a bare word is a string
+        except tomllib.TOMLDecodeError as e:
+            if not BARE.fullmatch(value.strip()):
+                raise RobustCtlError(f"`--set {item}`: {value!r} is not a TOML value ({e}). Fix: e.g. x0=[1.0, 0.0], "
+                                     "switching=\"sat\", known_sign={b=3.0}") from None
+            out[key] = value.strip()          # a bare word is a string
     return out
 
 
@@ -39,8 +50,17 @@ def _report(path, summary) -> None:
 def cmd_run(args) -> int:
     from .output import run_and_write
     from .scenarios import registry
+    from ._fs import check_out
+    from ._validate import seed
     sc = registry.get(args.name)
-    path, summary = run_and_write(sc, _parse_set(args.set), args.seed, args.out)
+    overrides = _parse_set(args.set)
+    if args.dry_run:
+        seed("--seed", args.seed)
+        sc.resolve(overrides)
+        check_out(args.out)
+        print(f"{sc.name}: parameters valid; nothing run or written (--dry-run)")
+        return 0
+    path, summary = run_and_write(sc, overrides, args.seed, args.out)
     _report(path, summary)
     return 0
 
@@ -49,7 +69,13 @@ def cmd_reproduce(args) -> int:
     from .output import run_and_write
     from .report import build_report
     from .scenarios import registry
+    from ._fs import check_out
+    from ._validate import seed
     chosen = [registry.get(n) for n in args.only] if args.only else registry.all_scenarios()
+    seed("--seed", args.seed)
+    check_out(args.out)
+    for sc in chosen:                                      # every parameter set valid before any runs
+        sc.resolve(dict(sc.quick) if args.quick else {})
     failed = []
     for sc in chosen:
         path, summary = run_and_write(sc, dict(sc.quick) if args.quick else {}, args.seed, args.out)
@@ -69,9 +95,17 @@ def cmd_report(args) -> int:
 
     from .report import build_report
     from .scenarios import registry
-    if not list(Path(args.results).glob("*/summary.json")):
+    import json
+    found = [p for p in Path(args.results).glob("*/summary.json") if not p.parent.name.startswith(".")]
+    if not found:
         raise RobustCtlError(f"`{args.results}` holds no scenario results (no */summary.json). "
                              "Fix: give the folder `robustctl reproduce --out` wrote")
+    for f in found:
+        try:
+            json.loads(f.read_text())
+        except (ValueError, UnicodeDecodeError) as e:
+            raise RobustCtlError(f"`{f}` is not readable JSON ({type(e).__name__}: {e}; truncated?). Fix: rerun "
+                                 f"`robustctl run {f.parent.name} --out {args.results}`") from None
     print(f"report: {build_report(args.results, order=registry.names())}")
     return 0
 
@@ -80,8 +114,13 @@ def cmd_sweep(args) -> int:
     from pathlib import Path
 
     from .sweeps import load_sweep, run_sweep, summarize
+    from ._fs import check_out
     spec = load_sweep(args.file)                        # every error here comes before anything is written
-    out = Path(args.out) if args.out else Path("results") / "sweeps" / Path(args.file).stem
+    out = check_out(Path(args.out) if args.out else Path("results") / "sweeps" / Path(args.file).stem)
+    if args.dry_run:
+        print(f"sweep {spec.source}: valid; {spec.scenario}, {spec.n_rows} samples in {spec.n_chunks} chunks of "
+              f"{spec.chunk} -> {out}; nothing run or written (--dry-run)")
+        return 0
     where = f"on {args.scheduler}" if args.scheduler else "here"
     print(f"sweep {spec.source}: {spec.scenario}, {spec.n_rows} samples in {spec.n_chunks} chunks of {spec.chunk}, "
           f"{where} -> {out}", flush=True)
@@ -105,10 +144,11 @@ def cmd_codegen(args) -> int:
     from .codegen.c import generate
     from .output import atomic_text
     from .codegen.targets import c_name, target
+    from ._fs import check_out
     ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
     base = c_name(args.name)
     h, c = generate(ctrl, Ts=Ts, ny=ny, nr=nr, precision=args.precision, name=base)
-    out = Path(args.out)
+    out = check_out(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for fname, text in ((f"{base}.h", h), (f"{base}.c", c)):      # each file written whole, then renamed
         atomic_text(out / fname, text)
@@ -127,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="override a parameter (TOML value syntax; dotted keys for tables); repeatable")
     r.add_argument("--out", default="results", help="output folder (default: results)")
     r.add_argument("--seed", type=int, default=0, help="root seed of every random draw (default 0)")
+    r.add_argument("--dry-run", action="store_true", help="validate the parameters and --out, run and write nothing")
     r.set_defaults(fn=cmd_run)
     rp = sub.add_parser("reproduce", help="run every scenario and check the dissertation's claims")
     rp.add_argument("--out", default="results", help="output folder (default: results)")
@@ -147,6 +188,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", metavar="ADDRESS",
                     help="address of a running Dask distributed scheduler (tcp://host:8786); default: run here")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.add_argument("--dry-run", action="store_true", help="validate the sweep file and --out, run and write nothing")
     sw.set_defaults(fn=cmd_sweep)
     from .codegen.targets import TARGETS
     cg = sub.add_parser("codegen", help="write C99 init/step code for a chapter's law",
@@ -161,12 +203,32 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Exit status: 0 done, 1 a claim fails (``reproduce``), 2 the command could not do what was asked
+    (bad input, an unwritable or full disk, a fault of the run: one line on stderr, nothing partial
+    written), 130 interrupted (Ctrl-C)."""
+    for stream in (sys.stdout, sys.stderr):       # a path or name this terminal cannot show is escaped, not fatal
+        try:
+            stream.reconfigure(errors="backslashreplace")
+        except (AttributeError, ValueError, OSError):
+            pass
     args = build_parser().parse_args(argv)
     try:
         return args.fn(args)
     except RobustCtlError as e:          # bad input: a clear message and exit status 2
         print(f"robustctl: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:                 # the disk or the path: one line, what and the fix
+        from ._fs import describe_os_error
+        print(f"robustctl: error: {describe_os_error(e)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("robustctl: error: out of memory. Fix: use fewer samples (or a smaller chunk), a shorter t_final or "
+              "a coarser record_every", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("robustctl: interrupted; outputs already complete are kept, nothing partial is written",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

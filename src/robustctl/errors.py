@@ -20,3 +20,12 @@ class UnknownNameError(RobustCtlError, KeyError):
 
     def __str__(self):  # KeyError would repr() the message
         return str(self.args[0]) if self.args else ""
+
+
+class RunFault(RobustCtlError, RuntimeError):
+    """A fault of the run, not of its inputs (disk, memory, kernel cache, a lost worker).
+
+    A sweep never stores it as a sample's result: the chunk stops, the fault is reported, and
+    the next run computes that chunk again. Library code may raise it (or a subclass) to mark
+    an exception as such a fault.
+    """

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ._fs import Lock, check_out, clean_leftovers, tmp_prefix
+
 
 def _jsonable(v):
     if isinstance(v, dict):
@@ -35,7 +37,7 @@ def _jsonable(v):
 def atomic_write(path: Path, write) -> None:
     """``write(tmp_path)`` then rename onto ``path``: readers see the old file or the whole new one."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
     os.close(fd)
     try:
         write(Path(tmp))
@@ -51,18 +53,29 @@ def atomic_text(path: Path, text: str) -> None:
 
 
 def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLike) -> tuple[Path, dict]:
-    """Run ``scenario`` and write its files to ``out_dir/scenario.name`` atomically."""
+    """Run ``scenario`` and write its files to ``out_dir/scenario.name`` atomically.
+
+    Every check (parameters, seed, the output path, the memory a run needs) comes before anything
+    is created; a failed or interrupted run leaves ``out_dir`` as it was (a folder it had to create
+    is removed again). A lock file keeps a second writer of the same scenario out of ``out_dir``;
+    temporaries left by a killed run are removed (with a note) by the next one."""
     from . import __version__
+    from ._validate import seed as check_seed
     import matplotlib.pyplot as plt
 
+    seed = check_seed("--seed", seed)
     params = scenario.resolve(overrides)           # errors here happen before anything is created
-    out_dir = Path(out_dir)
+    out_dir = check_out(out_dir)
+    created = _missing_parents(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     final = out_dir / scenario.name
-    tmp = Path(tempfile.mkdtemp(prefix=f".{scenario.name}.", dir=out_dir))
+    lock, tmp = Lock(out_dir / f".{scenario.name}.lock", f"--out {str(out_dir)!r} ({scenario.name})"), None
     try:
+        lock.acquire()
+        clean_leftovers(out_dir, scenario.name, f"--out {str(out_dir)!r}")
+        tmp = Path(tempfile.mkdtemp(prefix=tmp_prefix(scenario.name), dir=out_dir))
         t0 = time.perf_counter()
-        result = scenario.run_fn(params, int(seed))
+        result = scenario.run_fn(params, seed)
         elapsed = time.perf_counter() - t0
         files = []
         for name, fig in result.figures.items():
@@ -74,13 +87,13 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
             df.to_csv(tmp / f"{name}.csv", index=False)
             files.append(f"{name}.csv")
         summary = {"scenario": scenario.name, "chapter": scenario.chapter, "title": scenario.title,
-                   "robustctl_version": __version__, "seed": int(seed), "parameters": params,
+                   "robustctl_version": __version__, "seed": seed, "parameters": params,
                    "overrides": overrides, "metrics": result.metrics,
                    "claims": [c.as_dict() for c in result.claims], "passed": result.passed,
                    "notes": result.notes, "files": files, "elapsed_s": round(elapsed, 3)}
         (tmp / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2))
         if final.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{scenario.name}.old.", dir=out_dir))
+            old = Path(tempfile.mkdtemp(prefix=tmp_prefix(scenario.name), dir=out_dir))
             os.replace(final, old / "x")
             os.replace(tmp, final)
             shutil.rmtree(old, ignore_errors=True)
@@ -88,6 +101,24 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
             os.replace(tmp, final)
         return final, summary
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
         plt.close("all")
+        lock.release()
+        for d in created:                          # only the folders this call made, and only if empty
+            try:
+                d.rmdir()
+            except OSError:
+                break
         raise
+    finally:
+        lock.release()
+
+
+def _missing_parents(path: Path) -> list[Path]:
+    """``path`` and its parents that do not exist yet, deepest first."""
+    out = []
+    while not path.exists() and path.parent != path:
+        out.append(path)
+        path = path.parent
+    return out

@@ -61,9 +61,17 @@ class Scenario:
         return tomllib.loads(text)
 
     def resolve(self, overrides: dict | None = None) -> dict:
-        """Defaults with ``overrides`` ({"dotted.key": value}) applied and type-checked."""
+        """Defaults with ``overrides`` ({"dotted.key": value}) applied, type-checked and validated
+        against the scenario's declared schema (:mod:`robustctl.scenarios.schema`). An inline table
+        (``known_sign = {b = 3.0}``) sets those keys of the table and keeps the others."""
+        from . import schema
+        if overrides is not None and not isinstance(overrides, dict):
+            raise ParameterError(f"`overrides` = {overrides!r}: is not a dict. Fix: give {{\"key\": value}}")
         params = self.defaults()
+        schema.remember_defaults(self.name, params)
         for key, value in (overrides or {}).items():
+            if not isinstance(key, str) or not key:
+                raise ParameterError(f"`{key!r}`: a parameter name must be a non-empty string. Fix: e.g. t_final")
             node, parts = params, key.split(".")
             for i, part in enumerate(parts):
                 valid = sorted(k for k in node)
@@ -74,11 +82,24 @@ class Scenario:
                     if not isinstance(node, dict):
                         raise ParameterError(f"`{key}`: {'.'.join(parts[:i + 1])} is not a table. "
                                              "Fix: set it directly")
-            node[parts[-1]] = _coerce(key, node[parts[-1]], value)
-        return params
+            node[parts[-1]] = _merge(self.name, key, node[parts[-1]], value)
+        return schema.check(schema.schema(self.name), params, self.name)
 
     def run(self, overrides: dict | None = None, seed: int = 0) -> ScenarioOutput:
-        return self.run_fn(self.resolve(overrides), int(seed))
+        from .._validate import seed as check_seed
+        s = check_seed("seed", seed)
+        return self.run_fn(self.resolve(overrides), s)
+
+
+def _merge(name, key, default, value):
+    """``value`` over ``default``: a table updates the default table key by key (unknown keys refused)."""
+    if isinstance(default, dict) and isinstance(value, dict):
+        out = dict(default)
+        for k, v in value.items():
+            choice(f"key of table `{key}` of scenario {name!r}", k, sorted(default))
+            out[k] = _merge(name, f"{key}.{k}", default[k], v)
+        return out
+    return _coerce(key, default, value)
 
 
 @dataclass(frozen=True)
@@ -92,13 +113,16 @@ class SweepTarget:
     resolved scenario parameters, one array per variable and the per-sample seeds, and returns
     ``(metrics, result)``: one array per name in ``metrics`` (``status`` holds engine
     :class:`~robustctl.engine.result.Status` codes) and the :class:`SimResult` (for decimated
-    trajectories).
+    trajectories). ``checks`` maps a variable to its rule (a :mod:`~robustctl.scenarios.schema`
+    rule: an enumeration, a range): a sweep validates every grid value and every distribution's
+    support against it before anything runs.
     """
 
     variables: dict[str, Callable[[dict], Any]]
     batch: frozenset
     metrics: tuple[str, ...]
     evaluate: Callable
+    checks: dict = field(default_factory=dict)
 
 
 def _coerce(key, default, value):

@@ -9,6 +9,8 @@ chunk as it completes, and on Ctrl-C keeps every finished chunk and returns.
 from __future__ import annotations
 
 import json
+import os
+import pickle
 import socket
 import time
 from dataclasses import dataclass
@@ -17,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..engine.result import Status
-from ..errors import RobustCtlError
+from ..errors import ParameterError, RobustCtlError, RunFault
 from .spec import SweepSpec, parse_sweep
 from .store import SweepStore, tidy
 
@@ -75,7 +77,9 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
                     part[name] = np.asarray(metrics[name])
             if spec.trajectories:
                 trajs.append(_trajectories(res, g["sample"].to_numpy(), spec.trajectories))
-        except Exception as e:                    # reported per row, never a crash of the batch
+        except Exception as e:                    # the sample's own inputs: reported per row, the batch goes on
+            if is_fault(e):
+                raise                             # a fault of the run: the chunk stops and is not stored
             part["status"], part["error"] = ERROR, f"{type(e).__name__}: {e}"
         parts.append(part)
     cols = ["status", "error", *[m for m in spec.metrics if m != "status"]]
@@ -84,6 +88,27 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
     traj = pd.concat(trajs, ignore_index=True) if trajs else None
     info = {"elapsed_s": round(time.perf_counter() - t0, 3), "host": socket.gethostname(), "worker": _worker()}
     return table.reset_index(drop=True), traj, info
+
+
+#: exceptions that are faults of the run (machine, disk, memory, cache, import), never a sample's result
+FAULTS = (RunFault, OSError, MemoryError, EOFError, ImportError, SystemError, RecursionError, pickle.UnpicklingError)
+#: an exception raised from these files is a fault too (the kernel build and its disk cache, numba)
+FAULT_FILES = (os.path.join("robustctl", "engine", "kernels.py"), os.sep + "numba" + os.sep)
+
+
+def is_fault(e: BaseException) -> bool:
+    """A fault of the run rather than an outcome of the sample: one of :data:`FAULTS`, or raised in
+    the kernel build/cache or numba. Invalid parameters of the sample (ParameterError, ValueError,
+    ArithmeticError...) raised elsewhere are the sample's outcome."""
+    if isinstance(e, FAULTS):
+        return True
+    tb = e.__traceback__
+    while tb is not None:
+        name = tb.tb_frame.f_code.co_filename
+        if any(f in name for f in FAULT_FILES):
+            return True
+        tb = tb.tb_next
+    return False
 
 
 def _worker() -> str:
@@ -113,47 +138,117 @@ def run_sweep(spec: SweepSpec, out, *, scheduler: str | None = None, progress: b
     ``scheduler``: address of a running Dask distributed scheduler (``tcp://host:8786``); ``None``
     runs here. ``on_chunk(k)`` is called after chunk ``k`` is stored (progress hooks, tests).
     Ctrl-C (KeyboardInterrupt) stops after keeping every stored chunk: the outcome says
-    ``interrupted`` and rerunning resumes.
+    ``interrupted`` and rerunning resumes. A fault of the run (disk, memory, kernel cache, see
+    :func:`is_fault`) stops it too: the chunk it hit is not stored, the run is recorded ``failed``,
+    and :class:`~robustctl.errors.RunFault` says what happened; the next run computes that chunk.
+
+    Everything is checked before anything is written; ``out/.lock`` keeps a second writer out.
     """
     from contextlib import nullcontext
 
     from tqdm.auto import tqdm
 
+    from .._fs import Lock, check_out
+    from ..output import _missing_parents
+
+    root = check_out(out)
     with (_connect(scheduler) if scheduler else nullcontext()) as client:     # fails before anything is written
-        store = SweepStore(out, spec)
-        done = store.done()
-        pending = [k for k in range(spec.n_chunks) if k not in done]
+        store = SweepStore(root, spec)                                        # reads only; may refuse the folder
         design = spec.design()
-        t0 = time.perf_counter()
-        store.begin_run(scheduler or "local", len(done))
-        bar = tqdm(total=spec.n_rows, initial=sum(spec.chunk_range(k)[1] - spec.chunk_range(k)[0] for k in done),
-                   unit="sample", desc=spec.scenario, disable=not progress, mininterval=1.0, smoothing=0.1,
-                   dynamic_ncols=True)
-        computed, interrupted = 0, False
-
-        def stored(k, result):
-            nonlocal computed
-            rows, traj, info = result
-            store.write_chunk(k, rows, traj, info)
-            computed += 1
-            bar.update(len(rows))
-            if on_chunk is not None:
-                on_chunk(k)
-
-        chunks = {k: design.iloc[slice(*spec.chunk_range(k))] for k in pending}
+        created = _missing_parents(root)
+        root.mkdir(parents=True, exist_ok=True)
+        lock = Lock(root / ".lock", f"--out {str(root)!r}")
         try:
-            if client is None:
-                for k in pending:
-                    stored(k, evaluate_chunk(spec, chunks[k]))
-            else:
-                _run_dask(spec, chunks, client, stored)
-        except KeyboardInterrupt:
-            interrupted = True
+            lock.acquire()
+            store = SweepStore(root, spec)               # again, under the lock: what another writer left
+            store.open(design)
+        except BaseException:
+            lock.release()
+            for d in created:
+                try:
+                    d.rmdir()
+                except OSError:
+                    break
+            raise
+        try:
+            return _run_locked(spec, store, design, client, scheduler, progress, on_chunk, tqdm)
         finally:
-            bar.close()
-            store.end_run("interrupted" if interrupted else "complete", computed)
-    table = None if interrupted else store.assemble()
-    return SweepOutcome(store, table, computed, len(done), interrupted, time.perf_counter() - t0)
+            lock.release()
+
+
+def _run_locked(spec, store, design, client, scheduler, progress, on_chunk, tqdm) -> SweepOutcome:
+    done = store.done()
+    pending = [k for k in range(spec.n_chunks) if k not in done]
+    t0 = time.perf_counter()
+    store.begin_run(scheduler or "local", len(done))
+    bar = tqdm(total=spec.n_rows, initial=sum(spec.chunk_range(k)[1] - spec.chunk_range(k)[0] for k in done),
+               unit="sample", desc=spec.scenario, disable=not progress, mininterval=1.0, smoothing=0.1,
+               dynamic_ncols=True)
+    computed, current = 0, None
+
+    def stored(k, result):
+        nonlocal computed
+        rows, traj, info = result
+        store.write_chunk(k, rows, traj, info)
+        computed += 1
+        bar.update(len(rows))
+        if on_chunk is not None:
+            on_chunk(k)
+        _hold_for_tests(k)
+
+    chunks = {k: design.iloc[slice(*spec.chunk_range(k))] for k in pending}
+    try:
+        if client is None:
+            for k in pending:
+                current = k
+                stored(k, evaluate_chunk(spec, chunks[k]))
+        else:
+            _run_dask(spec, chunks, client, stored)
+        bar.close()
+        table = store.assemble()
+    except KeyboardInterrupt:
+        bar.close()
+        store.end_run("interrupted", computed)
+        return SweepOutcome(store, None, computed, len(done), True, time.perf_counter() - t0)
+    except BaseException as e:
+        bar.close()
+        what = f"{type(e).__name__}: {e}"
+        try:
+            store.end_run("failed", computed, what)
+        except Exception:                     # the disk that failed may refuse this too: the next run marks it
+            pass
+        if isinstance(e, ParameterError):
+            raise
+        where = f"chunk {current}" if client is None and current is not None else "a chunk"
+        raise RunFault(f"{where} stopped by a fault of the run ({what}); {len(store.done())} of {spec.n_chunks} "
+                       f"chunks are stored and kept, and the next run computes the rest. Fix: "
+                       f"{_fault_fix(e)}, then rerun the same command") from e
+    store.end_run("complete", computed)
+    return SweepOutcome(store, table, computed, len(done), False, time.perf_counter() - t0)
+
+
+def _fault_fix(e: BaseException) -> str:
+    if isinstance(e, OSError):
+        from .._fs import FIXES
+        return FIXES.get(e.errno, "check the disk and the path")
+    if isinstance(e, MemoryError):
+        return "use a smaller chunk (samples per kernel call; it never changes a result)"
+    return "see the message (a kernel cache: delete $ROBUSTCTL_CACHE_DIR or ~/.cache/robustctl)"
+
+
+def _hold_for_tests(k: int) -> None:
+    """``ROBUSTCTL_TEST_HOLD=K:PATH``: after chunk K is stored, create PATH and wait for a signal, so that
+    a test interrupts (or kills) the sweep at a known point, whatever the machine's speed."""
+    hold = os.environ.get("ROBUSTCTL_TEST_HOLD")
+    if not hold or ":" not in hold:
+        return
+    at, path = hold.split(":", 1)
+    if at.strip() == str(k):
+        import signal
+        from pathlib import Path
+        Path(path).write_text(str(os.getpid()))
+        while True:                            # until SIGINT (KeyboardInterrupt) or SIGKILL
+            signal.pause()
 
 
 SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")

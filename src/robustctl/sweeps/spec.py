@@ -32,6 +32,7 @@ grid points are compared on the same samples). Row ``i = point * samples + d``.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -44,7 +45,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .._validate import choice, fail, positive, positive_int
+from .._validate import choice, count, fail, fits_in_memory, positive
+from .._validate import seed as check_seed
 from ..engine.rng import derive_seeds
 from ..errors import ParameterError
 
@@ -141,9 +143,20 @@ def default_seed(root: int, name: str) -> int:
 def load_sweep(path) -> SweepSpec:
     """Read and validate a sweep file; every error names the key, the value and the fix."""
     path = Path(path)
+    if path.is_dir():
+        raise ParameterError(f"sweep file {str(path)!r} is a folder. Fix: give the path of a .toml sweep file in it"
+                             + (f", e.g. {str(next(iter(sorted(path.glob('*.toml')))))!r}"
+                                if any(path.glob("*.toml")) else ""))
     if not path.is_file():
         raise ParameterError(f"sweep file {str(path)!r} does not exist. Fix: give the path of a .toml sweep file")
-    text = path.read_text()
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ParameterError(f"sweep file {str(path)!r} is not UTF-8 text (byte {e.start}: {e.reason}). "
+                             "Fix: save it as UTF-8 (TOML files are UTF-8)") from None
+    except OSError as e:
+        raise ParameterError(f"sweep file {str(path)!r} cannot be read ({e.strerror}). Fix: check its permissions") \
+            from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -165,26 +178,28 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
         sweepable = [s.name for s in registry.all_scenarios() if s.sweep is not None]
         raise ParameterError(f"sweep: `scenario` = {sc.name!r} has no sweep target. "
                              f"Fix: use one of {', '.join(sweepable)}")
-    samples = positive_int("samples", data["samples"])
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        fail("seed", seed, "is not a non-negative integer", "give e.g. seed = 2013")
-    chunk = positive_int("chunk", data.get("chunk", 1000))
+    samples = count("samples", data["samples"])
+    seed = check_seed("seed", data.get("seed", 0))
+    chunk = count("chunk", data.get("chunk", 1000))
     metrics = data.get("metrics", list(target.metrics))
     if not isinstance(metrics, list) or not metrics:
         fail("metrics", metrics, "is not a non-empty list", f"list some of {', '.join(target.metrics)}")
     for m in metrics:
         choice("metric", m, target.metrics)
     fixed = _table(data, "set")
-    sc.resolve(fixed)                                              # unknown keys / types fail here
-    params = sc.defaults()
+    params = sc.resolve(fixed)                     # unknown keys, types and the scenario's schema fail here
     grid = _table(data, "grid")
     for name, vals in grid.items():
         _variable(name, target, params, f"grid.{name}")
         if not isinstance(vals, list) or not vals:
             fail(f"grid.{name}", vals, "is not a non-empty list", f"give the values, e.g. {name} = [1.0, 2.0]")
-    for point in itertools.product(*[[(k, v) for v in vals] for k, vals in grid.items()]):
-        _check_point(sc, target, fixed, dict(point))
+        for i, v in enumerate(vals):               # each distinct value once: cost ~ sum, not product, of sizes
+            _check_value(sc, target, fixed, name, v, f"grid.{name}[{i}]")
+    n_points = math.prod(len(v) for v in grid.values())
+    scenario_vars = [k for k in grid if k not in target.variables]
+    if len(scenario_vars) > 1 and n_points <= MAX_CHECKED_POINTS:   # combinations (cross-field rules)
+        for point in itertools.product(*[[(k, v) for v in grid[k]] for k in scenario_vars]):
+            _check_point(sc, target, fixed, dict(point))
     random = {}
     for name, r in _table(data, "random").items():
         where = f"random.{name}"
@@ -203,6 +218,8 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
         if dist == "choice":
             if not isinstance(r["values"], list) or not r["values"]:
                 fail(f"{where}.values", r["values"], "is not a non-empty list", "list the values to choose from")
+            for i, v in enumerate(r["values"]):
+                _check_value(sc, target, fixed, name, v, f"{where}.values[{i}]")
             out["values"] = r["values"]
         else:
             a, b = (float(_number(f"{where}.{k}", r[k])) for k in DISTS[dist])
@@ -212,11 +229,11 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
                 fail(f"{where}.high", b, f"is not greater than low = {a}", "give low < high")
             if dist == "loguniform":
                 positive(f"{where}.low", a)
+            if dist != "normal":                   # the support's ends (its closure) must be allowed values
+                for k, v in zip(DISTS[dist], (a, b)):
+                    _check_value(sc, target, fixed, name, v, f"{where}.{k}", closure=True)
             out.update(dict(zip(DISTS[dist], (a, b))))
-        s = r.get("seed", default_seed(seed, name))
-        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            fail(f"{where}.seed", s, "is not a non-negative integer", "give an integer >= 0 or leave it out")
-        out["seed"] = int(s)
+        out["seed"] = check_seed(f"{where}.seed", r.get("seed", default_seed(seed, name)))
         random[name] = out
     traj = data.get("trajectories")
     if traj is not None:
@@ -224,9 +241,27 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
             fail("trajectories", traj, "is not a table", "write [trajectories] with every = 1000, dt = 0.1")
         for k in traj:
             choice("trajectories key", k, ("every", "dt"))
-        traj = {"every": positive_int("trajectories.every", traj.get("every", 1)),
+        traj = {"every": count("trajectories.every", traj.get("every", 1)),
                 "dt": float(positive("trajectories.dt", _number("trajectories.dt", traj.get("dt", 0.1))))}
-    return SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source)
+    spec = SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source)
+    _check_size(spec, sc, params)
+    return spec
+
+
+#: grids with at most this many points of scenario parameters also have every combination checked
+MAX_CHECKED_POINTS = 1000
+
+
+def _check_size(spec, sc, params) -> None:
+    """The design table and one chunk's records fit in this machine's memory (before anything is written)."""
+    from ..scenarios import schema
+    ncols = 4 + len(spec.grid) + len(spec.random) + len(spec.metrics) + 2
+    fits_in_memory("samples", spec.samples, 3.0 * spec.n_rows * ncols * 8,
+                   f"use fewer samples or grid values ({spec.n_rows} rows), or split the sweep into several files")
+    sch = schema.schema(sc.name)
+    if sch.size is not None:
+        fits_in_memory("chunk", spec.chunk, float(sch.size({**params, "n_samples": spec.chunk, "chunk": spec.chunk})),
+                       "lower chunk (samples per kernel call; it never changes a result)")
 
 
 def _table(data, key) -> dict:
@@ -239,6 +274,8 @@ def _table(data, key) -> dict:
 def _number(where, v):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         fail(where, v, "is not a number", "give a number")
+    if not math.isfinite(v):
+        fail(where, v, "is not finite", "give a finite number")
     return v
 
 
@@ -260,6 +297,26 @@ def _keys(params, prefix=""):
     for k, v in params.items():
         out += _keys(v, f"{prefix}{k}.") if isinstance(v, dict) else [prefix + k]
     return out
+
+
+def _check_value(sc, target, fixed, name, value, where, closure=False):
+    """One value of a varied variable: a target variable's declared rule, or the scenario's schema.
+    ``closure``: an end of a distribution's range (drawn with probability ~0) may sit on an open bound."""
+    if name in target.variables:
+        rule = target.checks.get(name)
+        if closure and hasattr(rule, "open_lo"):
+            rule = dataclasses.replace(rule, open_lo=False, open_hi=False)
+        if rule is not None:
+            default = target.variables[name](sc.resolve(fixed))
+            try:
+                rule.check(name, value, default)
+            except ParameterError as e:
+                raise ParameterError(f"`{where}`: {e}") from None
+        return
+    try:
+        sc.resolve({**fixed, name: value})
+    except ParameterError as e:
+        raise ParameterError(f"`{where}`: {e}") from None
 
 
 def _check_point(sc, target, fixed, point):

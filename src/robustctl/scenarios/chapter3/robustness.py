@@ -10,6 +10,7 @@ from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
 from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
+from ..schema import Num
 from .common import CONVERGED, FAILED, OUTCOMES, classify, law, x0
 
 
@@ -74,7 +75,8 @@ def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
 SWEEP = SweepTarget(                   # settle [s]: every state within conv_tol for good; peak_u [N]
     variables={k: (lambda p: 1.0) for k in ("M_factor", "m_factor", "l_factor")},
     batch=frozenset({"M_factor", "m_factor", "l_factor"}),
-    metrics=("status", "t_fail", "outcome", "settle", "peak_u", "converged"), evaluate=sweep_evaluate)
+    metrics=("status", "t_fail", "outcome", "settle", "peak_u", "converged"), evaluate=sweep_evaluate,
+    checks={k: Num(0.0, open_lo=True, why="a factor on the true M, m or l") for k in ("M_factor", "m_factor", "l_factor")})
 
 SCENARIO = Scenario("cartpole-robustness", 3, "Cart-pole sequential SMC: Monte Carlo over M, m, l (+-30 %)",
                     "nominal design on perturbed true plants: success rate and settling times", run,

@@ -11,13 +11,15 @@ LABELS = {"rise": "RISE (4.16)", "pid": "PID (nominal placement)", "smc-sign": "
 
 
 def build(name: str, p: dict):
-    """Controller ``name`` from tables [rise], [pid], [smc] of ``p``."""
+    """Controller ``name`` (one of :data:`LAWS`) from tables [rise], [pid], [smc] of ``p``."""
+    from ..._validate import choice
+    choice("law", name, LAWS)                 # never a silent fallback to another law
     if name == "rise":
         q = p["rise"]
         return RiseQuadrotor(k1=tuple(q["k1"]), beta=tuple(q["beta"]), a1=tuple(q["a1"]), a2=tuple(q["a2"]))
     if name == "pid":
         kp, kd, ki = pid_gains_by_placement(p["pid"]["poles"])
         return PidQuadrotor(kp=(kp,) * 4, kd=(kd,) * 4, ki=(ki,) * 4)
-    q = p["smc"]
+    q = p["smc"]                              # smc-sign or smc-sat
     return SmcQuadrotor(a1=tuple(q["a1"]), K=tuple(q["K"]), phi=tuple(q["phi"]),
                         switching="sign" if name == "smc-sign" else "sat")

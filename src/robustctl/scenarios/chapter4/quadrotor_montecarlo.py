@@ -15,7 +15,8 @@ from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
 from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
-from .laws import LABELS, build
+from ..schema import B_GAIN, OneOf
+from .laws import LABELS, LAWS, build
 
 CHATTER_HZ = 20.0
 
@@ -158,7 +159,8 @@ SWEEP = SweepTarget(       # law: one of LABELS; b1..b4 default b_nominal; settl
     variables={"law": lambda p: "rise", **{f"b{i}": (lambda p, i=i: p["b_nominal"][i - 1]) for i in range(1, 5)}},
     batch=frozenset({"b1", "b2", "b3", "b4"}),
     metrics=("status", "t_fail", "settle", "peak_u1", "final_err", "success"),
-    evaluate=sweep_evaluate)
+    evaluate=sweep_evaluate,
+    checks={"law": OneOf(LAWS), **{f"b{i}": B_GAIN for i in range(1, 5)}})
 
 SCENARIO = Scenario("quadrotor-montecarlo", 4, "Monte Carlo over Dg: RISE vs PID vs sign / boundary-layer SMC",
                     "10,000 samples of b_i in (0, 1] with noise; success, settling, peak thrust, failure region",
