@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -204,26 +203,36 @@ def test_interrupted_sweep_resumes_to_the_same_table(reference, tmp_path):
     assert [r["chunks_computed"] for r in runs] == [3, spec.n_chunks - 3]
 
 
+def _held(proc, k):
+    """Read the sweep's stdout until it says it holds after chunk ``k`` (ROBUSTCTL_TEST_HOLD)."""
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if line.strip() == f"robustctl-test: held after chunk {k}":
+            return
+    raise AssertionError(f"the sweep ended before chunk {k}: {''.join(lines)} {proc.stderr.read()}")
+
+
 def test_ctrl_c_on_the_command_line_keeps_chunks_and_resumes(reference, tmp_path):
-    """A real SIGINT to `robustctl sweep`: exit 130, stored chunks kept; rerun: the same table."""
+    """A real SIGINT to `robustctl sweep`, sent while it holds after chunk 1 (ROBUSTCTL_TEST_HOLD: no
+    timing): exit 130, chunks 0-1 kept; rerun: the same table."""
     spec, table, _ = reference
     big = SMALL.replace("samples = 120", "samples = 600").replace("t_final = 12.0", "t_final = 20.0")
     f, out = write(tmp_path, big), tmp_path / "out"
     cmd = [sys.executable, "-m", "robustctl.cli", "sweep", str(f), "--out", str(out), "--no-progress"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 300
-    while not (out / "chunks" / "chunk-00001.parquet").exists():
-        assert proc.poll() is None and time.time() < deadline, proc.communicate()
-        time.sleep(0.05)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "ROBUSTCTL_TEST_HOLD": "1:-"})
+    _held(proc, 1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err
     kept = len(list((out / "chunks").glob("chunk-*.parquet")))
-    assert 2 <= kept < 30 and "rerun the same command to resume" in err
-    assert not list((out / "chunks").glob(".*.tmp"))                      # no half-written chunk
+    assert kept == 2 and "rerun the same command to resume" in err
+    assert not list((out / "chunks").glob(".*.tmp*")) and not (out / ".lock").exists()   # no half-written chunk
     assert subprocess.run(cmd, capture_output=True, text=True).returncode == 0
     full = pd.read_parquet(out / "samples.parquet")
     runs = json.loads((out / "manifest.json").read_text())["runs"]
+    assert [r["outcome"] for r in runs] == ["interrupted", "complete"]
     assert runs[1]["chunks_kept"] == kept and runs[1]["chunks_computed"] == 30 - kept
     direct = run_sweep(load_sweep(write(tmp_path, big, "again.toml")), tmp_path / "direct", progress=False)
     pd.testing.assert_frame_equal(full, direct.table)

@@ -74,6 +74,7 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
         lock.acquire()
         clean_leftovers(out_dir, scenario.name, f"--out {str(out_dir)!r}")
         tmp = Path(tempfile.mkdtemp(prefix=tmp_prefix(scenario.name), dir=out_dir))
+        os.chmod(tmp, 0o755)                       # mkdtemp's 0700 would hide results from other users
         t0 = time.perf_counter()
         result = scenario.run_fn(params, seed)
         elapsed = time.perf_counter() - t0

@@ -96,7 +96,12 @@ def _merge(name, key, default, value):
     if isinstance(default, dict) and isinstance(value, dict):
         out = dict(default)
         for k, v in value.items():
-            choice(f"key of table `{key}` of scenario {name!r}", k, sorted(default))
+            if k not in default:
+                import difflib
+                close = difflib.get_close_matches(k, list(default), n=1)
+                raise ParameterError(f"`{key}.{k}` = {v!r}: table `{key}` of scenario {name!r} has no key {k!r}"
+                                     + (f" (did you mean {close[0]!r}?)" if close else "")
+                                     + f". Fix: use one of {', '.join(sorted(default))}")
             out[k] = _merge(name, f"{key}.{k}", default[k], v)
         return out
     return _coerce(key, default, value)

@@ -237,8 +237,9 @@ def _fault_fix(e: BaseException) -> str:
 
 
 def _hold_for_tests(k: int) -> None:
-    """``ROBUSTCTL_TEST_HOLD=K:PATH``: after chunk K is stored, create PATH and wait for a signal, so that
-    a test interrupts (or kills) the sweep at a known point, whatever the machine's speed."""
+    """``ROBUSTCTL_TEST_HOLD=K:PATH``: after chunk K is stored, write PATH (``-``: a line on stdout) and wait
+    for a signal, so that a test interrupts (or kills) the sweep at a known point, whatever the
+    machine's speed."""
     hold = os.environ.get("ROBUSTCTL_TEST_HOLD")
     if not hold or ":" not in hold:
         return
@@ -246,7 +247,10 @@ def _hold_for_tests(k: int) -> None:
     if at.strip() == str(k):
         import signal
         from pathlib import Path
-        Path(path).write_text(str(os.getpid()))
+        if path == "-":
+            print(f"robustctl-test: held after chunk {k}", flush=True)
+        else:
+            Path(path).write_text(str(os.getpid()))
         while True:                            # until SIGINT (KeyboardInterrupt) or SIGKILL
             signal.pause()
 
