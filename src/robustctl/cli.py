@@ -202,6 +202,11 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line(msg: str) -> str:
+    """The message on one line: control characters of echoed input (newlines, CR) shown escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in msg)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Exit status: 0 done, 1 a claim fails (``reproduce``), 2 the command could not do what was asked
     (bad input, an unwritable or full disk, a fault of the run: one line on stderr, nothing partial
@@ -215,11 +220,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.fn(args)
     except RobustCtlError as e:          # bad input: a clear message and exit status 2
-        print(f"robustctl: error: {e}", file=sys.stderr)
+        print(f"robustctl: error: {_one_line(str(e))}", file=sys.stderr)
         return 2
     except OSError as e:                 # the disk or the path: one line, what and the fix
         from ._fs import describe_os_error
-        print(f"robustctl: error: {describe_os_error(e)}", file=sys.stderr)
+        print(f"robustctl: error: {_one_line(describe_os_error(e))}", file=sys.stderr)
         return 2
     except MemoryError:
         print("robustctl: error: out of memory. Fix: use fewer samples (or a smaller chunk), a shorter t_final or "
