@@ -148,10 +148,20 @@ def cmd_codegen(args) -> int:
     ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
     base = c_name(args.name)
     h, c = generate(ctrl, Ts=Ts, ny=ny, nr=nr, precision=args.precision, name=base)
+    from .output import _missing_parents
     out = check_out(args.out)
+    created = _missing_parents(out)
     out.mkdir(parents=True, exist_ok=True)
-    for fname, text in ((f"{base}.h", h), (f"{base}.c", c)):      # each file written whole, then renamed
-        atomic_text(out / fname, text)
+    try:
+        for fname, text in ((f"{base}.h", h), (f"{base}.c", c)):      # each file written whole, then renamed
+            atomic_text(out / fname, text)
+    except BaseException:
+        for d in created:                                             # a folder made for nothing goes again
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        raise
     print(f"wrote {out / (base + '.h')} and {out / (base + '.c')} ({args.precision}, Ts = {Ts:g} s, "
           f"{ctrl.nu} outputs, {ctrl.nz} states, {ny} measurements, {nr} references)")
     return 0

@@ -37,7 +37,7 @@ class Num:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             fail(key, v, "is not a number", "give a real number")
         if not math.isfinite(v):
-            fail(key, v, "is not finite", "give a finite real number")
+            fail(key, v, "is not finite (NaN or infinity)", "give a finite real number")
         low = self.lo is not None and (v <= self.lo if self.open_lo else v < self.lo)
         high = self.hi is not None and (v >= self.hi if self.open_hi else v > self.hi)
         if low or high:
@@ -309,7 +309,7 @@ def _claimed_laws(p):
         fail("laws", p["laws"], f"lacks {', '.join(missing)}, which the study's claims compare",
              'keep "rise" and "smc-sign" in the list, e.g. laws = ["rise", "smc-sign"]')
 B_GAIN = Num(0.0, 1.0, open_lo=True, why="an input gain b_i in (0, 1]")
-NEG = Num(hi=0.0, open_hi=True, why="a stable pole")
+NEG = Num(hi=0.0, open_hi=True, why="a pole >= 0 asks for an unstable closed loop")
 
 
 def _lti(p):
