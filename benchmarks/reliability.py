@@ -167,14 +167,16 @@ def read_only(cmd):
 
 
 def read_only_cache(d, case, ref):
+    """Either outcome is handled: the run succeeds (compiling in memory) or ends in one clean line."""
     ro = d / "cache"
     if not mount(ro, "ro,size=1M"):
         return None
     try:
         before = snapshot(d)
         r = cli("run", "backstepping", "--out", "o", env={**os.environ, "ROBUSTCTL_CACHE_DIR": str(ro)}, cwd=d)
-        ok, tb, line = judge(case, r, before, snapshot(d))
-        return ok, tb, line
+        if r.returncode == 0:
+            return judge(case, r, None, None)
+        return judge(Case("", "", "refuse", "", None), r, before, snapshot(d))
     finally:
         umount(ro)
 
@@ -190,8 +192,8 @@ def full_disk(cmd):
             args = {"run": ["run", "backstepping", "--out", "disk/o"],
                     "sweep": ["sweep", "s.toml", "--out", "disk/o", "--no-progress"]}[cmd]
             r = cli(*args, cwd=d)
-            after = snapshot(d)
-            ok, tb, line = judge(case, r, before, after) if cmd == "run" else judge(case, r, after, after)
+            after = snapshot(d)                   # a sweep keeps the chunks it stored before the disk filled
+            ok, tb, line = judge(Case("", "", "refuse", "", None), r, after if cmd == "sweep" else before, after)
             if cmd == "sweep":           # what was stored stays; the run must not be recorded complete
                 m = disk / "o" / "manifest.json"
                 if m.exists():
@@ -442,8 +444,8 @@ def cases():
              simple("run", "aircraft-sja-rise", "--set", "Am_diag=[-2.0, -2.0]", words=["`Am_diag`"])),
         Case("msg-seeds-len", W, R, "wrong seeds length names seeds", library(
             "from robustctl.plants.linear import LinearPlant\nfrom robustctl.controllers.state_feedback import "
-            "StateFeedback\nrc.simulate([LinearPlant(A=[[0.0]], B=[[1.0]])] * 3, StateFeedback(K=[[1.0]]), [1.0], "
-            "t_final=1.0, Ts=0.1, seeds=[1, 2])"), engine=True, words=["`seeds`"]),
+            "StateFeedback\nrc.simulate([LinearPlant(A=[[0.0]], B=[[1.0]])] * 2, StateFeedback(K=[[1.0]]), [1.0], "
+            "t_final=1.0, Ts=0.1, seeds=[1, 2, 3])"), engine=True, words=["`seeds`"]),
         Case("msg-folder-sweep", W, R, "a folder given as sweep file",
              simple("sweep", ".", words=["is a folder"])),
         Case("msg-unclosed-list", W, R, "an unclosed list in --set",

@@ -92,8 +92,12 @@ class Lock:
                 note(f"{self.what}: took over the lock of process {other.get('pid', '?')}, which no longer runs")
                 self.path.unlink(missing_ok=True)
                 continue
-            with os.fdopen(fd, "w") as f:
-                f.write(json.dumps(info))
+            try:
+                with os.fdopen(fd, "w") as f:
+                    f.write(json.dumps(info))
+            except BaseException:                 # a full disk: no half-written lock stays behind
+                self.path.unlink(missing_ok=True)
+                raise
             self.held = True
             return self
         raise RobustCtlError(f"{self.what}: could not take the lock {str(self.path)!r}. Fix: retry")

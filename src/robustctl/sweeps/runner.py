@@ -200,11 +200,13 @@ def _run_locked(spec, store, design, client, scheduler, progress, on_chunk, tqdm
     try:
         if client is None:
             for k in pending:
-                current = k
+                current = f"chunk {k}"
                 stored(k, evaluate_chunk(spec, chunks[k]))
         else:
+            current = "a chunk"
             _run_dask(spec, chunks, client, stored)
         bar.close()
+        current = "assembling samples.parquet"
         table = store.assemble()
     except KeyboardInterrupt:
         bar.close()
@@ -219,7 +221,7 @@ def _run_locked(spec, store, design, client, scheduler, progress, on_chunk, tqdm
             pass
         if isinstance(e, ParameterError):
             raise
-        where = f"chunk {current}" if client is None and current is not None else "a chunk"
+        where = current or "the sweep"
         raise RunFault(f"{where} stopped by a fault of the run ({what}); {len(store.done())} of {spec.n_chunks} "
                        f"chunks are stored and kept, and the next run computes the rest. Fix: "
                        f"{_fault_fix(e)}, then rerun the same command") from e
