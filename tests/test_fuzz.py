@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -23,7 +22,6 @@ SWEEPABLE = [s.name for s in registry.all_scenarios() if s.sweep is not None]
 N_SET, N_SWEEP = 700, 400                   # >= 1,000 generated inputs in all
 SETTINGS = dict(derandomize=True, database=None, deadline=None, print_blob=False,
                 suppress_health_check=list(HealthCheck))
-seen = {"set": 0, "sweep": 0, "ok": 0, "refused": 0}
 #: ROBUSTCTL_FUZZ_LOG=FILE writes every input and its outcome there (to read the messages)
 LOG = open(os.environ["ROBUSTCTL_FUZZ_LOG"], "w") if os.environ.get("ROBUSTCTL_FUZZ_LOG") else None
 
@@ -112,7 +110,7 @@ def overrides(draw):
     return name, items, seed
 
 
-def clean(code: int, err: str, out: Path) -> None:
+def clean(code: int, err: str, out: Path, seen: dict) -> None:
     assert code in (0, 2), (code, err)
     if code == 2:
         lines = err.strip().splitlines()
@@ -122,18 +120,22 @@ def clean(code: int, err: str, out: Path) -> None:
     seen["ok" if code == 0 else "refused"] += 1
 
 
-@settings(max_examples=N_SET, **SETTINGS)
-@given(case=overrides())
-def test_generated_set_overrides(tmp_path_factory, capsys, case):
-    name, items, seed = case
+def test_generated_set_overrides(tmp_path_factory, capsys):
+    seen = {"ok": 0, "refused": 0}
     out = tmp_path_factory.getbasetemp() / "fuzz-set-out"
-    argv = ["run", name, "--out", str(out), "--seed", seed, "--dry-run"] + [x for i in items for x in ("--set", i)]
-    code = main(argv)
-    err = capsys.readouterr().err
-    clean(code, err, out)
-    seen["set"] += 1
-    if LOG:
-        LOG.write(f"{code}\t{argv[1]}\t{items}\t{err.strip()}\n")
+
+    @settings(max_examples=N_SET, **SETTINGS)
+    @given(case=overrides())
+    def one(case):
+        name, items, seed = case
+        argv = ["run", name, "--out", str(out), "--seed", seed, "--dry-run"] + [x for i in items for x in ("--set", i)]
+        code = main(argv)
+        err = capsys.readouterr().err
+        clean(code, err, out, seen)
+        if LOG:
+            LOG.write(f"{code}\t{argv[1]}\t{items}\t{err.strip()}\n")
+    one()
+    assert seen["ok"] + seen["refused"] == N_SET and seen["refused"] > 100 and seen["ok"] > 10, seen
 
 
 @st.composite
@@ -141,32 +143,48 @@ def sweep_files(draw):
     name = draw(st.sampled_from(SWEEPABLE))
     sc = registry.get(name)
     target = sc.sweep
-    data = {"scenario": draw(st.sampled_from([name, name, name, "rise", "quadrotor-mc"]))}
-    data["samples"] = draw(st.one_of(st.integers(-3, 50), st.sampled_from([2.5, 10**10, "10"])))
+    careful = draw(st.booleans())             # half the files: the structure right, values near the defaults
+    data = {"scenario": name if careful else draw(st.sampled_from([name, name, "rise", "quadrotor-mc"]))}
+    data["samples"] = draw(st.integers(1, 50) if careful else
+                           st.one_of(st.integers(-3, 50), st.sampled_from([2.5, 10**10, "10"])))
     if draw(st.booleans()):
-        data["seed"] = draw(st.one_of(st.integers(-3, 2**64), st.floats(allow_nan=False), st.booleans()))
+        data["seed"] = draw(st.integers(0, 2**64 - 1) if careful else
+                            st.one_of(st.integers(-3, 2**64), st.floats(allow_nan=False), st.booleans()))
     if draw(st.booleans()):
-        data["chunk"] = draw(st.one_of(st.integers(-2, 100), st.just(1.5)))
+        data["chunk"] = draw(st.integers(1, 100) if careful else st.one_of(st.integers(-2, 100), st.just(1.5)))
     if draw(st.booleans()):
-        data["metrics"] = draw(st.lists(st.sampled_from(list(target.metrics) + ["stat", ""]), max_size=3))
+        data["metrics"] = draw(st.lists(st.sampled_from(list(target.metrics) + ([] if careful else ["stat", ""])),
+                                        min_size=1 if careful else 0, max_size=3, unique=careful))
     names = list(target.variables) + KEYS[name]
+
     def like(var):
         d = default_of(name, var)
         if d is None and var in target.variables:
             d = target.variables[var](sc.resolve())
-        return draw(near(d)) if d is not None and draw(st.booleans()) else draw(values)
+            if var == "law":
+                return draw(st.sampled_from(["rise", "pid", "smc-sign", "smc-sat", "rsie"]))
+        return draw(near(d)) if d is not None and (careful or draw(st.booleans())) else draw(values)
     if draw(st.booleans()):
         data["set"] = {k: like(k) for k in (mutate_key(draw, name) for _ in range(draw(st.integers(0, 2))))}
     grid = {}
     for _ in range(draw(st.integers(0, 2))):
-        var = draw(st.sampled_from(names + ["nope"]))
-        grid[var] = [like(var) for _ in range(draw(st.integers(0, 3)))] if draw(st.integers(0, 3)) else draw(values)
+        var = draw(st.sampled_from(names if careful else names + ["nope"]))
+        grid[var] = [like(var) for _ in range(draw(st.integers(1 if careful else 0, 3)))] \
+            if careful or draw(st.integers(0, 3)) else draw(values)
     if grid:
         data["grid"] = grid
     random = {}
-    for _ in range(draw(st.integers(0, 2))):
-        var = draw(st.sampled_from(names + ["nope"]))
-        dist = draw(st.sampled_from(["uniform", "normal", "loguniform", "choice", "gauss"]))
+    for _ in range(draw(st.integers(0, 1 if careful else 2))):
+        var = draw(st.sampled_from(list(target.variables) if careful else names + ["nope"]))
+        if var in grid:
+            continue
+        dist = draw(st.sampled_from(["uniform", "normal"] if careful else
+                                    ["uniform", "normal", "loguniform", "choice", "gauss"]))
+        if careful:
+            lo = draw(st.sampled_from([0.1, 0.5, 0.9, -0.5]))
+            random[var] = {"dist": dist, **({"low": lo, "high": lo + draw(st.sampled_from([0.1, 0.5, 1.0]))}
+                                            if dist == "uniform" else {"mean": lo, "std": 0.1})}
+            continue
         r = {"dist": dist}
         for p in {"uniform": ("low", "high"), "loguniform": ("low", "high"), "normal": ("mean", "std"),
                   "choice": ("values",), "gauss": ("sigma",)}[dist]:
@@ -177,7 +195,7 @@ def sweep_files(draw):
         random[var] = r
     if random:
         data["random"] = random
-    if draw(st.integers(0, 4)) == 0:
+    if not careful and draw(st.integers(0, 4)) == 0:
         data["trajectories"] = {"every": draw(st.one_of(st.integers(-1, 5), st.just(2.5))), "dt": draw(numbers)}
     return data
 
@@ -189,24 +207,19 @@ def dump(data) -> str:
         return "scenario = \"quadrotor-montecarlo\"\nsamples = [\n"          # then: not valid TOML
 
 
-@settings(max_examples=N_SWEEP, **SETTINGS)
-@given(data=sweep_files())
-def test_generated_sweep_files(tmp_path_factory, capsys, data):
+def test_generated_sweep_files(tmp_path_factory, capsys):
+    seen = {"ok": 0, "refused": 0}
     base = tmp_path_factory.getbasetemp()
     f, out = base / "fuzz-sweep.toml", base / "fuzz-sweep-out"
-    f.write_text(dump(data))
-    code = main(["sweep", str(f), "--out", str(out), "--no-progress", "--dry-run"])
-    err = capsys.readouterr().err
-    clean(code, err, out)
-    seen["sweep"] += 1
-    if LOG:
-        LOG.write(f"{code}\tsweep\t{data}\t{err.strip()}\n")
 
-
-def test_the_corpus_is_large_and_mixed():
-    """Runs after the two generators (same module, in order): >= 1,000 inputs, both outcomes seen."""
-    if seen["set"] + seen["sweep"] == 0:
-        pytest.skip("the generators ran in another worker")
-    assert seen["set"] + seen["sweep"] >= 1000, seen
-    assert seen["refused"] > 100 and seen["ok"] > 10, seen
-    print(f"fuzz corpus: {seen}")
+    @settings(max_examples=N_SWEEP, **SETTINGS)
+    @given(data=sweep_files())
+    def one(data):
+        f.write_text(dump(data))
+        code = main(["sweep", str(f), "--out", str(out), "--no-progress", "--dry-run"])
+        err = capsys.readouterr().err
+        clean(code, err, out, seen)
+        if LOG:
+            LOG.write(f"{code}\tsweep\t{data}\t{err.strip()}\n")
+    one()
+    assert seen["ok"] + seen["refused"] == N_SWEEP and seen["refused"] > 100 and seen["ok"] > 5, seen
