@@ -20,7 +20,7 @@ def _fmt(value) -> str:
         return repr(value)
     if arr.ndim == 0 or arr.dtype == object:
         return repr(value)
-    return np.array2string(arr, precision=6, threshold=12)
+    return " ".join(np.array2string(arr, precision=6, threshold=12).split())     # one line, also for matrices
 
 
 def fail(field: str, value, problem: str, fix: str):

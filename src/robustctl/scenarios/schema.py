@@ -176,6 +176,7 @@ class Schema:
     #: bytes a run holds at once, from the resolved parameters (None: no estimate) and the fix to offer
     size: Callable | None = None
     size_fix: str = ""
+    size_field: str = "t_final"        # the parameter named when the run would not fit
 
 
 #: names that are times, periods, tolerances or bands: > 0 (scalar or every entry)
@@ -223,8 +224,9 @@ def check(schema: Schema, params: dict, name: str) -> dict:
     horizon(params)
     if schema.size is not None:
         nbytes = float(schema.size(params))
-        fits_in_memory("t_final", params.get("t_final"), nbytes, schema.size_fix or
-                       "lower t_final or raise Ts")
+        key = schema.size_field
+        value = params[key.split(".")[0]][key.split(".")[1]] if "." in key else params.get(key)
+        fits_in_memory(key, value, nbytes, schema.size_fix or "lower t_final or raise Ts")
     return params
 
 
@@ -398,33 +400,36 @@ SCHEMAS: dict[str, Schema] = {
     "cartpole-sequential-smc": Schema({**CARTPOLE, "table_every": Count(), "tol": Vec(each=POS)},
                                       (before("t_pendulum", strict=False),), _cart(False)),
     "cartpole-roa": Schema(CARTPOLE, (_grid("theta_grid"), _grid("z_grid"), before("window")),
-                           lambda p: records(p, max(p["theta_grid"]["n"], p["z_grid"]["n"]) ** 2, 12)),
+                           lambda p: records(p, max(p["theta_grid"]["n"], p["z_grid"]["n"]) ** 2, 12),
+                           "lower theta_grid.n and z_grid.n, raise record_every, or lower t_final", "theta_grid.n"),
     "cartpole-robustness": Schema({**CARTPOLE, "M1_values": Vec(None, POS), "spread": Num(0.0, 1.0, open_hi=True),
-                                   "min_success": UNIT}, (before("window"),), _cart()),
+                                   "min_success": UNIT}, (before("window"),), _cart(),
+                                  "lower n_samples, raise record_every, or lower t_final", "n_samples"),
     "cartpole-sampling": Schema({**CARTPOLE, "periods": Vec(None, POS)}, (before("window"),),
                                 lambda p: 3.0 * 2 * sum(p["t_final"] / min(T, p["max_step"]) for T in p["periods"])
                                 * 12 * 8),
     "cartpole-lqr": Schema(CARTPOLE, (_grid("theta_grid"), _grid("z_grid"), before("window")),
-                           lambda p: records(p, max(p["theta_grid"]["n"], p["z_grid"]["n"]) ** 2, 12)),
+                           lambda p: records(p, max(p["theta_grid"]["n"], p["z_grid"]["n"]) ** 2, 12),
+                           "lower theta_grid.n and z_grid.n, raise record_every, or lower t_final", "theta_grid.n"),
     "quadrotor-rise": Schema({"b": Vec(each=B_GAIN)}, (), lambda p: records(p, 1, 30)),
     "quadrotor-montecarlo": Schema(
         {"laws": ListOf(QUAD_LAWS), "b_min": Num(0.0, 1.0, open_hi=True), "b_nominal": Vec(each=B_GAIN),
          "pid.poles": Vec(3, NEG), "t_detail": Num(2.0, open_lo=True,
                                                      why="the continuity check measures u after 1 s and 2 s")},
         (before("hold", why="success means settled by t_final - hold"), _claimed_laws), _quad_mc_size,
-        "lower chunk (samples per kernel call), raise record_every, or lower t_final"),
+        "lower chunk (samples per kernel call), raise record_every, or lower t_final", "chunk"),
     "quadrotor-sensitivity": Schema(
         {"b_min": Num(0.0, 1.0, open_hi=True), "periods": Vec(None, POS), "rotor_limits": Vec(None, POS)},
         (before("hold", why="success means settled by t_final - hold"),),
         lambda p: records(p, min(p["n_samples"], p["chunk"]), 30, max(1, p["record_dt"] / p["Ts"])),
-        "lower chunk (samples per kernel call), raise record_dt, or lower t_final"),
+        "lower chunk (samples per kernel call), raise record_dt, or lower t_final", "chunk"),
     "aircraft-sja-rise": Schema(AIRCRAFT, (_aircraft,), lambda p: records(p, 1, 20)),
     "aircraft-sja-remark12": Schema(
         {**AIRCRAFT, "min_success": UNIT, "map_n": Count(2)},
         (_aircraft, ordered("rho_min", "rho_max"), ordered("map_min", "map_max"),
          before("window", "t_horizon", strict=False)),
         lambda p: records({**p, "t_final": p["t_horizon"]}, p["n_samples"], 20),
-        "lower n_samples, raise record_every, or lower t_horizon"),
+        "lower n_samples, raise record_every, or lower t_horizon", "n_samples"),
     "aircraft-sja-gain-condition": Schema(AIRCRAFT, (_aircraft,), lambda p: records(p, 2, 20)),
     "aircraft-sja-no-inverse": Schema({**AIRCRAFT, "v_min": POS}, (_aircraft,), lambda p: records(p, 2, 20)),
     "srsmc-scalar": Schema({"flip_times": Vec(None, NONNEG, min_len=0, increasing=True)}, (_flips,),
@@ -434,7 +439,8 @@ SCHEMAS: dict[str, Schema] = {
     "quadrotor-srsmc": Schema({}, (before("t_flip"), before("t_claim", strict=False)), lambda p: records(p, 32, 30)),
     "quadrotor-srsmc-baselines": Schema({"patterns": Mat(rows=None, cols=4)},
                                         (before("t_flip"), before("t_claim", strict=False), _patterns),
-                                        lambda p: records(p, 3 * len(p["patterns"]), 30)),
+                                        lambda p: records(p, 3 * len(p["patterns"]), 30),
+                                        "use fewer patterns, raise record_every, or lower t_final", "patterns"),
 }
 
 
