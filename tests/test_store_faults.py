@@ -243,3 +243,26 @@ def test_a_full_disk_then_room_again(reference, tmp_path, capsys):
         pd.testing.assert_frame_equal(pd.read_parquet(disk / "out" / "samples.parquet"), table)
     finally:
         subprocess.run(["umount", str(disk)], capture_output=True)
+
+
+def test_what_counts_as_a_fault_of_the_run():
+    """Machine and cache problems are faults (never rows); a sample's invalid parameters are rows."""
+    import os as _os
+
+    from robustctl.errors import ParameterError
+    from robustctl.sweeps.runner import is_fault
+
+    def raised(exc_factory, filename="elsewhere.py"):
+        code = compile("def f(e):\n    raise e\n", filename, "exec")
+        ns = {}
+        exec(code, ns)
+        try:
+            ns["f"](exc_factory())
+        except BaseException as e:
+            return e
+    kernels = _os.path.join("x", "robustctl", "engine", "kernels.py")
+    assert is_fault(raised(lambda: OSError(28, "No space left on device")))
+    assert is_fault(raised(MemoryError)) and is_fault(raised(EOFError)) and is_fault(raised(RunFault))
+    assert is_fault(raised(lambda: ValueError("bad marshal data"), kernels))       # from the kernel cache
+    assert not is_fault(raised(lambda: ParameterError("`beta` = -1: must be > 0")))
+    assert not is_fault(raised(lambda: ValueError("singular matrix"))) and not is_fault(raised(ZeroDivisionError))
