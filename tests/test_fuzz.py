@@ -223,3 +223,37 @@ def test_generated_sweep_files(tmp_path_factory, capsys):
             LOG.write(f"{code}\tsweep\t{data}\t{err.strip()}\n")
     one()
     assert seen["ok"] + seen["refused"] == N_SWEEP and seen["refused"] > 100 and seen["ok"] > 5, seen
+
+
+CHEAP = ("backstepping", "linearization", "adaptive", "sliding-slope", "filippov", "vsc")
+
+
+def test_accepted_overrides_of_cheap_scenarios_run_to_the_end(tmp_path_factory, capsys):
+    """Validation alone cannot show that an accepted value also runs: a few generated overrides of the
+    cheapest scenarios (values near the defaults, the horizon kept) run for real, figures and all.
+    Each ends in 0 (claims hold), 1 (a claim fails, as it may for changed values) or a clean 2."""
+    seen = {0: 0, 1: 0, 2: 0}
+    base = tmp_path_factory.getbasetemp()
+
+    @st.composite
+    def cheap(draw):
+        name = draw(st.sampled_from(CHEAP))
+        key = draw(st.sampled_from([k for k in KEYS[name] if k not in ("t_final", "Ts")
+                                    and not isinstance(default_of(name, k), dict)]))
+        return name, f"{key}={toml_value(draw(near(default_of(name, key))))}"
+
+    @settings(max_examples=12, **SETTINGS)
+    @given(case=cheap())
+    def one(case):
+        name, item = case
+        out = base / f"fuzz-run-{sum(seen.values())}"
+        code = main(["run", name, "--out", str(out), "--set", item])
+        err = capsys.readouterr().err
+        assert code in (0, 1, 2), (case, code, err)
+        if code == 2:
+            clean(code, err, out, {"ok": 0, "refused": 0})
+        else:
+            assert (out / name / "summary.json").is_file(), (case, err)
+        seen[code] += 1
+    one()
+    assert sum(seen.values()) == 12 and seen[0] + seen[1] > 0, seen
