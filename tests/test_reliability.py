@@ -301,3 +301,26 @@ def dead_pid() -> int:
     p = subprocess.Popen([sys.executable, "-c", "pass"])
     p.wait()
     return p.pid
+
+
+def test_every_parameter_of_every_scenario_has_a_rule_and_every_rule_a_parameter():
+    from robustctl.scenarios import schema
+    assert set(schema.SCHEMAS) == set(registry.names())
+    for sc in registry.all_scenarios():
+        sch, flat = schema.schema(sc.name), {}
+
+        def walk(node, prefix=""):
+            for k, v in node.items():
+                if isinstance(v, dict):
+                    walk(v, prefix + k + ".")
+                else:
+                    flat[prefix + k] = v
+        walk(sc.defaults())
+        shared = set(schema.CARTPOLE) | set(schema.AIRCRAFT)        # groups declared for a family of scenarios
+        assert not set(sch.rules) - set(flat) - shared, (sc.name, set(sch.rules) - set(flat) - shared)
+        for key, default in flat.items():
+            rule = sch.rules.get(key) or schema.inferred(key, default)
+            assert rule is not None, (sc.name, key)
+            assert rule.check(key, default, default) is not None                      # the default passes
+        if sch.size_field != "t_final":
+            assert sch.size_field in flat, (sc.name, sch.size_field)
