@@ -87,8 +87,8 @@ class Lock:
                     since = time.strftime("%H:%M:%S", time.localtime(other.get("started", 0)))
                     raise ParameterError(
                         f"{self.what}: in use by process {other.get('pid')} on {other.get('host')} (since {since}); "
-                        "two writers would mix their files. Fix: wait for it to finish, or give another --out") \
-                        from None
+                        "two writers would mix their files. Fix: wait for it to finish, or give another --out "
+                        f"(if that process is gone, delete {str(self.path)!r})") from None
                 note(f"{self.what}: took over the lock of process {other.get('pid', '?')}, which no longer runs")
                 self.path.unlink(missing_ok=True)
                 continue
