@@ -49,7 +49,8 @@ def _scalar(v):
 def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame | None, dict]:
     """The metrics of ``rows`` (a slice of :meth:`SweepSpec.design`), their kept trajectories,
     and timing info. A group that raises (bad parameter value, singular matrix) gets status
-    ``error`` and the message in ``error``; it never fails the chunk."""
+    ``error`` and the message in ``error``; it never fails the chunk. A fault of the run
+    (:func:`is_fault`: disk, memory, kernel cache) is raised instead: no row records it."""
     t0 = time.perf_counter()
     spec = spec if isinstance(spec, SweepSpec) else parse_sweep(spec)
     sc = spec.target()
