@@ -5,7 +5,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._validate import as_matrix, fail, finite, positive, positive_int
+from .._validate import as_matrix, fail, finite, fits_in_memory, positive, positive_int
+from .._validate import seed as check_seed
+from .._validate import seeds as check_seeds
 from ..actuators import Actuator, Identity, Limits
 from ..controllers.base import Controller
 from ..disturbances import GaussianNoise, NoDisturbance
@@ -72,14 +74,6 @@ def _check_sizes(plant, ctrl, ref, dist, act) -> None:
     if act.n is not None and act.n != nu:
         fail("actuator", type(act).__name__, f"maps n = {act.n} commands but the plant {pn} takes nu = {nu}",
              f"give an actuator for {nu} inputs")
-
-
-def _seed(field, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        fail(field, value, "is not an integer", "give a whole number >= 0 (the seed is recorded with the result)")
-    if value < 0 or value >= 2**64:
-        fail(field, value, "must lie in [0, 2**64)", "give a non-negative whole number")
-    return int(value)
 
 
 def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None, disturbance=None,
@@ -151,7 +145,10 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     X0 = as_matrix("x0", x0)
     if X0.shape[1] != nx:
         fail("x0", x0, f"has {X0.shape[1]} states per sample, the plant has {nx}", f"give {nx} initial states")
-    N = max(len(plants), len(ctrls), len(dists), len(acts), X0.shape[0], 1 if seeds is None else len(seeds))
+    N = max(len(plants), len(ctrls), len(dists), len(acts), X0.shape[0])
+    seed_arr = None if seeds is None else check_seeds("seeds", seeds, None if N == 1 else N)
+    if seed_arr is not None and N == 1:
+        N = seed_arr.size                        # one of everything and N seeds: N samples
     for name, n in (("plant", len(plants)), ("controller", len(ctrls)), ("disturbance", len(dists)),
                     ("actuator", len(acts)), ("x0", X0.shape[0])):
         if n not in (1, N):
@@ -161,7 +158,11 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     Ts = positive("Ts", Ts)
     t_final = positive("t_final", t_final)
     t0 = finite("t0", t0)
-    nsteps = int(round(t_final / Ts))
+    periods = t_final / Ts
+    if not periods <= 1e9:
+        fail("t_final", t_final, f"is {periods:.3g} periods of Ts = {Ts:g} s, more than 1e9",
+             "use a shorter horizon or a longer controller period")
+    nsteps = int(round(periods))
     if abs(nsteps * Ts - t_final) > 1e-9 * max(1.0, t_final):
         fail("t_final", t_final, f"is not a whole number of periods Ts = {Ts}", "choose t_final = n * Ts")
     substeps = positive_int("substeps", substeps)
@@ -177,15 +178,11 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     limits = limits if limits is not None else Limits()
     umin, umax, rate = limits.arrays(nu)
 
-    if seeds is None:
-        root = _seed("seed", seed)
+    if seed_arr is None:
+        root = check_seed("seed", seed)
         seed_arr = derive_seeds(root, N)
     else:
         root = None
-        given = list(np.ravel(np.asarray(seeds, dtype=object)))
-        if len(given) not in (1, N):
-            fail("seeds", seeds, f"has {len(given)} entries for a batch of {N}", f"give {N} seeds")
-        seed_arr = np.array([_seed(f"seeds[{i}]", s) for i, s in enumerate(given)], dtype=np.uint64)
         seed_arr = np.array(np.broadcast_to(seed_arr, (N,)), dtype=np.uint64, order="C")
 
     nt = nsteps // record_every + 1
@@ -194,6 +191,8 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     if nbytes > MAX_RECORD_BYTES:
         fail("record_every", record_every, f"would record {nbytes / 2**30:.1f} GiB of trajectories",
              f"raise record_every (e.g. {int(np.ceil(nbytes / MAX_RECORD_BYTES * record_every))}) or use fewer samples")
+    fits_in_memory("record_every", record_every, nbytes,
+                   "raise record_every (record fewer periods) or simulate fewer samples per call")
     out = {k: np.full((N, nt, n), np.nan) for k, n in (("x", nx), ("u", nu), ("v", nu), ("r", nr), ("z", nz))}
     status = np.zeros(N, dtype=np.int8)
     t_fail = np.full(N, np.nan)
