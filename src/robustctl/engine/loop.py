@@ -61,7 +61,11 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     nx = X0.shape[1]
     nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
     delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
+    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim
     TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
+    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
+    out_x, out_u, out_v, out_r, out_z = out.x, out.u, out.v, out.r, out.z
+    status, t_fail, u_peak = out.status, out.t_fail, out.u_peak
     ns = TB.shape[0]
     x = X0[i].copy()
     xs = np.empty(nx)
@@ -79,22 +83,22 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     dd = np.zeros(nd)
     d = np.zeros(nd)
     mnoise = np.zeros(nx)
-    any_dnoise = any_positive(cfg.noise_std)
-    any_mnoise = any_positive(cfg.meas_std)
+    any_dnoise = any_positive(noise_std)
+    any_mnoise = any_positive(meas_std)
     any_rate = False
     for j in range(nu):
-        if cfg.rate[j] < np.inf:
+        if rate[j] < np.inf:
             any_rate = True
     h = Ts / nsub
     rec = 0
-    for k in range(cfg.nsteps + 1):
-        t = cfg.t0 + k * Ts
+    for k in range(nsteps + 1):
+        t = t0 + k * Ts
         # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
         if any_mnoise:
             normals(seed ^ np.uint64(0x5DEECE66D), k, mnoise)
         slot = k % (delay + 1)
         for j in range(nx):
-            ybuf[slot, j] = x[j] + cfg.meas_std[j] * mnoise[j]
+            ybuf[slot, j] = x[j] + meas_std[j] * mnoise[j]
         src = (k - delay) % (delay + 1) if k >= delay else 0
         for j in range(nx):
             y[j] = ybuf[src, j]
@@ -108,42 +112,42 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
             z[j] = znew[j]
         for j in range(nu):
             a = abs(u[j])
-            if a > out.u_peak[i, j] or not (a == a):
-                out.u_peak[i, j] = a
-            uj = min(max(u[j], cfg.umin[j]), cfg.umax[j])
+            if a > u_peak[i, j] or not (a == a):
+                u_peak[i, j] = a
+            uj = min(max(u[j], umin[j]), umax[j])
             if any_rate and k > 0:
-                du = cfg.rate[j] * Ts
+                du = rate[j] * Ts
                 uj = min(max(uj, uprev[j] - du), uprev[j] + du)
             ulim[j] = uj
             uprev[j] = uj
         act_eval(ulim, ap, v)
         # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
-        if k % cfg.rec_every == 0:
+        if k % rec_every == 0:
             for j in range(nx):
-                out.x[i, rec, j] = x[j]
+                out_x[i, rec, j] = x[j]
             for j in range(nu):
-                out.u[i, rec, j] = ulim[j]
-                out.v[i, rec, j] = v[j]
+                out_u[i, rec, j] = ulim[j]
+                out_v[i, rec, j] = v[j]
             for j in range(nr):
-                out.r[i, rec, j] = r[j]
+                out_r[i, rec, j] = r[j]
             for j in range(nz):
-                out.z[i, rec, j] = z[j]
+                out_z[i, rec, j] = z[j]
             rec += 1
         bad = False
         for j in range(nu):
             if not math.isfinite(v[j]):
                 bad = True
         if bad:
-            out.status[i] = Status.NONFINITE
-            out.t_fail[i] = t
+            status[i] = Status.NONFINITE
+            t_fail[i] = t
             return
-        if k == cfg.nsteps:
+        if k == nsteps:
             break
         # ---- disturbance noise, held over `noise_every` periods ----
-        if any_dnoise and k % cfg.noise_every == 0:
-            normals(seed, k // cfg.noise_every, dn)
+        if any_dnoise and k % noise_every == 0:
+            normals(seed, k // noise_every, dn)
             for j in range(nd):
-                dn[j] *= cfg.noise_std[j]
+                dn[j] *= noise_std[j]
         # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
         for m in range(nsub):
             tm = t + m * h
@@ -166,12 +170,12 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
         # ---- status ----
         for j in range(nx):
             if not math.isfinite(x[j]):
-                out.status[i] = Status.NONFINITE
-                out.t_fail[i] = t + Ts
+                status[i] = Status.NONFINITE
+                t_fail[i] = t + Ts
                 return
-            if abs(x[j]) > cfg.div_lim:
-                out.status[i] = Status.DIVERGED
-                out.t_fail[i] = t + Ts
+            if abs(x[j]) > div_lim:
+                status[i] = Status.DIVERGED
+                t_fail[i] = t + Ts
                 return
 
 
