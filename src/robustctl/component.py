@@ -327,6 +327,18 @@ class Component(Declared):
         from .engine.kernels import component_calls
         return component_calls(type(self))
 
+    def _call(self, fn: str, *args):
+        """Call entry ``fn`` of :mod:`robustctl.engine.calls` (float64 vectors and this component's record);
+        the compiled function is looked up once per instance."""
+        ready = self.__dict__.get("_rc_ready")
+        if ready is None:
+            ready = {}
+            object.__setattr__(self, "_rc_ready", ready)
+        f = ready.get(fn)
+        if f is None:
+            f = ready[fn] = self.compiled().prepare(fn, *args)
+        return f(*args)
+
 
 def unbound_slot(*args):
     raise RuntimeError("a kernel slot was called before the builder bound a component function to it")

@@ -30,7 +30,7 @@ class Actuator(Component):
     def __call__(self, u) -> np.ndarray:
         u = np.ascontiguousarray(np.atleast_1d(u), dtype=float)
         v = np.empty_like(u)
-        self.compiled()("call_act", u, self.pack(), v)
+        self._call("call_act", u, self.pack(), v)
         return v
 
 

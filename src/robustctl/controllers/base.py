@@ -83,7 +83,7 @@ class Controller(Component):
         """Controller state from the first measurement ``y`` (and reference ``r``)."""
         y, r = self.check_io(y, r, where="initial_state")
         z = np.zeros(self.nz)
-        self.compiled()("call_init", float(t), y, r, self.pack(), z)
+        self._call("call_init", float(t), y, r, self.pack(), z)
         return z
 
     def stepper(self, Ts: float):
@@ -100,7 +100,7 @@ class Controller(Component):
                  "pass the state returned by initial_state or step_once")
         u = np.zeros(self.nu)
         znew = np.zeros(self.nz)
-        self.compiled()("call_step", float(t), float(Ts), y, r, self.pack(), z, u, znew)
+        self._call("call_step", float(t), float(Ts), y, r, self.pack(), z, u, znew)
         return u, znew
 
 

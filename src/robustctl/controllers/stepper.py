@@ -26,12 +26,14 @@ class Stepper:
         self._z, self._zn = np.zeros(controller.nz), np.zeros(controller.nz)
         self._r0 = np.zeros(0)
         self._ny = self._nr = None
+        self._ys = self._rs = None
         self._kernel = controller.compiled()
 
     def init(self, t: float, y, r=None) -> None:
         """Start from the first measurement: fixes the lengths of ``y`` and ``r`` every step must match."""
         y, r = self.controller.check_io(y, r, where="Stepper.init")
         self._ny, self._nr = y.shape[0], r.shape[0]
+        self._ys, self._rs = y.shape, r.shape
         self._y, self._r = np.zeros(self._ny), (np.zeros(self._nr) if self._nr else self._r0)
         self._z[:] = 0.0
         self._init = self._kernel.prepare("call_init", float(t), y, r, self._c, self._z)
@@ -56,7 +58,7 @@ class Stepper:
     def step(self, t: float, y: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
         """The command for measurement ``y`` (and reference ``r``); lists and other dtypes are converted,
         a wrong length is refused."""
-        if not (type(y) is np.ndarray and y.dtype == _F8 and y.shape == (self._ny,) and y.flags.c_contiguous):
+        if y.__class__ is not _ND or y.dtype is not _F8 or y.shape != self._ys or y.strides != _S8:
             y = self._coerce("y", y, self._ny, self._y)
         if r is None:
             r = self._r0
@@ -64,7 +66,7 @@ class Stepper:
                 from .._validate import fail
                 fail("r", None, f"is missing but init was given a reference of {self._nr} values",
                      "pass r every step")
-        elif not (type(r) is np.ndarray and r.dtype == _F8 and r.shape == (self._nr,) and r.flags.c_contiguous):
+        elif r.__class__ is not _ND or r.dtype is not _F8 or r.shape != self._rs or r.strides != _S8:
             r = self._coerce("r", r, self._nr, self._r)
         self._step(float(t), self.Ts, y, r, self._c, self._z, self.u, self._zn)
         self._z, self._zn = self._zn, self._z
@@ -77,3 +79,5 @@ class Stepper:
 
 
 _F8 = np.dtype(np.float64)
+_ND = np.ndarray
+_S8 = (8,)

@@ -87,7 +87,7 @@ class Kernel:
         self.name, self.template, self.folder = name, template, folder
         self.descriptions, self.bound = descriptions, bound
         self._ns = ns
-        self._ready: set = set()
+        self._ready: dict = {}
         for fn in template.JIT:
             setattr(self, fn, ns[fn])
 
@@ -99,11 +99,12 @@ class Kernel:
         """The compiled function ``fn`` for these argument types (compiled or loaded once, checked)."""
         disp = self._ns[fn]
         sig = tuple(numba.typeof(a) for a in args)
-        if (fn, sig) in self._ready:
-            return disp
+        got = self._ready.get((fn, sig))
+        if got is not None:
+            return got
         with self._locked():
             try:
-                self._compile(disp, sig, fn)
+                entry = self._compile(disp, sig, fn)
             except KernelBuildError:
                 raise
             except Exception as e:
@@ -119,16 +120,19 @@ class Kernel:
                 self._reload()
                 disp = self._ns[fn]
                 try:
-                    self._compile(disp, sig, fn)
+                    entry = self._compile(disp, sig, fn)
                 except Exception as e2:
                     raise _kernel_error(self, e2) from None
             if self.folder is not None:
                 _write_manifest(self.folder)
-        self._ready.add((fn, sig))
-        return disp
+        # the compiled entry point itself: no type dispatch per call (about 0.8 us saved on a structured
+        # argument), so callers pass exactly these types (the step API checks y and r first)
+        self._ready[(fn, sig)] = entry
+        return entry
 
     def _compile(self, disp, sig, fn):
-        disp.compile(sig)
+        return disp.compile(sig)          # numba returns the compiled entry point
+
 
     def _reload(self):
         fresh = build(self.template, self.bound_originals, self.descriptions, _force=True)

@@ -52,5 +52,5 @@ class Plant(Component):
             from .._validate import fail
             fail("x, u, d", (x.shape, u.shape, d.shape), f"have the wrong lengths for {type(self).__name__}",
                  f"give x ({self.nx},), u ({self.nu},), d ({self.nd},)")
-        self.compiled()("call_deriv", float(t), x, u, d, self.pack(), dx)
+        self._call("call_deriv", float(t), x, u, d, self.pack(), dx)
         return dx
