@@ -60,10 +60,5 @@ class AdaptiveInputGain(Controller):
         if self.theta0 == 0:
             fail("theta0", self.theta0, "makes u singular", "start the estimate away from 0")
 
-    @property
-    def nu(self) -> int:
-        return 1
+    nu, ny = 1, 1   # commands, measurement length (it reads no reference)
 
-    @property
-    def ny(self) -> int:
-        return 1

@@ -34,13 +34,7 @@ class Backstepping(Controller):
     def __post_init__(self):
         positive("k", self.k)
 
-    @property
-    def nu(self) -> int:
-        return 1
-
-    @property
-    def ny(self) -> int:
-        return 2
+    nu, ny = 1, 2   # commands, measurement length (it reads no reference)
 
     @staticmethod
     def lyapunov(x: np.ndarray) -> np.ndarray:

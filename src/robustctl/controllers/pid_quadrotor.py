@@ -58,17 +58,7 @@ class PidQuadrotor(Controller):
         positive_vector("kd", self.kd, 4)
         positive_vector("ki", self.ki, 4, strict=False)     # 0 gives PD
 
-    @property
-    def nu(self) -> int:
-        return 4
-
-    @property
-    def ny(self) -> int:
-        return 8
-
-    @property
-    def nr(self) -> int:
-        return 8
+    nu, ny, nr = 4, 8, 8   # commands, measurement length, reference length
 
 
 def pid_gains_by_placement(poles) -> tuple[float, float, float]:

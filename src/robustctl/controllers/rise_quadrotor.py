@@ -61,14 +61,5 @@ class RiseQuadrotor(Controller):
             positive_vector(f, getattr(self, f), 4)
         as_vector("u0", self.u0, 4)
 
-    @property
-    def nu(self) -> int:
-        return 4
+    nu, ny, nr = 4, 8, 8   # commands, measurement length, reference length
 
-    @property
-    def ny(self) -> int:
-        return 8
-
-    @property
-    def nr(self) -> int:
-        return 8

@@ -69,13 +69,7 @@ class SequentialSmcCartPole(Controller):
             positive(f, getattr(self, f))
         finite("delta", self.delta)
 
-    @property
-    def nu(self) -> int:
-        return 1
-
-    @property
-    def ny(self) -> int:
-        return 4
+    nu, ny = 1, 4   # commands, measurement length (it reads no reference)
 
     # analysis helpers (NumPy, on arrays of states [..., 4])
     def theta_star(self, x) -> np.ndarray:

@@ -59,17 +59,7 @@ class SlidingMode(Controller):
         positive("k", self.k)
         positive("eps", self.eps)
 
-    @property
-    def nu(self) -> int:
-        return 1
-
-    @property
-    def ny(self) -> int:
-        return 2
-
-    @property
-    def nr(self) -> int:
-        return 2
+    nu, ny, nr = 1, 2, 2   # commands, measurement length, reference length
 
     @property
     def accepts_reference(self) -> tuple[int, ...]:

@@ -45,14 +45,5 @@ class SmcQuadrotor(Controller):
         for f in ("a1", "K", "phi"):
             positive_vector(f, getattr(self, f), 4)
 
-    @property
-    def nu(self) -> int:
-        return 4
+    nu, ny, nr = 4, 8, 8   # commands, measurement length, reference length
 
-    @property
-    def ny(self) -> int:
-        return 8
-
-    @property
-    def nr(self) -> int:
-        return 8

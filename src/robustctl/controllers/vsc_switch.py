@@ -26,10 +26,5 @@ class VscSwitch(Controller):
         if not self.a1_sq > self.a2_sq:
             fail("a1_sq", self.a1_sq, f"must exceed a2_sq = {self.a2_sq}", "choose a1^2 > a2^2 (2.65)")
 
-    @property
-    def nu(self) -> int:
-        return 1
+    nu, ny = 1, 2   # commands, measurement length (it reads no reference)
 
-    @property
-    def ny(self) -> int:
-        return 2
