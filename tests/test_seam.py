@@ -333,3 +333,11 @@ def test_declared_fields_give_the_record_and_are_checked_at_construction():
     with pytest.raises(rc.UnknownNameError, match="did you mean 'sat'"):
         Law(mode="sta")
     assert enum_value(_Mode, "mode", 1) is _Mode.SAT
+
+
+def test_a_component_pickles_after_its_functions_ran():
+    import pickle
+    law = StateFeedback(K=[[1.0, 2.0]])
+    u, _ = law.step_once(np.zeros(0), 0.0, [1.0, 0.0], None, 0.01)
+    back = pickle.loads(pickle.dumps(law))           # e.g. sent to a Dask worker
+    assert back == law and back.step_once(np.zeros(0), 0.0, [1.0, 0.0], None, 0.01)[0][0] == u[0]

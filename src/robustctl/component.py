@@ -223,6 +223,10 @@ class Declared:
             if kind == "array":
                 _array_value(self, name, arg, getattr(self, name))
 
+    def __getstate__(self):
+        # compiled entry points are per process: never pickled (Dask workers, multiprocessing)
+        return {k: v for k, v in self.__dict__.items() if k != "_rc_ready"}
+
     # ---- layout ----
     def _values(self) -> list[tuple[str, object]]:
         out = []
