@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from robustctl.codegen.examples import CASES, record
-from robustctl.codegen.harness import build, replay
+from robustctl.codegen.harness import build, parameter_layout, replay
 
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
 
@@ -35,6 +35,35 @@ def test_generated_c_replays_the_run(name, tmp_path):
         assert np.max(rel) < FLOAT32_REL, np.max(rel)
 
 
+@pytest.mark.parametrize("name", list(CASES))
+def test_parameter_struct_has_the_record_layout(name, tmp_path):
+    """float64: the generated struct is the record (same size, every offset) and holds pack()'s values."""
+    ctrl = CASES[name]()["controller"]
+    b = build(ctrl, tmp_path, Ts=1e-3)
+    rec = ctrl.pack()
+    size, offsets, data = parameter_layout(b)
+    assert size == rec.dtype.itemsize
+    assert offsets == [o for _, o, _ in b.leaves]
+    raw = rec.tobytes()
+    assert [data[o:o + k] for _, o, k in b.leaves] == [raw[o:o + k] for _, o, k in b.leaves]
+
+
+def test_generated_struct_names_the_parameters():
+    from robustctl.codegen.c import generate
+    from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+    from robustctl.controllers.smc_quadrotor import SmcQuadrotor
+    from robustctl.controllers.state_feedback import StateFeedback
+    h, c = generate(RiseQuadrotor(k1=(1.0, 2.0, 3.0, 4.0)), Ts=1e-3, name="q")
+    assert "} q_quadrotor_params;" in h and "q_quadrotor_params nominal;" in h and "double k1[4];" in h
+    assert ".k1 = {1.0, 2.0, 3.0, 4.0}" in c and "c->nominal" in c and "c->k1" in c
+    assert "#define Q_NY 8" in h and "#define Q_NR 8" in h
+    h, c = generate(SmcQuadrotor(switching="sat"), Ts=1e-3, name="s")
+    assert "S_SWITCHING_SAT = 1" in h and ".switching = S_SWITCHING_SAT" in c
+    h, c = generate(StateFeedback(K=((1.0, 2.0, 3.0), (4.0, 5.0, 6.0))), Ts=1e-2, name="k")
+    assert "double K[2][3];" in h and "c->K[i][j]" in c and "#define K_NR 0" in h
+    assert ".K = {{1.0, 2.0, 3.0}, {4.0, 5.0, 6.0}}" in c
+
+
 def test_cli_codegen_writes_compilable_c(tmp_path):
     import subprocess
     from robustctl.cli import main
@@ -57,6 +86,21 @@ def test_untranslatable_construct_is_named():
         return [x]
     with pytest.raises(CodegenError, match="bad, line"):
         Translator().function(bad, (REAL,))
+
+
+def test_writes_into_parameters_and_unknown_fields_are_refused():
+    from robustctl.codegen.c import ARRAY, REAL, Arr, CodegenError, Rec, Translator
+    rec = Rec("law_params", (("k1", Arr((4,))), ("m", REAL)))
+
+    def writes(t, y, c):
+        c.k1[0] = t
+
+    def unknown(t, y, c):
+        y[0] = c.k2[0]
+    with pytest.raises(CodegenError, match="writes, line .*read-only"):
+        Translator().function(writes, (REAL, ARRAY, rec))
+    with pytest.raises(CodegenError, match="unknown, line .*'k2'"):
+        Translator().function(unknown, (REAL, ARRAY, rec))
 
 
 def test_examples_run():

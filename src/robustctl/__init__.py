@@ -3,6 +3,12 @@
 Sliding mode, RISE and self-reconfigurable SMC after C. T. Ton (2013).
 """
 from .actuators import Limits
+from .actuators.base import Actuator
+from .component import Mat, Params, Vec, derived
+from .controllers.base import Controller
+from .disturbances.base import Disturbance
+from .plants.base import Plant
+from .references.base import Reference
 from .disturbances import GaussianNoise
 from .engine import SimResult, Status, simulate
 from .errors import ParameterError, RobustCtlError, UnknownNameError
@@ -11,4 +17,5 @@ from .sensor import Sensor
 __version__ = "0.1.0"
 
 __all__ = ["simulate", "SimResult", "Status", "GaussianNoise", "Sensor", "Limits", "ParameterError",
-           "RobustCtlError", "UnknownNameError", "__version__"]
+           "RobustCtlError", "UnknownNameError", "Plant", "Controller", "Reference", "Disturbance", "Actuator",
+           "Params", "Vec", "Mat", "derived", "__version__"]

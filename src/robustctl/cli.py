@@ -117,6 +117,25 @@ def cmd_codegen(args) -> int:
     return 0
 
 
+def cmd_cache(args) -> int:
+    import time
+
+    from .engine.kernels import cache_info, clear_cache
+    if args.action == "clear":
+        n = clear_cache()
+        print(f"removed {n} cached kernels from {cache_info()['folder']}")
+        return 0
+    info = cache_info()
+    print(f"kernel cache: {info['folder']} ({len(info['kernels'])} kernels, {info['bytes'] / 2**20:.1f} MiB; "
+          "ROBUSTCTL_CACHE_DIR moves it)")
+    for k in info["kernels"]:
+        slots = ", ".join(v.rsplit(".", 2)[-2] + "." + v.rsplit(".", 1)[-1] for v in k["slots"].values())
+        state = f"DAMAGED ({k['damaged']}), rebuilt on next use" if k["damaged"] else "ok"
+        used = time.strftime("%Y-%m-%d %H:%M", time.localtime(k["last_used"]))
+        print(f"  {k['name']}  {k['bytes'] / 2**20:6.1f} MiB  {used}  {state}  [{slots}]")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="robustctl", description="Robust nonlinear control: scenarios from Ton (2013).")
     sub = p.add_subparsers(dest="command", required=True)
@@ -157,6 +176,12 @@ def build_parser() -> argparse.ArgumentParser:
     cg.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario parameter (gains...)")
     cg.add_argument("--out", default="codegen", help="output folder (default: codegen)")
     cg.set_defaults(fn=cmd_codegen)
+    ca = sub.add_parser("cache", help="show or clear the compiled-kernel cache",
+                        description="Compiled kernels are cached on disk, keyed by the source of every function "
+                                    "they call, the compile-time globals and the library versions; an edit "
+                                    "anywhere gives a new kernel. `info` lists them; `clear` deletes them all.")
+    ca.add_argument("action", choices=("info", "clear"))
+    ca.set_defaults(fn=cmd_cache)
     return p
 
 

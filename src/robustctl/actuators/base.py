@@ -20,12 +20,17 @@ from ..component import Component
 
 @dataclass(frozen=True)
 class Actuator(Component):
-    numba_functions: ClassVar[tuple[str, ...]] = ("act",)
+    slots: ClassVar[tuple[str, ...]] = ("act",)
+
+    @property
+    def n(self) -> int | None:
+        """Number of commands it maps (None: any, elementwise)."""
+        return None
 
     def __call__(self, u) -> np.ndarray:
         u = np.ascontiguousarray(np.atleast_1d(u), dtype=float)
         v = np.empty_like(u)
-        type(self).act(u, self.pack(), v)
+        self.compiled()("call_act", u, self.pack(), v)
         return v
 
 

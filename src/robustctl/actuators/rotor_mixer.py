@@ -15,15 +15,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .._validate import fail, finite, positive
 from .base import Actuator
 
 
-@njit(cache=True)
 def act(u, p, v):
-    fmin, fmax, kappa = p[0], p[1], p[2]
+    fmin, fmax, kappa = p.f_min, p.f_max, p.kappa
     q, y = 0.25 * u[0], 0.25 * u[3] / kappa       # rotor thrusts f = M^-1 u, each clipped (no allocation:
     f0 = min(fmax, max(fmin, q - 0.5 * u[2] + y))  # this runs every period)
     f1 = min(fmax, max(fmin, q - 0.5 * u[1] - y))
@@ -52,8 +50,9 @@ class RotorMixer(Actuator):
             fail("f_min", self.f_min, f"must be below f_max = {self.f_max}", "give f_min < f_max (0 for rotors "
                  "that cannot reverse)")
 
-    def pack(self) -> np.ndarray:
-        return np.array([self.f_min, self.f_max, self.kappa])
+    @property
+    def n(self) -> int:
+        return 4
 
     def thrusts(self, u) -> np.ndarray:
         """Rotor thrusts asked for by commands ``u`` (..., 4), before the limits."""

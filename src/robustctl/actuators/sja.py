@@ -11,26 +11,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
-from .._validate import as_vector, positive, positive_vector
+from .._validate import positive, positive_vector
+from ..component import Vec
 from .base import Actuator
 
 
-@njit(cache=True)
 def act(u, p, v):
-    m = int(p[0])
-    floor = p[1]
+    m = p.theta1.shape[0]
+    floor = p.v_floor
     for i in range(m):
-        v[i] = p[2 + m + i] - p[2 + i] / max(u[i], floor)
+        v[i] = p.theta2[i] - p.theta1[i] / max(u[i], floor)
 
 
 @dataclass(frozen=True)
 class SjaArrays(Actuator):
     """m SJA arrays with true parameters ``theta1`` [volt deg] and ``theta2`` [deg] (Table 1)."""
 
-    theta1: tuple = (32.9, 29.8, 26.7, 24.0, 20.5, 17.8)
-    theta2: tuple = (14.7, 13.8, 12.8, 11.7, 10.0, 9.5)
+    theta1: Vec[None] = (32.9, 29.8, 26.7, 24.0, 20.5, 17.8)
+    theta2: Vec["n"] = (14.7, 13.8, 12.8, 11.7, 10.0, 9.5)
     v_floor: float = 1e-6
     act = staticmethod(act)
 
@@ -39,9 +38,10 @@ class SjaArrays(Actuator):
         positive_vector("theta2", self.theta2, len(self.theta1))
         positive("v_floor", self.v_floor)
 
-    def pack(self) -> np.ndarray:
-        t1 = as_vector("theta1", self.theta1)
-        return np.concatenate([[t1.size, self.v_floor], t1, as_vector("theta2", self.theta2)])
+    @property
+    def n(self) -> int:
+        """Number of arrays m (one voltage command each)."""
+        return int(np.asarray(self.theta1, dtype=float).size)
 
     def deflection(self, v) -> np.ndarray:
         """u = theta2 - theta1 / v on arrays of voltages (..., m)."""

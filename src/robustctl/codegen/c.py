@@ -1,17 +1,29 @@
 """C99 code generation for a controller's ``init`` and ``step``, from the same Python source numba compiles.
 
-The numba functions of a controller (and every helper they call) are parsed with :mod:`ast` and
+The slot functions of a controller (``type(law).slot_function("init")``, ``"step"``: plain Python
+functions or numba dispatchers) and every helper they call are parsed with :mod:`ast` and
 translated statement by statement: scalars become ``double`` (or ``float``) and ``int`` by a
 small type inference, arrays are pointers with a length (``a.shape[0]`` becomes ``a_len``),
-slices ``c[a:b]`` become ``c + a``, ``np.empty(n)`` a local array, ``x.reshape((n, m))`` a
-strided view, ``math.*`` the C library. The controller's packed parameters become a
-``static const`` array, its state a struct; there is no dynamic memory and nothing beyond
-``math.h``. What the translator does not know (a construct outside that subset) is an error
-naming the function and line, never silently wrong code.
+slices ``a[i:j]`` become ``a + i``, ``np.empty(n)`` a local array, ``x.reshape((n, m))`` a
+strided view, ``math.*`` the C library.
+
+The controller's parameter record (:meth:`~robustctl.component.Declared.record_dtype`, a NumPy
+structured dtype with ``align=True``) becomes a named C ``struct`` with the same fields in the same
+order (nested structs for nested :class:`~robustctl.component.Params` such as ``nominal``,
+``double k1[4]`` for vectors, ``double K[2][3]`` for matrices; in float64 its layout is the
+record's: same size, same offsets) and a ``static const`` instance initialised by field name. The
+record is read by name: ``c.k1[j]`` -> ``c->k1[j]``, ``c.nominal.m`` -> ``c->nominal.m``,
+``c.K[i, j]`` -> ``c->K[i][j]``, ``c.k1.shape[0]`` -> its known length; a vector field (or a matrix
+row ``c.K[i]``) passed to a helper is an array with its known length, a nested record a pointer;
+members of the enumerations of the record (``Switching.SAT``) are ``enum`` constants of the
+header. The state is a struct; there is no dynamic memory and nothing beyond ``math.h``. What
+the translator does not know (a construct outside that subset) is an error naming the function
+and line, never silently wrong code.
 """
 from __future__ import annotations
 
 import ast
+import enum
 import functools
 import inspect
 import math
@@ -30,8 +42,33 @@ class CodegenError(RobustCtlError):
     """A construct outside the translatable subset."""
 
 
+@dataclass(frozen=True)
+class Arr:
+    """Kind of a record field that is an array of known shape (a vector ``(n,)`` or a matrix ``(r, c)``)."""
+
+    shape: tuple
+
+
+@dataclass(frozen=True)
+class Rec:
+    """Kind of a parameter record (a C struct ``ctype``): ``fields`` = ((name, INT | REAL | Arr | Rec), ...)."""
+
+    ctype: str
+    fields: tuple
+
+    def field(self, name):
+        for n, k in self.fields:
+            if n == name:
+                return k
+        return None
+
+
 def _py(fn):
     return getattr(fn, "py_func", fn)
+
+
+def _is_enum_class(g) -> bool:
+    return isinstance(g, type) and issubclass(g, enum.IntEnum)
 
 
 @functools.lru_cache(maxsize=None)
@@ -54,6 +91,7 @@ class Translator:
     precision: str = "float64"
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
+    enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
 
     @property
     def real(self) -> str:
@@ -66,10 +104,10 @@ class Translator:
         return name if self.precision == "float64" else name + "f"
 
     def const(self, v):
-        if isinstance(v, bool):
+        if isinstance(v, (bool, np.bool_)):
             return "1" if v else "0"
-        if isinstance(v, int):
-            return str(v)
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
         s = repr(float(v))
         if s in ("inf", "-inf", "nan"):
             s = {"inf": "INFINITY", "-inf": "(-INFINITY)", "nan": "NAN"}[s]
@@ -78,17 +116,25 @@ class Translator:
             s += ".0"
         return s if self.precision == "float64" else s + "f"
 
+    def enum_member(self, member: enum.IntEnum) -> str:
+        """C form of an enumeration member: the header's constant when the record declares its enum, else its value."""
+        prefix = self.enums.get(type(member))
+        return f"{prefix}_{member.name}" if prefix else str(int(member))
+
     # ------------------------------------------------------------------ functions
     def function(self, fn, sig: tuple, top: bool = False) -> _Func:
-        """Translate ``fn`` for parameter kinds ``sig`` (INT / REAL / ARRAY per parameter)."""
+        """Translate ``fn`` for parameter kinds ``sig`` (INT / REAL / ARRAY / a :class:`Rec` per parameter)."""
         py = _py(fn)
         key = (py, sig)
         if key in self.funcs:
             return self.funcs[key]
         name = f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
+        try:
+            src = textwrap.dedent(inspect.getsource(py))
+        except (OSError, TypeError) as exc:
+            raise CodegenError(f"{getattr(py, '__qualname__', py)}: no Python source to translate ({exc})") from None
         f = _Func(name, sig)
         self.funcs[key] = f
-        src = textwrap.dedent(inspect.getsource(py))
         tree = ast.parse(src).body[0]
         body = _FuncBody(self, py, tree, sig)
         f.text, f.ret = body.render(name)
@@ -99,24 +145,56 @@ class Translator:
         return "\n\n".join(self.funcs[k].text for k in self.order)
 
 
+@dataclass
+class _ArrayView:
+    """An array-valued expression: C pointer (or array) expression, shape (C expressions), and how it is indexed:
+    ``flat`` (``p[i]``; a 2-D flat view ``p[i * cols + j]``) or ``nested`` (a record matrix ``p[i][j]``)."""
+
+    ptr: str
+    shape: tuple
+    nested: bool = False
+
+    @property
+    def length(self) -> str:
+        if len(self.shape) == 1:
+            return self.shape[0]
+        return f"(({self.shape[0]}) * ({self.shape[1]}))"
+
+
 class _FuncBody:
     def __init__(self, tr: Translator, py, tree: ast.FunctionDef, sig):
         self.tr, self.py, self.tree = tr, py, tree
         self.globals = py.__globals__
         self.params = [a.arg for a in tree.args.args]
+        if tree.args.vararg or tree.args.kwarg or tree.args.kwonlyargs or tree.args.defaults:
+            self.fail(tree, "default, keyword or variable arguments")
         if len(self.params) != len(sig):
             raise CodegenError(f"{py.__name__}: {len(self.params)} parameters, called with {len(sig)}")
         self.kinds = dict(zip(self.params, sig))
         self.strides = {}            # name -> column count of a reshaped 2-D view
         self.arrays = {}             # local array name -> length expression (C)
+        self.shapes = {}             # local array name -> known shape (C expressions) of a named view
+        self.readonly = set()        # local views into the parameter record
+        self.nested = set()          # local views that are pointers to the rows of a record matrix
         self.ret = None
         self._infer()
 
     def fail(self, node, what):
-        raise CodegenError(f"{self.py.__module__}.{self.py.__name__}, line {getattr(node, 'lineno', '?')}: "
-                           f"cannot translate {what}")
+        line = getattr(node, "lineno", None)
+        where = "?" if line is None else line + self.py.__code__.co_firstlineno - 1    # line in the source file
+        raise CodegenError(f"{self.py.__module__}.{self.py.__name__}, line {where}: cannot translate {what}")
 
     # ------------------------------------------------------------------ types
+    def _pairs(self, tgt, value):
+        """(target, value) pairs of an assignment; a value ``None`` for ``m, n = a.shape`` (both ints)."""
+        if not isinstance(tgt, ast.Tuple):
+            return [(tgt, value)]
+        if isinstance(value, ast.Tuple) and len(value.elts) == len(tgt.elts):
+            return list(zip(tgt.elts, value.elts))
+        if isinstance(value, ast.Attribute) and value.attr == "shape":
+            return [(t, ("shape", value, i)) for i, t in enumerate(tgt.elts)]
+        self.fail(tgt, "a tuple assignment other than a, b = x, y or m, n = a.shape")
+
     def _infer(self):
         changed = True
         for _ in range(6):
@@ -128,37 +206,87 @@ class _FuncBody:
                     changed |= self._set(node.target.id, INT)
                 elif isinstance(node, ast.Assign):
                     for tgt in node.targets:
-                        pairs = zip(tgt.elts, node.value.elts) if isinstance(tgt, ast.Tuple) else [(tgt, node.value)]
-                        for t, v in pairs:
+                        for t, v in self._pairs(tgt, node.value):
                             if isinstance(t, ast.Name):
-                                changed |= self._set(t.id, self.kind(v, soft=True))
+                                changed |= self._set(t.id, INT if isinstance(v, tuple) else self.kind(v, soft=True))
                 elif isinstance(node, ast.AugAssign) and isinstance(node.target, ast.Name):
                     changed |= self._set(node.target.id, self.kind(node.value, soft=True))
 
     def _set(self, name, kind):
-        if kind is None or name in self.params and self.kinds[name] == ARRAY:
+        if kind is None or name in self.params and self.kinds[name] not in (INT, REAL):
             return False
         old = self.kinds.get(name)
+        if isinstance(kind, Rec) or isinstance(old, Rec):
+            if old is None:
+                self.kinds[name] = kind
+                return True
+            return False
         new = REAL if REAL in (old, kind) else (ARRAY if ARRAY in (old, kind) else kind)
         if old != new:
             self.kinds[name] = new
             return True
         return False
 
+    def _global(self, name):
+        return self.globals.get(name)
+
+    def _enum_member(self, e):
+        """The IntEnum member named by ``Cls.MEMBER`` (a global IntEnum class), else None."""
+        if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id not in self.kinds:
+            g = self._global(e.value.id)
+            if _is_enum_class(g):
+                try:
+                    return g[e.attr]
+                except KeyError:
+                    self.fail(e, f"{e.value.id}.{e.attr} (no such member)")
+        return None
+
+    def rec_kind(self, e, soft=False):
+        """The :class:`Rec` of a record-valued expression (a record parameter, alias or nested field), else None."""
+        if isinstance(e, ast.Name):
+            k = self.kinds.get(e.id)
+            return k if isinstance(k, Rec) else None
+        if isinstance(e, ast.Attribute):
+            base = self.rec_kind(e.value, soft)
+            if base is not None:
+                k = base.field(e.attr)
+                return k if isinstance(k, Rec) else None
+        return None
+
+    def field_kind(self, e, soft=False):
+        """Kind of ``rec.field`` (INT, REAL, an Arr or a Rec); None when ``e.value`` is not a record."""
+        base = self.rec_kind(e.value, soft)
+        if base is None:
+            return None
+        k = base.field(e.attr)
+        if k is None:
+            if soft:
+                return None
+            self.fail(e, f"parameter {e.attr!r} (not a field of the record {base.ctype}: "
+                         f"{', '.join(n for n, _ in base.fields)})")
+        return k
+
     def kind(self, e, soft=False):
         if isinstance(e, ast.Constant):
+            if isinstance(e.value, str):
+                return None if soft else self.fail(e, "a string")
             return INT if isinstance(e.value, (bool, int)) else REAL
         if isinstance(e, ast.Name):
             if e.id in self.kinds:
                 return self.kinds[e.id]
-            g = self.globals.get(e.id)
+            g = self._global(e.id)
             if isinstance(g, (int, float)) and not isinstance(g, bool):
                 return INT if isinstance(g, int) else REAL
             return None if soft else self.fail(e, f"name {e.id!r}")
         if isinstance(e, ast.Attribute):
             if isinstance(e.value, ast.Name) and e.value.id == "math":
                 return REAL
-            return None if soft else self.fail(e, "attribute")
+            if self._enum_member(e) is not None:
+                return INT
+            fk = self.field_kind(e, soft)
+            if fk is not None:
+                return ARRAY if isinstance(fk, Arr) else fk
+            return None if soft else self.fail(e, f"attribute {e.attr!r}")
         if isinstance(e, ast.BinOp):
             a, b = self.kind(e.left, soft), self.kind(e.right, soft)
             if isinstance(e.op, ast.Div):
@@ -176,7 +304,11 @@ class _FuncBody:
         if isinstance(e, ast.Subscript):
             if isinstance(e.value, ast.Attribute) and e.value.attr == "shape":
                 return INT
-            return ARRAY if isinstance(e.slice, ast.Slice) else REAL
+            if isinstance(e.slice, ast.Slice):
+                return ARRAY
+            if not isinstance(e.slice, ast.Tuple) and self._ndim(e.value) == 2:
+                return ARRAY                    # a row of a matrix
+            return REAL
         if isinstance(e, ast.Call):
             fn = self.callee(e)
             if fn in ("int",):
@@ -193,14 +325,26 @@ class _FuncBody:
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
 
+    def _ndim(self, e):
+        """Known number of dimensions of an array expression (2 for record matrices and 2-D views), else 1."""
+        if isinstance(e, ast.Attribute):
+            fk = self.field_kind(e, soft=True)
+            if isinstance(fk, Arr):
+                return len(fk.shape)
+        if isinstance(e, ast.Name) and (e.id in self.strides or len(self.shapes.get(e.id, ())) == 2):
+            return 2
+        return 1
+
     def callee(self, call):
         f = call.func
         if isinstance(f, ast.Name):
             if f.id in ("int", "float", "abs", "min", "max", "range"):
                 return f.id
-            g = self.globals.get(f.id)
+            g = self._global(f.id)
             if g is None:
                 self.fail(call, f"call of unknown {f.id!r}")
+            if isinstance(g, type):
+                self.fail(call, f"call of the class {f.id!r}")
             return g
         if isinstance(f, ast.Attribute):
             if isinstance(f.value, ast.Name) and f.value.id == "math" and f.attr in MATH1:
@@ -211,16 +355,36 @@ class _FuncBody:
                 return "reshape"
         self.fail(call, "call")
 
+    # ------------------------------------------------------------------ records
+    def rec_ptr(self, e) -> str:
+        """C pointer to a record-valued expression."""
+        if isinstance(e, ast.Name):
+            return e.id
+        return f"(&{self.member(e)})"
+
+    def member(self, e) -> str:
+        """C lvalue of ``rec.field``: ``c->field`` for a record pointer, ``c->nominal.field`` for a nested record."""
+        v = e.value
+        if isinstance(v, ast.Name):
+            return f"{v.id}->{e.attr}"
+        return f"{self.member(v)}.{e.attr}"
+
     # ------------------------------------------------------------------ expressions
     def expr(self, e) -> str:
         tr = self.tr
         if isinstance(e, ast.Constant):
+            if isinstance(e.value, str):
+                self.fail(e, "a string")
             return tr.const(e.value)
         if isinstance(e, ast.Name):
             if e.id in self.kinds:
+                if self.kinds[e.id] not in (INT, REAL):
+                    self.fail(e, f"the array or record {e.id!r} as a number")
                 return e.id
-            g = self.globals.get(e.id)
-            if isinstance(g, (int, float)):
+            g = self._global(e.id)
+            if isinstance(g, enum.IntEnum):
+                return tr.enum_member(g)
+            if isinstance(g, (int, float)) and not isinstance(g, bool):
                 return tr.const(g)
             self.fail(e, f"name {e.id!r}")
         if isinstance(e, ast.Attribute):
@@ -229,6 +393,14 @@ class _FuncBody:
                     return tr.const(math.pi)
                 if e.attr == "inf":
                     return "INFINITY"
+            m = self._enum_member(e)
+            if m is not None:
+                return tr.enum_member(m)
+            fk = self.field_kind(e)
+            if fk in (INT, REAL):
+                return self.member(e)
+            if fk is not None:
+                self.fail(e, f"the parameter {e.attr!r} (an array or record) as a number")
             self.fail(e, f"attribute {e.attr}")
         if isinstance(e, ast.BinOp):
             a, b = self.expr(e.left), self.expr(e.right)
@@ -282,18 +454,43 @@ class _FuncBody:
             return self.call(e)
         self.fail(e, type(e).__name__)
 
-    def array_ref(self, e):
-        """(pointer expression, length expression) for an array-valued expression."""
+    def view(self, e) -> _ArrayView:
+        """The :class:`_ArrayView` of an array-valued expression."""
         if isinstance(e, ast.Name) and self.kinds.get(e.id) == ARRAY:
-            return e.id, self.length(e.id)
+            if e.id in self.shapes:
+                return _ArrayView(e.id, self.shapes[e.id], nested=e.id in self.nested)
+            if e.id in self.strides:
+                return _ArrayView(e.id, (f"(({self.length(e.id)}) / ({self.strides[e.id]}))", self.strides[e.id]))
+            return _ArrayView(e.id, (self.length(e.id),))
+        if isinstance(e, ast.Attribute):
+            fk = self.field_kind(e)
+            if isinstance(fk, Arr):
+                return _ArrayView(self.member(e), tuple(str(d) for d in fk.shape), nested=len(fk.shape) == 2)
+            if fk is not None:
+                self.fail(e, f"the parameter {e.attr!r} as an array (it is not one)")
         if isinstance(e, ast.Subscript) and isinstance(e.slice, ast.Slice):
-            base, blen = self.array_ref(e.value)
+            v = self.view(e.value)
+            if len(v.shape) != 1:
+                self.fail(e, "a slice of a matrix")
             if e.slice.step is not None:
                 self.fail(e, "a slice with a step")
             lo = self.expr(e.slice.lower) if e.slice.lower is not None else "0"
-            hi = self.expr(e.slice.upper) if e.slice.upper is not None else blen
-            return f"({base} + {lo})", f"(({hi}) - ({lo}))"
+            hi = self.expr(e.slice.upper) if e.slice.upper is not None else v.length
+            return _ArrayView(f"({v.ptr} + {lo})", (f"(({hi}) - ({lo}))",))
+        if isinstance(e, ast.Subscript) and not isinstance(e.slice, ast.Tuple) and self._ndim(e.value) == 2:
+            v = self.view(e.value)                  # row i of a matrix
+            i = self.expr(e.slice)
+            if v.nested:
+                return _ArrayView(f"{v.ptr}[{i}]", (v.shape[1],))
+            return _ArrayView(f"({v.ptr} + ({i}) * ({v.shape[1]}))", (v.shape[1],))
         self.fail(e, "array expression")
+
+    def array_ref(self, e):
+        """(pointer expression, length expression) for an array-valued expression passed to a helper."""
+        v = self.view(e)
+        if v.nested:
+            self.fail(e, "a matrix parameter passed to a function (pass a row, c.K[i], or index it here)")
+        return v.ptr, v.length
 
     def length(self, name):
         if name in self.arrays:
@@ -303,23 +500,42 @@ class _FuncBody:
     def subscript(self, e):
         v = e.value
         if isinstance(v, ast.Attribute) and v.attr == "shape":
-            if not (isinstance(v.value, ast.Name) and isinstance(e.slice, ast.Constant) and e.slice.value == 0):
-                self.fail(e, "shape other than a.shape[0]")
-            return self.length(v.value.id)
+            if not isinstance(e.slice, ast.Constant) or not isinstance(e.slice.value, int):
+                self.fail(e, "a shape index other than a constant")
+            return self.shape_dim(v, e.slice.value)
         if isinstance(e.slice, ast.Slice):
             self.fail(e, "a slice outside a call argument")
-        base, _ = self.array_ref(v)
+        a = self.view(v)
         if isinstance(e.slice, ast.Tuple):
-            if not (isinstance(v, ast.Name) and v.id in self.strides) or len(e.slice.elts) != 2:
+            if len(e.slice.elts) != 2 or len(a.shape) != 2:
                 self.fail(e, "multi-dimensional index")
             i, j = (self.expr(x) for x in e.slice.elts)
-            return f"{base}[({i}) * ({self.strides[v.id]}) + ({j})]"
-        return f"{base}[{self.expr(e.slice)}]"
+            if a.nested:
+                return f"{a.ptr}[{i}][{j}]"
+            return f"{a.ptr}[({i}) * ({a.shape[1]}) + ({j})]"
+        if len(a.shape) == 2:
+            self.fail(e, "a matrix row as a number")
+        return f"{a.ptr}[{self.expr(e.slice)}]"
+
+    def shape_dim(self, shape_attr, k) -> str:
+        """``a.shape[k]``: the known length of a record array or alias, ``a_len`` for an array parameter."""
+        a = shape_attr.value
+        if isinstance(a, ast.Name) and self.kinds.get(a.id) == ARRAY and a.id not in self.shapes \
+                and a.id not in self.strides:
+            if k != 0:
+                self.fail(shape_attr, f"{a.id}.shape[{k}] of a vector")
+            return self.length(a.id)
+        v = self.view(a)
+        if k >= len(v.shape):
+            self.fail(shape_attr, f"shape[{k}] of an array of {len(v.shape)} dimension(s)")
+        return v.shape[k]
 
     def call(self, e):
         fn = self.callee(e)
         tr = self.tr
         args = e.args
+        if e.keywords:
+            self.fail(e, "keyword arguments")
         if fn == "int":
             return f"((int)({self.expr(args[0])}))"
         if fn == "float":
@@ -343,6 +559,8 @@ class _FuncBody:
                 if k == ARRAY:
                     p, n = self.array_ref(a)
                     cargs += [p, n]
+                elif isinstance(k, Rec):
+                    cargs.append(self.rec_ptr(a))
                 else:
                     cargs.append(self.expr(a))
                 sig.append(k)
@@ -359,14 +577,19 @@ class _FuncBody:
         params = []
         for p in self.params:
             k = self.kinds[p]
-            params += [f"{tr.real} *{p}", f"int {p}_len"] if k == ARRAY else [f"{tr.ctype(k)} {p}"]
+            if k == ARRAY:
+                params += [f"{tr.real} *{p}", f"int {p}_len"]
+            elif isinstance(k, Rec):
+                params.append(f"{k.ctype} *{p}")
+            else:
+                params.append(f"{tr.ctype(k)} {p}")
         locs = [n for n, k in self.kinds.items() if n not in self.params and k in (INT, REAL)]
         decl = [f"    {tr.ctype(self.kinds[n])} {n};" for n in locs]
         used = [f"(void){p};" for p in self.params] + [f"(void){p}_len;" for p in self.params
                                                          if self.kinds[p] == ARRAY]
         decl.append("    " + " ".join(used))
         ret = "void" if self.ret is None else tr.ctype(self.ret)
-        head = f"static {ret} {cname}({', '.join(params)})"
+        head = f"static {ret} {cname}({', '.join(params) or 'void'})"
         return head + " {\n" + "\n".join(decl + lines) + "\n}", ret
 
     def stmt(self, s, d):
@@ -381,20 +604,32 @@ class _FuncBody:
             if s.value is None:
                 return [ind + "return;"]
             k = self.kind(s.value)
+            if k not in (INT, REAL):
+                self.fail(s, "returning an array or a record")
             self.ret = REAL if REAL in (self.ret, k) else k
             return [ind + f"return {self.expr(s.value)};"]
         if isinstance(s, ast.Assign):
             out = []
             for tgt in s.targets:
-                pairs = zip(tgt.elts, s.value.elts) if isinstance(tgt, ast.Tuple) else [(tgt, s.value)]
-                for t, v in pairs:
-                    out += self.assign(t, v, ind)
+                for t, v in self._pairs(tgt, s.value):
+                    if isinstance(v, tuple):            # m, n = a.shape
+                        if not isinstance(t, ast.Name):
+                            self.fail(t, "assignment target")
+                        out.append(ind + f"{t.id} = {self.shape_dim(v[1], v[2])};")
+                    else:
+                        out += self.assign(t, v, ind)
             return out
         if isinstance(s, ast.AugAssign):
             op = {ast.Add: "+=", ast.Sub: "-=", ast.Mult: "*=", ast.Div: "/="}.get(type(s.op))
             if op is None:
                 self.fail(s, "augmented assignment")
-            tgt = s.target.id if isinstance(s.target, ast.Name) else self.subscript(s.target)
+            if isinstance(s.target, ast.Name):
+                if self.kinds.get(s.target.id) not in (INT, REAL):
+                    self.fail(s, f"augmented assignment to the array or record {s.target.id!r}")
+                tgt = s.target.id
+            else:
+                self._writable(s.target)
+                tgt = self.subscript(s.target)
             return [ind + f"{tgt} {op} {self.expr(s.value)};"]
         if isinstance(s, ast.For):
             it = s.iter
@@ -413,91 +648,297 @@ class _FuncBody:
             return out + [ind + "}"]
         self.fail(s, type(s).__name__)
 
+    def _writable(self, t):
+        """Refuse writes into the parameter record (``c.k1[j] = ...``, ``ks = c.ks; ks[0] = ...``)."""
+        base = t.value
+        while isinstance(base, ast.Subscript):
+            base = base.value
+        if isinstance(base, ast.Attribute) and self.rec_kind(base.value) is not None:
+            self.fail(t, f"a write into the parameter {base.attr!r} (parameters are read-only)")
+        if isinstance(base, ast.Name) and base.id in self.readonly:
+            self.fail(t, f"a write into {base.id!r}, a view of a parameter (parameters are read-only)")
+
     def assign(self, t, v, ind):
         if isinstance(t, ast.Name):
+            if t.id in self.params and self.kinds[t.id] not in (INT, REAL):
+                self.fail(t, f"rebinding the parameter {t.id!r}")
             if isinstance(v, ast.Call) and self.callee(v) in ("np.empty", "np.zeros"):
+                if t.id in self.arrays:
+                    self.fail(t, f"rebinding array {t.id!r}")
+                if len(v.args) != 1 or self.kind(v.args[0]) != INT:
+                    self.fail(v, "np.empty / np.zeros other than of one integer length")
                 n = self.expr(v.args[0])
                 self.arrays[t.id] = n
                 self.kinds[t.id] = ARRAY
                 fill = [ind + f"for (int _i = 0; _i < {n}; _i++) {t.id}[_i] = 0;"] if self.callee(v) == "np.zeros" else []
                 return [ind + f"{self.tr.real} {t.id}[{n}];"] + fill
             if isinstance(v, ast.Call) and self.callee(v) == "reshape":
+                if t.id in self.arrays:
+                    self.fail(t, f"rebinding array {t.id!r}")
                 base, blen = self.array_ref(v.func.value)
                 shape = v.args[0].elts if isinstance(v.args[0], ast.Tuple) else v.args
                 self.strides[t.id] = self.expr(shape[1])
                 self.arrays[t.id] = blen
                 self.kinds[t.id] = ARRAY
                 return [ind + f"{self.tr.real} *{t.id} = {base};"]
-            if isinstance(v, ast.Subscript) and isinstance(v.slice, ast.Slice) and t.id not in self.arrays:
-                base, blen = self.array_ref(v)          # a named view into another array
-                self.arrays[t.id] = f"{t.id}_len"
+            k = self.kind(v)
+            if isinstance(k, Rec):                    # q = c.nominal: a pointer to the nested record
+                if t.id in self.arrays or (isinstance(self.kinds.get(t.id), Rec) and self.kinds[t.id] != k):
+                    self.fail(t, f"rebinding {t.id!r}")
+                self.arrays[t.id] = ""
+                return [ind + f"{k.ctype} *{t.id} = {self.rec_ptr(v)}; (void){t.id};"]
+            if k == ARRAY and t.id not in self.arrays:
+                a = self.view(v)                      # a named view: ks = c.ks, P = c.K, row = c.K[i], w = a[i:j]
                 self.kinds[t.id] = ARRAY
-                return [ind + f"{self.tr.real} *{t.id} = {base}; int {t.id}_len = {blen}; (void){t.id}_len;"]
-            if self.kinds.get(t.id) == ARRAY:
+                root = v
+                while isinstance(root, ast.Subscript):
+                    root = root.value
+                if (isinstance(root, ast.Attribute) and self.rec_kind(root.value) is not None) or \
+                        (isinstance(root, ast.Name) and root.id in self.readonly):
+                    self.readonly.add(t.id)
+                if isinstance(v, ast.Subscript) and isinstance(v.slice, ast.Slice):
+                    self.arrays[t.id] = f"{t.id}_len"
+                    return [ind + f"{self.tr.real} *{t.id} = {a.ptr}; int {t.id}_len = {a.length}; (void){t.id}_len;"]
+                self.shapes[t.id] = a.shape
+                self.arrays[t.id] = a.length
+                if len(a.shape) == 2 and a.nested:    # a pointer to the rows of a record matrix: P[i][j]
+                    self.nested.add(t.id)
+                    return [ind + f"{self.tr.real} (*{t.id})[{a.shape[1]}] = {a.ptr}; (void){t.id};"]
+                return [ind + f"{self.tr.real} *{t.id} = {a.ptr}; (void){t.id};"]
+            if self.kinds.get(t.id) == ARRAY or isinstance(self.kinds.get(t.id), Rec):
                 self.fail(t, f"rebinding array {t.id!r}")
             return [ind + f"{t.id} = {self.expr(v)};"]
         if isinstance(t, ast.Subscript):
+            self._writable(t)
             return [ind + f"{self.subscript(t)} = {self.expr(v)};"]
+        if isinstance(t, ast.Attribute):
+            self.fail(t, f"an assignment to the attribute {t.attr!r}")
         self.fail(t, "assignment target")
 
 
+# ---------------------------------------------------------------------- parameter record -> C struct
+def _snake(name: str) -> str:
+    out = []
+    for i, ch in enumerate(name):
+        if ch.isupper() and i and (not name[i - 1].isupper() or (i + 1 < len(name) and name[i + 1].islower())):
+            out.append("_")
+        out.append(ch.lower())
+    return "".join(out)
+
+
+@dataclass
+class _Record:
+    """The C declaration of a component's parameter record: struct typedefs (innermost first), the enumerations
+    of its enum fields, the :class:`Rec` kind of the top struct and its designated initialiser."""
+
+    tr: Translator
+    base: str
+    structs: list = field(default_factory=list)        # (ctype, text, dtype)
+    enum_text: list = field(default_factory=list)
+    leaves: list = field(default_factory=list)         # (C member designator, numpy offset, bytes) of every scalar
+
+    def build(self, obj, dt: np.dtype, ctype: str, path: str = "", offset: int = 0) -> Rec:
+        from ..component import Declared, declared_fields
+        tr, R = self.tr, self.tr.real
+        enums = dict((n, a) for n, (k, a) in declared_fields(type(obj)) if k == "enum") if isinstance(obj, Declared) \
+            else {}
+        kinds, lines = [], []
+        for name in dt.names:
+            sub, off = dt.fields[name][:2]
+            where = f"{path}{name}"
+            if sub.names is not None:
+                child = getattr(obj, name, None)
+                cls = type(child).__name__ if isinstance(child, Declared) else name
+                ct = self._struct_name(_snake(cls), sub)
+                k = self.build(child, sub, ct, where + ".", offset + off)   # a struct type already declared is reused
+                kinds.append((name, k))
+                lines.append(f"    {ct} {name};")
+                continue
+            if sub.subdtype is not None:
+                bdt, shape = sub.subdtype
+                if bdt != np.float64:
+                    raise CodegenError(f"parameter `{where}`: arrays of {bdt} are not supported (only float64)")
+                if 0 in shape or len(shape) > 2:
+                    raise CodegenError(f"parameter `{where}`: shape {shape} has no C array (an empty or >2-D array)")
+                kinds.append((name, Arr(tuple(int(d) for d in shape))))
+                lines.append(f"    {R} {name}{''.join(f'[{d}]' for d in shape)};")
+                for idx in np.ndindex(*shape):
+                    flat = int(np.ravel_multi_index(idx, shape)) if shape else 0
+                    self.leaves.append((where + "".join(f"[{i}]" for i in idx), offset + off + 8 * flat, 8))
+                continue
+            if sub == np.float64:
+                kinds.append((name, REAL))
+                lines.append(f"    {R} {name};")
+            elif sub == np.int64:
+                kinds.append((name, INT))
+                note = f"  /* enum {self._enum(enums[name])} */" if name in enums else ""
+                lines.append(f"    long long {name};{note}")
+            elif sub == np.bool_:
+                kinds.append((name, INT))
+                lines.append(f"    unsigned char {name};")
+            else:
+                raise CodegenError(f"parameter `{where}`: dtype {sub} is not supported")
+            self.leaves.append((where, offset + off, sub.itemsize))
+        rec = Rec(ctype, tuple(kinds))
+        if all(c != ctype for c, _, _ in self.structs):
+            self.structs.append((ctype, "typedef struct {\n" + "\n".join(lines) + f"\n}} {ctype};", dt))
+        return rec
+
+    def __post_init__(self):
+        self._enums = {}
+
+    def _struct_name(self, stem: str, dt) -> str:
+        name, i = f"{self.base}_{stem}", 2
+        while any(c == name and d != dt for c, _, d in self.structs) or name == f"{self.base}_params" \
+                or name == f"{self.base}_state":
+            name, i = f"{self.base}_{stem}_{i}", i + 1
+        return name
+
+    def _enum(self, cls) -> str:
+        """The C enumeration of IntEnum ``cls`` (declared once); registers its constants with the translator."""
+        if cls not in self._enums:
+            prefix = f"{self.base.upper()}_{_snake(cls.__name__).upper()}"
+            self.tr.enums[cls] = prefix
+            tag = f"{self.base}_{_snake(cls.__name__)}"
+            body = ", ".join(f"{prefix}_{m.name} = {int(m)}" for m in cls)
+            self.enum_text.append(f"enum {tag} {{ {body} }};")
+            self._enums[cls] = tag
+        return f"{self._enums[cls]}"
+
+    def initialiser(self, obj, value, dt: np.dtype, ind: str = "    ") -> str:
+        from ..component import Declared, declared_fields
+        enums = dict((n, a) for n, (k, a) in declared_fields(type(obj)) if k == "enum") if isinstance(obj, Declared) \
+            else {}
+        parts = []
+        for name in dt.names:
+            sub = dt.fields[name][0]
+            v = value[name]
+            if sub.names is not None:
+                inner = self.initialiser(getattr(obj, name, None), v, sub, ind + "    ")
+                parts.append(f"{ind}.{name} = {{\n{inner}\n{ind}}}")
+            elif sub.subdtype is not None:
+                parts.append(f"{ind}.{name} = {self._array_init(np.asarray(v))}")
+            elif name in enums:
+                parts.append(f"{ind}.{name} = {self.tr.enum_member(enums[name](int(v)))}")
+            else:
+                parts.append(f"{ind}.{name} = {self.tr.const(v.item() if hasattr(v, 'item') else v)}")
+        return ",\n".join(parts)
+
+    def _array_init(self, a: np.ndarray) -> str:
+        if a.ndim == 1:
+            return "{" + ", ".join(self.tr.const(float(x)) for x in a) + "}"
+        return "{" + ", ".join(self._array_init(row) for row in a) + "}"
+
+
 # ---------------------------------------------------------------------- controller files
-def generate(controller, *, Ts: float, nr: int, ny: int, precision: str = "float64", name: str | None = None):
+def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = None, precision: str = "float64",
+             name: str | None = None):
     """(header, source) of a self-contained C99 translation of ``controller`` at period ``Ts``.
 
-    ``ny``, ``nr``: lengths of the measurement and reference vectors the law reads.
+    The sizes come from the controller: ``nu``, ``nz``, ``ny`` (the measurement it reads) and ``nr``
+    (the reference it reads; 0 for a law without one). ``ny`` / ``nr`` may be given for a law that
+    does not declare them, or to pick one of the reference lengths it accepts.
     """
     from .._validate import choice, positive
     choice("precision", precision, ("float64", "float32"))
     positive("Ts", Ts)
     tr = Translator(precision)
     cls = type(controller)
-    p = np.asarray(controller.pack(), dtype=float)
-    nu, nz = controller.nu, controller.nz
-    sig_init = (REAL, ARRAY, ARRAY, ARRAY, ARRAY)
-    sig_step = (REAL, REAL, ARRAY, ARRAY, ARRAY, ARRAY, ARRAY, ARRAY)
-    fi = tr.function(cls.init, sig_init, top=True)
-    fs = tr.function(cls.step, sig_step, top=True)
+    nu, nz, ny, nr = law_sizes(controller, ny, nr)
     base = name or cls.__name__.lower()
     P, R = base.upper(), tr.real
-    vals = ", ".join(tr.const(float(v)) for v in p)
+    rec = _Record(tr, base)
+    record = controller.pack()
+    kind = rec.build(controller, record.dtype, f"{base}_params")
+    init_fn, step_fn = (_py(cls.slot_function(s)) for s in ("init", "step"))
+    sig_init = (REAL, ARRAY, ARRAY, kind, ARRAY)
+    sig_step = (REAL, REAL, ARRAY, ARRAY, kind, ARRAY, ARRAY, ARRAY)
+    fi = tr.function(init_fn, sig_init, top=True)
+    fs = tr.function(step_fn, sig_step, top=True)
+    structs = "\n".join(text for _, text, _ in rec.structs)
+    enums = ("\n".join(rec.enum_text) + "\n") if rec.enum_text else ""
+    layout = (f"the layout of {cls.__name__}.record_dtype(), {record.dtype.itemsize} bytes" if precision == "float64"
+              else "reals in float: the float32 build does not have the float64 record's layout")
     header = f"""/* Generated by robustctl {_version()} from {cls.__module__}.{cls.__name__}: do not edit.
  * C99, no dynamic memory, needs only math.h. Precision: {precision}.
- * Call {base}_init once with the first measurement, then {base}_step every {Ts!r} s. */
+ * Call {base}_init once with the first measurement, then {base}_step every {Ts!r} s.
+ * y: {P}_NY values; r: {P}_NR values{' (the law reads no reference: r may be NULL)' if nr == 0 else ''}. */
 #ifndef {P}_H
 #define {P}_H
 #define {P}_NU {nu}
-#define {P}_NZ {max(nz, 1)}
+#define {P}_NZ {nz}
 #define {P}_NY {ny}
-#define {P}_NR {max(nr, 1)}
+#define {P}_NR {nr}
 #define {P}_TS {tr.const(Ts)}
-typedef struct {{ {R} z[{P}_NZ]; }} {base}_state;
+{enums}
+/* the parameters of {cls.__name__}, field by field ({layout}) */
+{structs}
+typedef struct {{ {R} z[{max(nz, 1)}]; }} {base}_state;
 void {base}_init({base}_state *s, {R} t, const {R} *y, const {R} *r);
 void {base}_step({base}_state *s, {R} t, const {R} *y, const {R} *r, {R} *u);
+/* the compiled-in parameters (read-only) */
+const {base}_params *{base}_parameters(void);
 #endif
 """
     src = f"""/* Generated by robustctl {_version()} from {cls.__module__}.{cls.__name__}: do not edit. */
 #include <math.h>
 #include "{base}.h"
 
-/* packed parameters (gains and nominal model), as in {cls.__name__}.pack() */
-static const {R} {P}_P[{max(p.size, 1)}] = {{{vals}}};
+/* gains and nominal model, as in {cls.__name__}.pack() */
+static const {base}_params {P}_PARAMS = {{
+{rec.initialiser(controller, record[0], record.dtype)}
+}};
+
+const {base}_params *{base}_parameters(void) {{
+    return &{P}_PARAMS;
+}}
 
 {tr.source()}
 
 void {base}_init({base}_state *s, {R} t, const {R} *y, const {R} *r) {{
-    {fi.name}(t, ({R} *)y, {P}_NY, ({R} *)r, {nr}, ({R} *){P}_P, {p.size}, s->z, {nz});
+    {fi.name}(t, ({R} *)y, {P}_NY, ({R} *)r, {P}_NR, ({base}_params *)&{P}_PARAMS, s->z, {P}_NZ);
 }}
 
 void {base}_step({base}_state *s, {R} t, const {R} *y, const {R} *r, {R} *u) {{
-    {R} znew[{P}_NZ];
+    {R} znew[{max(nz, 1)}];
     int i;
     for (i = 0; i < {P}_NZ; i++) znew[i] = s->z[i];
-    {fs.name}(t, {P}_TS, ({R} *)y, {P}_NY, ({R} *)r, {nr}, ({R} *){P}_P, {p.size}, s->z, {nz}, u, {P}_NU, znew, {nz});
+    {fs.name}(t, {P}_TS, ({R} *)y, {P}_NY, ({R} *)r, {P}_NR, ({base}_params *)&{P}_PARAMS, s->z, {P}_NZ, u, {P}_NU, znew, {P}_NZ);
     for (i = 0; i < {P}_NZ; i++) s->z[i] = znew[i];
 }}
 """
     return header, src
+
+
+def record_layout(controller, name: str | None = None):
+    """(C member designator, offset, size) of every scalar of ``controller``'s record, as the C struct of
+    :func:`generate` names them (the layout test compares them with ``offsetof``)."""
+    rec = _Record(Translator(), name or type(controller).__name__.lower())
+    rec.build(controller, controller.pack().dtype, "params")
+    return rec.leaves
+
+
+def law_sizes(controller, ny: int | None = None, nr: int | None = None) -> tuple[int, int, int, int]:
+    """(nu, nz, ny, nr) of the generated law: the controller's own, ``ny`` / ``nr`` checked against them."""
+    from .._validate import fail
+    cls = type(controller)
+    ny = _size("ny", controller.ny, ny, cls)
+    acc = controller.accepts_reference
+    if nr is None:
+        nr = int(controller.nr or 0)
+    elif acc is not None and int(nr) not in acc:
+        fail("nr", nr, f"{cls.__name__} reads a reference of {' or '.join(map(str, acc))} values",
+             f"give nr in {acc} (or leave it out: {controller.nr or 0})")
+    return int(controller.nu), int(controller.nz), ny, int(nr)
+
+
+def _size(field: str, declared, given, cls) -> int:
+    from .._validate import fail
+    if declared is None and given is None:
+        fail(field, None, f"{cls.__name__} does not declare `{field}`", f"give {field}=...")
+    if declared is not None and given is not None and int(given) != int(declared):
+        fail(field, given, f"{cls.__name__} reads {field} = {declared}", f"give {field}={declared} or leave it out")
+    return int(declared if declared is not None else given)
 
 
 def _version():

@@ -15,21 +15,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
 from .._validate import fail, finite, positive
 from .base import Controller
 
 
-@njit(cache=True)
 def init(t, y, r, c, z):
-    z[0] = c[5]
+    z[0] = c.theta0
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    f1, f2, k, gamma, lo, hi = c[0], c[1], c[2], c[3], c[6], c[7]
+    f1, f2, k, gamma, lo, hi = c.f1, c.f2, c.k, c.gamma, c.theta_min, c.theta_max
     x = y[0]
     th = z[0]
     u[0] = -(f1 * x + f2 * x * x + k * x) / th
@@ -69,5 +64,6 @@ class AdaptiveInputGain(Controller):
     def nu(self) -> int:
         return 1
 
-    def pack(self) -> np.ndarray:
-        return np.array([self.f1, self.f2, self.k, self.gamma, 0.0, self.theta0, self.theta_min, self.theta_max])
+    @property
+    def ny(self) -> int:
+        return 1

@@ -13,15 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .._validate import positive
 from .base import Controller
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    k, extra = c[0], c[1]
+    k, extra = c.k, (1.0 if c.as_printed else 2.0)
     x1, x2 = y[0], y[1]
     zz = x2 + 2.0 * x1                      # z = x2 - phi(x1), phi = -2 x1
     u[0] = -x2 * x2 - (k + extra) * zz
@@ -40,8 +38,9 @@ class Backstepping(Controller):
     def nu(self) -> int:
         return 1
 
-    def pack(self) -> np.ndarray:
-        return np.array([self.k, 1.0 if self.as_printed else 2.0])
+    @property
+    def ny(self) -> int:
+        return 2
 
     @staticmethod
     def lyapunov(x: np.ndarray) -> np.ndarray:

@@ -3,17 +3,21 @@
 A controller is built from a *nominal* model and gains; it never receives the true plant,
 the disturbance, or the plant's internals. Implement, in the law's own file:
 
-1. a frozen dataclass subclass of :class:`Controller` (nominal parameters and gains,
-   validated in ``__post_init__``) with ``pack()``;
+1. a frozen dataclass subclass of :class:`Controller` whose annotated fields are the nominal
+   parameters and gains (``k1: Vec[4]``, ``nominal: QuadrotorParams``, an enumeration; see
+   :mod:`robustctl.component`), checked in ``__post_init__``;
 2. ``init(t, y, r, c, z)``: write the initial controller state ``z`` from the first
-   measurement ``y`` and reference ``r`` (``c``: packed gains);
+   measurement ``y`` and reference ``r`` (``c``: the parameter record, read by name, ``c.k1[j]``);
 3. ``step(t, Ts, y, r, c, z, u, znew)``: write the control ``u`` held over the coming
    period and the next state ``znew``. ``Ts`` is the engine's sample period: a controller
    never keeps a ``dt`` of its own, so integrals advance with the period actually used;
-4. the dimensions ``nu`` (controls) and ``nz`` (controller states), and ``state_names``.
+4. the dimensions: ``nu`` (controls), ``state_names`` (``nz`` follows), ``ny`` (length of the
+   measurement it reads) and ``nr`` (length of the reference it reads; ``None``: none).
 
 ``y`` is the measured plant state (same layout as the plant's ``x``), ``r`` the reference
-vector (layout fixed by the reference; for second-order plants [q_d, qd_d]).
+vector (layout fixed by the reference; for second-order plants [q_d, qd_d]). The engine and
+the step API check ``ny`` and ``nr`` before any compiled code runs, so a law never reads past
+the vectors it is given.
 """
 from __future__ import annotations
 
@@ -21,12 +25,10 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
-
+from .._validate import fail
 from ..component import Component
 
 
-@njit(cache=True)
 def no_state_init(t, y, r, c, z):
     """``init`` for laws with no internal state."""
     pass
@@ -34,7 +36,7 @@ def no_state_init(t, y, r, c, z):
 
 @dataclass(frozen=True)
 class Controller(Component):
-    numba_functions: ClassVar[tuple[str, ...]] = ("init", "step")
+    slots: ClassVar[tuple[str, ...]] = ("init", "step")
     init = staticmethod(no_state_init)
     state_names: ClassVar[tuple[str, ...]] = ()
 
@@ -46,28 +48,42 @@ class Controller(Component):
     def nz(self) -> int:
         return len(self.state_names)
 
-    # ---- the step API: run the law one sample at a time outside the engine ----
-    def packed(self) -> np.ndarray:
-        """``pack()`` computed once per (immutable) instance."""
-        p = self.__dict__.get("_packed_cache")
-        if p is None:
-            p = np.ascontiguousarray(self.pack(), dtype=float)
-            object.__setattr__(self, "_packed_cache", p)
-        return p
+    @property
+    def ny(self) -> int | None:
+        """Length of the measurement ``y`` the law reads (``None``: not declared, checked at the first call)."""
+        return None
 
-    def _sizes(self) -> tuple[int, int]:
-        sz = self.__dict__.get("_sizes_cache")
-        if sz is None:
-            sz = (self.nu, self.nz)
-            object.__setattr__(self, "_sizes_cache", sz)
-        return sz
+    @property
+    def nr(self) -> int | None:
+        """Length of the reference ``r`` the law reads (``None``: it reads none)."""
+        return None
+
+    @property
+    def accepts_reference(self) -> tuple[int, ...] | None:
+        """Reference lengths the law can be given (``None``: any; it reads none)."""
+        return None if self.nr is None else (self.nr,)
+
+    # ---- the step API: run the law one sample at a time outside the engine ----
+    def check_io(self, y, r, *, where: str = "step"):
+        """``y`` and ``r`` as float64 contiguous vectors of the lengths the law reads, or a clear error."""
+        y = _vector("y", y, where)
+        r = np.zeros(0) if r is None else _vector("r", r, where)
+        name = type(self).__name__
+        if self.ny is not None and y.shape[0] != self.ny:
+            fail("y", y, f"has {y.shape[0]} values but {name} reads ny = {self.ny}",
+                 f"pass the full measurement of {self.ny} values")
+        acc = self.accepts_reference
+        if acc is not None and r.shape[0] not in acc:
+            want = " or ".join(str(n) for n in acc)
+            fail("r", r, f"has {r.shape[0]} values but {name} reads a reference of {want}",
+                 f"pass a reference of {want} values")
+        return y, r
 
     def initial_state(self, t: float, y, r=None) -> np.ndarray:
         """Controller state from the first measurement ``y`` (and reference ``r``)."""
-        y = np.ascontiguousarray(y, dtype=float)
-        r = np.zeros(0) if r is None else np.ascontiguousarray(r, dtype=float)
-        z = np.zeros(self._sizes()[1])
-        type(self).init(float(t), y, r, self.packed(), z)
+        y, r = self.check_io(y, r, where="initial_state")
+        z = np.zeros(self.nz)
+        self.compiled()("call_init", float(t), y, r, self.pack(), z)
         return z
 
     def stepper(self, Ts: float):
@@ -77,10 +93,22 @@ class Controller(Component):
 
     def step_once(self, state, t: float, y, r, Ts: float):
         """One controller tick: returns ``(u, next_state)``; ``state`` is not modified."""
-        y = np.ascontiguousarray(y, dtype=float)
-        r = np.zeros(0) if r is None else np.ascontiguousarray(r, dtype=float)
-        nu, nz = self._sizes()
-        u = np.zeros(nu)
-        znew = np.zeros(nz)
-        type(self).step(float(t), float(Ts), y, r, self.packed(), np.ascontiguousarray(state, dtype=float), u, znew)
+        y, r = self.check_io(y, r, where="step_once")
+        z = _vector("state", state, "step_once")
+        if z.shape[0] != self.nz:
+            fail("state", state, f"has {z.shape[0]} values but {type(self).__name__} has nz = {self.nz}",
+                 "pass the state returned by initial_state or step_once")
+        u = np.zeros(self.nu)
+        znew = np.zeros(self.nz)
+        self.compiled()("call_step", float(t), float(Ts), y, r, self.pack(), z, u, znew)
         return u, znew
+
+
+def _vector(field, v, where):
+    try:
+        a = np.ascontiguousarray(v, dtype=float)
+    except (TypeError, ValueError):
+        fail(field, v, f"is not numeric ({where})", "pass a vector of numbers")
+    if a.ndim != 1:
+        fail(field, v, f"has shape {a.shape} ({where})", "pass a 1-D vector")
+    return a

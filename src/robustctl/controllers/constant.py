@@ -3,22 +3,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
 from .._validate import as_vector
+from ..component import Vec
 from .base import Controller
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
     for j in range(u.shape[0]):
-        u[j] = c[j]
+        u[j] = c.value[j]
 
 
 @dataclass(frozen=True)
 class ConstantControl(Controller):
-    value: tuple = (0.0,)
+    value: Vec[None] = (0.0,)
     step = staticmethod(step)
 
     def __post_init__(self):
@@ -28,5 +25,7 @@ class ConstantControl(Controller):
     def nu(self) -> int:
         return len(as_vector("value", self.value))
 
-    def pack(self) -> np.ndarray:
-        return as_vector("value", self.value)
+    @property
+    def ny(self) -> None:
+        """None: the control does not depend on the measurement (any plant state is accepted)."""
+        return None

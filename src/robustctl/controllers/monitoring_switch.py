@@ -15,28 +15,26 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .._validate import as_vector, fail
+from ..component import Vec
 from .surface import SurfaceLaw, surface
 
 
-@njit(cache=True)
-def init(t, y, r, c, z):
-    n, order = int(c[0]), int(c[1])
+def init(t, y, r, p, z):
+    n, order = p.n, p.order
     for j in range(n):
-        z[4 * j] = c[2 + 5 * n + j]
+        z[4 * j] = p.s0[j]
         z[4 * j + 1] = t
-        z[4 * j + 2] = abs(surface(y, r, c[2 + j], c[2 + n + j], j, n, order))
+        z[4 * j + 2] = abs(surface(y, r, p.c[j], p.d[j], j, n, order))
         z[4 * j + 3] = 0.0
 
 
-@njit(cache=True)
-def step(t, Ts, y, r, c, z, u, znew):
-    n, order = int(c[0]), int(c[1])
+def step(t, Ts, y, r, p, z, u, znew):
+    n, order = p.n, p.order
     for j in range(n):
-        K, a, mu = c[2 + 2 * n + j], c[2 + 3 * n + j], c[2 + 4 * n + j]
-        s = surface(y, r, c[2 + j], c[2 + n + j], j, n, order)
+        K, a, mu = p.K[j], p.a[j], p.mu[j]
+        s = surface(y, r, p.c[j], p.d[j], j, n, order)
         for q in range(4):
             znew[4 * j + q] = z[4 * j + q]
         if abs(s) > (z[4 * j + 2] + mu) * math.exp(-a * (t - z[4 * j + 1])) + mu:
@@ -49,10 +47,10 @@ def step(t, Ts, y, r, c, z, u, znew):
 
 @dataclass(frozen=True)
 class MonitoringSwitch(SurfaceLaw):
-    K: tuple = (5.0,)
-    a: tuple = (1.0,)
-    mu: tuple = (0.05,)
-    s0: tuple = (1.0,)
+    K: Vec["n"] = (5.0,)
+    a: Vec["n"] = (1.0,)
+    mu: Vec["n"] = (0.05,)
+    s0: Vec["n"] = (1.0,)
     init = staticmethod(init)
     step = staticmethod(step)
 
@@ -66,5 +64,3 @@ class MonitoringSwitch(SurfaceLaw):
     def state_names(self) -> tuple:
         return tuple(f"{q}{j}" for j in range(self.n) for q in ("sign", "t_switch", "m_switch", "switches"))
 
-    def pack(self) -> np.ndarray:
-        return self.pack_fields("K", "a", "mu", "s0")

@@ -14,34 +14,29 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
+from ..component import Vec
 from .surface import SurfaceLaw, surface
 
 
-@njit(cache=True)
-def init(t, y, r, c, z):
-    n = int(c[0])
-    for j in range(n):
-        z[j] = c[2 + 4 * n + j]
+def init(t, y, r, p, z):
+    for j in range(p.n):
+        z[j] = p.k0[j]
 
 
-@njit(cache=True)
-def step(t, Ts, y, r, c, z, u, znew):
-    n, order = int(c[0]), int(c[1])
+def step(t, Ts, y, r, p, z, u, znew):
+    n, order = p.n, p.order
     for j in range(n):
-        s = surface(y, r, c[2 + j], c[2 + n + j], j, n, order)
+        s = surface(y, r, p.c[j], p.d[j], j, n, order)
         k = z[j]
-        u[j] = k * k * math.cos(k) * c[2 + 2 * n + j] * s
-        znew[j] = k + Ts * c[2 + 3 * n + j] * s * s
+        u[j] = k * k * math.cos(k) * p.rho[j] * s
+        znew[j] = k + Ts * p.gamma[j] * s * s
 
 
 @dataclass(frozen=True)
 class Nussbaum(SurfaceLaw):
-    rho: tuple = (1.0,)
-    gamma: tuple = (1.0,)
-    k0: tuple = (0.0,)
+    rho: Vec["n"] = (1.0,)
+    gamma: Vec["n"] = (1.0,)
+    k0: Vec["n"] = (0.0,)
     init = staticmethod(init)
     step = staticmethod(step)
 
@@ -52,5 +47,3 @@ class Nussbaum(SurfaceLaw):
     def state_names(self) -> tuple:
         return tuple(f"k{j}" for j in range(self.n))
 
-    def pack(self) -> np.ndarray:
-        return self.pack_fields("rho", "gamma", "k0")

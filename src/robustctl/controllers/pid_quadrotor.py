@@ -17,26 +17,24 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
-from .._validate import as_vector, positive_vector
+from .._validate import positive_vector
+from ..component import Vec
 from ..plants.quadrotor import QuadrotorParams, gain
 from .base import Controller
 
 
-@njit(cache=True)
 def init(t, y, r, c, z):
     for j in range(4):
         z[j] = 0.0
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    m, Jx, Jy, Jz, l, g0 = c[0], c[1], c[2], c[3], c[4], c[5]
+    m, Jx, Jy, Jz, l, g0 = c.nominal.m, c.nominal.Jx, c.nominal.Jy, c.nominal.Jz, c.nominal.l, c.nominal.g0
     for j in range(4):
         e = y[j] - r[j]
         ed = y[4 + j] - r[4 + j]
-        v = -c[6 + j] * e - c[10 + j] * ed - c[14 + j] * z[j]
+        v = -c.kp[j] * e - c.kd[j] * ed - c.ki[j] * z[j]
         if j == 0:
             v += g0
         u[j] = v / gain(y, m, Jx, Jy, Jz, l, j)
@@ -48,9 +46,9 @@ class PidQuadrotor(Controller):
     """PID (PD with ``ki = 0``) on the nominal quadrotor ``nominal``."""
 
     nominal: QuadrotorParams = QuadrotorParams()
-    kp: tuple = (12.0, 12.0, 12.0, 12.0)
-    kd: tuple = (6.0, 6.0, 6.0, 6.0)
-    ki: tuple = (8.0, 8.0, 8.0, 8.0)
+    kp: Vec[4] = (12.0, 12.0, 12.0, 12.0)
+    kd: Vec[4] = (6.0, 6.0, 6.0, 6.0)
+    ki: Vec[4] = (8.0, 8.0, 8.0, 8.0)
     init = staticmethod(init)
     step = staticmethod(step)
     state_names: ClassVar[tuple] = ("Ie_z1", "Ie_phi", "Ie_theta", "Ie_psi")
@@ -64,10 +62,13 @@ class PidQuadrotor(Controller):
     def nu(self) -> int:
         return 4
 
-    def pack(self) -> np.ndarray:
-        q = self.nominal
-        return np.concatenate([[q.m, q.Jx, q.Jy, q.Jz, q.l, q.g0],
-                               *(as_vector(f, getattr(self, f), 4) for f in ("kp", "kd", "ki"))])
+    @property
+    def ny(self) -> int:
+        return 8
+
+    @property
+    def nr(self) -> int:
+        return 8
 
 
 def pid_gains_by_placement(poles) -> tuple[float, float, float]:

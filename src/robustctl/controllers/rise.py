@@ -19,15 +19,16 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_matrix, as_vector, nonsingular, positive_vector
+from ..component import Vec, derived, Mat
 from .base import Controller
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def sgn(x):
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-@njit(cache=True)
+@njit
 def rise_init(y, r, k1, beta, a1, a2, gu0, z):
     """z = [I = 0, e2(0), g_o(x0) u0]; ``y`` = [q, qdot], ``r`` = [q_d, qd_d]."""
     n = k1.shape[0]
@@ -38,7 +39,7 @@ def rise_init(y, r, k1, beta, a1, a2, gu0, z):
         z[2 * n + j] = gu0[j]
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def rise_channel(Ts, y, r, k1, beta, a1, a2, z, znew, n, j):
     """Channel j: returns mu_j = (g_o u)_j from the integrated law and advances its integral by Ts."""
     e1 = y[j] - r[j]
@@ -50,25 +51,19 @@ def rise_channel(Ts, y, r, k1, beta, a1, a2, z, znew, n, j):
     return z[2 * n + j] - kp * (e2 - z[n + j]) - z[j]
 
 
-@njit(cache=True)
 def init(t, y, r, c, z):
-    n = int(c[0])
-    rise_init(y, r, c[1:1 + n], c[1 + n:1 + 2 * n], c[1 + 2 * n:1 + 3 * n], c[1 + 3 * n:1 + 4 * n],
-              c[1 + 4 * n:1 + 5 * n], z)
+    rise_init(y, r, c.k1, c.beta, c.a1, c.a2, c.gu0, z)
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    n = int(c[0])
+    n = c.k1.shape[0]
     mu = np.empty(n)
     for j in range(n):
-        mu[j] = rise_channel(Ts, y, r, c[1:1 + n], c[1 + n:1 + 2 * n], c[1 + 2 * n:1 + 3 * n],
-                             c[1 + 3 * n:1 + 4 * n], z, znew, n, j)
-    Binv = c[1 + 5 * n:1 + 5 * n + n * n].reshape((n, n))
+        mu[j] = rise_channel(Ts, y, r, c.k1, c.beta, c.a1, c.a2, z, znew, n, j)
     for j in range(n):
         acc = 0.0
         for l in range(n):
-            acc += Binv[j, l] * mu[l]
+            acc += c.Binv[j, l] * mu[l]
         u[j] = acc
 
 
@@ -80,10 +75,10 @@ class Rise(Controller):
     is the control at t = 0. Gain condition (2.101): beta > zeta_Nd + zeta_Nddot / a2.
     """
 
-    k1: tuple = (1.0,)
-    beta: tuple = (1.0,)
-    a1: tuple = (1.0,)
-    a2: tuple = (1.0,)
+    k1: Vec[None] = (1.0,)
+    beta: Vec["n"] = (1.0,)
+    a1: Vec["n"] = (1.0,)
+    a2: Vec["n"] = (1.0,)
     B_nominal: tuple | None = None
     u0: tuple | None = None
     init = staticmethod(init)
@@ -100,20 +95,34 @@ class Rise(Controller):
 
     @property
     def n(self) -> int:
-        return len(self.k1)
+        return len(as_vector("k1", self.k1))
 
     @property
     def nu(self) -> int:
         return self.n
 
     @property
+    def ny(self) -> int:
+        return 2 * self.n
+
+    @property
+    def nr(self) -> int:
+        return 2 * self.n
+
+    @property
+    def B(self) -> np.ndarray:
+        return np.eye(self.n) if self.B_nominal is None else as_matrix("B_nominal", self.B_nominal, (self.n, self.n))
+
+    @derived
+    def gu0(self) -> np.ndarray:
+        """B_o u0, the initial value of the integrated law."""
+        return self.B @ (np.zeros(self.n) if self.u0 is None else as_vector("u0", self.u0, self.n))
+
+    @derived
+    def Binv(self) -> np.ndarray:
+        return np.linalg.inv(self.B)
+
+    @property
     def state_names(self):
         n = self.n
         return tuple([f"I{j}" for j in range(n)] + [f"e2_0_{j}" for j in range(n)] + [f"gu0_{j}" for j in range(n)])
-
-    def pack(self) -> np.ndarray:
-        n = self.n
-        B = np.eye(n) if self.B_nominal is None else as_matrix("B_nominal", self.B_nominal, (n, n))
-        u0 = np.zeros(n) if self.u0 is None else as_vector("u0", self.u0, n)
-        return np.concatenate([[n], *(as_vector(f, getattr(self, f), n) for f in ("k1", "beta", "a1", "a2")),
-                               B @ u0, np.linalg.inv(B).ravel()])

@@ -16,29 +16,28 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_vector, positive_vector
+from ..component import Vec
 from ..plants.quadrotor import QuadrotorParams, gain
 from .base import Controller
 from .rise import rise_channel, rise_init
 
 
-@njit(inline="always", cache=True)
-def g_nominal(y, c, j):
-    """Diagonal entry j of g_o(x); c = [m, Jx, Jy, Jz, l, ...]."""
-    return gain(y, c[0], c[1], c[2], c[3], c[4], j)
+@njit(inline="always")
+def g_nominal(y, q, j):
+    """Diagonal entry j of the nominal g_o(x); ``q`` a QuadrotorParams record."""
+    return gain(y, q.m, q.Jx, q.Jy, q.Jz, q.l, j)
 
 
-@njit(cache=True)
 def init(t, y, r, c, z):
     gu0 = np.empty(4)
     for j in range(4):
-        gu0[j] = g_nominal(y, c, j) * c[21 + j]
-    rise_init(y, r, c[5:9], c[9:13], c[13:17], c[17:21], gu0, z)  # once per run: allocation is fine
+        gu0[j] = g_nominal(y, c.nominal, j) * c.u0[j]
+    rise_init(y, r, c.k1, c.beta, c.a1, c.a2, gu0, z)  # once per run: allocation is fine
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
     for j in range(4):  # no allocation: this runs every period
-        u[j] = rise_channel(Ts, y, r, c[5:9], c[9:13], c[13:17], c[17:21], z, znew, 4, j) / g_nominal(y, c, j)
+        u[j] = rise_channel(Ts, y, r, c.k1, c.beta, c.a1, c.a2, z, znew, 4, j) / g_nominal(y, c.nominal, j)
 
 
 @dataclass(frozen=True)
@@ -46,11 +45,11 @@ class RiseQuadrotor(Controller):
     """RISE law (4.16) built from the nominal quadrotor ``nominal`` (Section 4.5 gains by default)."""
 
     nominal: QuadrotorParams = QuadrotorParams()
-    k1: tuple = (1.0, 6.0, 3.0, 3.0)
-    beta: tuple = (1.0, 1.0, 1.0, 1.0)
-    a1: tuple = (1.0, 1.0, 1.0, 1.0)
-    a2: tuple = (1.0, 1.0, 1.0, 1.0)
-    u0: tuple = (0.0, 0.0, 0.0, 0.0)
+    k1: Vec[4] = (1.0, 6.0, 3.0, 3.0)
+    beta: Vec[4] = (1.0, 1.0, 1.0, 1.0)
+    a1: Vec[4] = (1.0, 1.0, 1.0, 1.0)
+    a2: Vec[4] = (1.0, 1.0, 1.0, 1.0)
+    u0: Vec[4] = (0.0, 0.0, 0.0, 0.0)
     init = staticmethod(init)
     step = staticmethod(step)
     state_names = tuple([f"I_{s}" for s in ("z1", "phi", "theta", "psi")] +
@@ -66,7 +65,10 @@ class RiseQuadrotor(Controller):
     def nu(self) -> int:
         return 4
 
-    def pack(self) -> np.ndarray:
-        q = self.nominal
-        return np.concatenate([[q.m, q.Jx, q.Jy, q.Jz, q.l],
-                               *(as_vector(f, getattr(self, f), 4) for f in ("k1", "beta", "a1", "a2", "u0"))])
+    @property
+    def ny(self) -> int:
+        return 8
+
+    @property
+    def nr(self) -> int:
+        return 8

@@ -19,21 +19,34 @@ Controller state: [integral alpha (ks + I) e (n), integral beta sgn(e) (n), e(0)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
-from numba import njit
 
-from .._validate import as_matrix, as_vector, choice, fail, positive, positive_vector
+from .._validate import as_matrix, fail, positive, positive_vector
+from ..component import Vec, derived
 from .base import Controller
 from .rise import sgn
 
-MU0_SIGN = ("corrected", "as-printed")
-INVERSE = ("robust", "linear")
+
+class Mu0Sign(IntEnum):
+    """Sign of the e(0) term of mu0 (5.25): ``corrected`` +(ks + I) e(0), ``as-printed`` -(ks + I) e(0)."""
+    CORRECTED = 0
+    AS_PRINTED = 1
 
 
-@njit(cache=True)
+class Inverse(IntEnum):
+    """``robust``: the SJA inverse (5.4)-(5.5); ``linear``: the inverse linearised at u = 0 (baseline)."""
+    ROBUST = 0
+    LINEAR = 1
+
+
+MU0_SIGN = tuple(m.name.lower().replace("_", "-") for m in Mu0Sign)     # ("corrected", "as-printed")
+INVERSE = tuple(m.name.lower() for m in Inverse)                        # ("robust", "linear")
+
+
 def init(t, y, r, c, z):
-    n = int(c[0])
+    n = c.ks.shape[0]
     for j in range(n):
         z[j] = 0.0
         z[n + j] = 0.0
@@ -41,14 +54,13 @@ def init(t, y, r, c, z):
     z[3 * n] = 0.0
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    n, m, s0, lin, delta, vmin = int(c[0]), int(c[1]), c[2], c[3], c[4], c[5]
-    o = 6
-    alpha = c[o]
-    ks, beta = c[o + 1:o + 1 + n], c[o + 1 + n:o + 1 + 2 * n]
-    t1, t2 = c[o + 1 + 2 * n:o + 1 + 2 * n + m], c[o + 1 + 2 * n + m:o + 1 + 2 * n + 2 * m]
-    P = c[o + 1 + 2 * n + 2 * m:]                      # pinv(Omega_hat), (m, n) row-major
+    n, m, delta, vmin = c.ks.shape[0], c.theta1_hat.shape[0], c.delta, c.v_min
+    s0 = 1.0 if c.mu0_sign == Mu0Sign.CORRECTED else -1.0
+    alpha = c.alpha
+    ks, beta = c.ks, c.beta
+    t1, t2 = c.theta1_hat, c.theta2_hat
+    P = c.Omega_pinv                                   # pinv(Omega_hat), (m, n)
     mu = np.empty(n)
     for j in range(n):
         e = y[j] - r[j]
@@ -61,8 +73,8 @@ def step(t, Ts, y, r, c, z, u, znew):
     for i in range(m):
         ud = 0.0
         for j in range(n):
-            ud += P[i * n + j] * mu[j]
-        if lin > 0.5:
+            ud += P[i, j] * mu[j]
+        if c.inverse == Inverse.LINEAR:
             v = t1[i] / t2[i] + ud * t1[i] / (t2[i] * t2[i])
             if v < vmin:
                 v = vmin
@@ -82,13 +94,13 @@ class RiseSja(Controller):
 
     Omega_hat: tuple
     alpha: float = 0.3
-    beta: tuple = (3.3, 0.3, 0.8)
-    ks: tuple = (0.10, 0.15, 2.3)
-    theta1_hat: tuple = (16.5, 15.9, 14.5, 13.4, 12.1, 11.9)
-    theta2_hat: tuple = (9.1, 8.3, 7.2, 6.8, 6.5, 5.6)
+    beta: Vec["n"] = (3.3, 0.3, 0.8)
+    ks: Vec["n"] = (0.10, 0.15, 2.3)
+    theta1_hat: Vec["m"] = (16.5, 15.9, 14.5, 13.4, 12.1, 11.9)
+    theta2_hat: Vec["m"] = (9.1, 8.3, 7.2, 6.8, 6.5, 5.6)
     delta: float = 1e-3
-    mu0_sign: str = "corrected"
-    inverse: str = "robust"
+    mu0_sign: Mu0Sign = Mu0Sign.CORRECTED
+    inverse: Inverse = Inverse.ROBUST
     v_min: float = 0.1
     init = staticmethod(init)
     step = staticmethod(step)
@@ -103,8 +115,6 @@ class RiseSja(Controller):
         positive_vector("theta2_hat", self.theta2_hat, m)
         positive("delta", self.delta)
         positive("v_min", self.v_min)
-        choice("mu0_sign", self.mu0_sign, MU0_SIGN)
-        choice("inverse", self.inverse, INVERSE)
         if np.linalg.matrix_rank(Om) < n:
             fail("Omega_hat", self.Omega_hat, f"has rank {np.linalg.matrix_rank(Om)} < {n}",
                  "give an estimate with full row rank so pinv(Omega_hat) is a right inverse")
@@ -114,20 +124,34 @@ class RiseSja(Controller):
         return as_matrix("Omega_hat", self.Omega_hat).shape
 
     @property
+    def n(self) -> int:
+        """Number of rate channels (rows of Omega_hat)."""
+        return self.shape[0]
+
+    @property
+    def m(self) -> int:
+        """Number of SJA arrays (columns of Omega_hat)."""
+        return self.shape[1]
+
+    @derived
+    def Omega_pinv(self) -> np.ndarray:
+        """pinv(Omega_hat), (m, n): the right inverse of (5.16)."""
+        return np.linalg.pinv(as_matrix("Omega_hat", self.Omega_hat))
+
+    @property
     def nu(self) -> int:
         return self.shape[1]
+
+    @property
+    def ny(self) -> int:
+        return self.shape[0]
+
+    @property
+    def nr(self) -> int:
+        return self.shape[0]
 
     @property
     def state_names(self) -> tuple:
         n = self.shape[0]
         return tuple([f"I_e{j}" for j in range(n)] + [f"mu1_{j}" for j in range(n)] + [f"e0_{j}" for j in range(n)]
                      + ["cap_count"])
-
-    def pack(self) -> np.ndarray:
-        Om = as_matrix("Omega_hat", self.Omega_hat)
-        n, m = Om.shape
-        return np.concatenate([[n, m, 1.0 if self.mu0_sign == "corrected" else -1.0,
-                                1.0 if self.inverse == "linear" else 0.0, self.delta, self.v_min, self.alpha],
-                               as_vector("ks", self.ks, n), as_vector("beta", self.beta, n),
-                               as_vector("theta1_hat", self.theta1_hat, m), as_vector("theta2_hat", self.theta2_hat, m),
-                               np.linalg.pinv(Om).ravel()])

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
 from .._validate import finite, positive
 from ..plants.cartpole import CartPoleParams, terms
@@ -29,14 +28,13 @@ from .base import Controller
 from .rise import sgn
 
 
-@njit(cache=True)
 def init(t, y, r, c, z):
     z[0] = 0.0
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    M, m, l, g, k, k2, M1, delta = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
+    q = c.nominal
+    M, m, l, g, k, k2, M1, delta = q.M, q.m, q.l, q.g, c.k, c.k2, c.M1, c.delta
     zz, zd, th, thd = y[0], y[1], y[2], y[3]
     w = np.empty(4)
     terms(th, thd, M, m, l, g, w)
@@ -75,8 +73,9 @@ class SequentialSmcCartPole(Controller):
     def nu(self) -> int:
         return 1
 
-    def pack(self) -> np.ndarray:
-        return np.concatenate([self.nominal.pack(), [self.k, self.k2, self.M1, self.delta]])
+    @property
+    def ny(self) -> int:
+        return 4
 
     # analysis helpers (NumPy, on arrays of states [..., 4])
     def theta_star(self, x) -> np.ndarray:

@@ -10,38 +10,47 @@ With s1 = 1 this is the law of (2.69)-(2.70); reaching time with |d| <= d1 < k i
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 from numba import njit
 
-from .._validate import choice, positive
+from .._validate import positive
 from .base import Controller
 
-SWITCHING = ("sign", "sat")
+
+class Switching(IntEnum):
+    """The switching function sw: ``"sign"`` (sgn) or ``"sat"`` (sat(sigma / eps), a boundary layer)."""
+
+    SIGN = 0
+    SAT = 1
 
 
-@njit(inline="always", cache=True)
+#: the names of :class:`Switching`, in value order (the string values the constructors accept)
+SWITCHING = tuple(m.name.lower() for m in Switching)
+
+
+@njit(inline="always")
 def switch(s, eps, kind):
-    if kind == 0:
+    if kind == Switching.SIGN:
         return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
     w = s / eps
     return min(1.0, max(-1.0, w))
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    s1, k, eps, kind = c[0], c[1], c[2], int(c[3])
+    s1, k, eps = c.s1, c.k, c.eps
     e1 = y[0] - (r[0] if r.shape[0] > 0 else 0.0)
     e2 = y[1] - (r[1] if r.shape[0] > 1 else 0.0)
     sigma = s1 * e1 + e2
-    u[0] = -s1 * e2 - k * switch(sigma, eps, kind)
+    u[0] = -s1 * e2 - k * switch(sigma, eps, c.switching)
 
 
 @dataclass(frozen=True)
 class SlidingMode(Controller):
     s1: float = 1.0
     k: float = 1.0
-    switching: str = "sign"
+    switching: Switching = Switching.SIGN     # "sign" or "sat" also accepted
     eps: float = 0.1
     step = staticmethod(step)
 
@@ -49,14 +58,23 @@ class SlidingMode(Controller):
         positive("s1", self.s1)
         positive("k", self.k)
         positive("eps", self.eps)
-        choice("switching", self.switching, SWITCHING)
 
     @property
     def nu(self) -> int:
         return 1
 
+    @property
+    def ny(self) -> int:
+        return 2
+
+    @property
+    def nr(self) -> int:
+        return 2
+
+    @property
+    def accepts_reference(self) -> tuple[int, ...]:
+        """[q_d, qd_d], or none (regulation to 0)."""
+        return (0, 2)
+
     def sigma(self, x: np.ndarray) -> np.ndarray:
         return self.s1 * x[..., 0] + x[..., 1]
-
-    def pack(self) -> np.ndarray:
-        return np.array([self.s1, self.k, self.eps, float(SWITCHING.index(self.switching))])

@@ -13,23 +13,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
-from .._validate import as_vector, choice, positive_vector
+from .._validate import positive_vector
+from ..component import Vec
 from ..plants.quadrotor import QuadrotorParams, drift, gain
 from .base import Controller
-from .smc import SWITCHING, switch
+from .smc import Switching, switch
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    m, Jx, Jy, Jz, l, g0, kind = c[0], c[1], c[2], c[3], c[4], c[5], int(c[6])
+    m, Jx, Jy, Jz, l, g0 = c.nominal.m, c.nominal.Jx, c.nominal.Jy, c.nominal.Jz, c.nominal.l, c.nominal.g0
     for j in range(4):
         e = y[j] - r[j]
         ed = y[4 + j] - r[4 + j]
-        s = ed + c[7 + j] * e
-        v = -drift(y, g0, Jx, Jy, Jz, j) - c[7 + j] * ed - c[11 + j] * switch(s, c[15 + j], kind)
+        s = ed + c.a1[j] * e
+        v = -drift(y, g0, Jx, Jy, Jz, j) - c.a1[j] * ed - c.K[j] * switch(s, c.phi[j], c.switching)
         u[j] = v / gain(y, m, Jx, Jy, Jz, l, j)
 
 
@@ -38,22 +35,24 @@ class SmcQuadrotor(Controller):
     """Sign (or boundary-layer) sliding mode on the nominal quadrotor ``nominal``."""
 
     nominal: QuadrotorParams = QuadrotorParams()
-    a1: tuple = (1.0, 1.0, 1.0, 1.0)
-    K: tuple = (8.0, 2.0, 2.0, 2.0)
-    switching: str = "sign"
-    phi: tuple = (0.05, 0.05, 0.05, 0.05)
+    a1: Vec[4] = (1.0, 1.0, 1.0, 1.0)
+    K: Vec[4] = (8.0, 2.0, 2.0, 2.0)
+    switching: Switching = Switching.SIGN
+    phi: Vec[4] = (0.05, 0.05, 0.05, 0.05)
     step = staticmethod(step)
 
     def __post_init__(self):
         for f in ("a1", "K", "phi"):
             positive_vector(f, getattr(self, f), 4)
-        choice("switching", self.switching, SWITCHING)
 
     @property
     def nu(self) -> int:
         return 4
 
-    def pack(self) -> np.ndarray:
-        q = self.nominal
-        return np.concatenate([[q.m, q.Jx, q.Jy, q.Jz, q.l, q.g0, float(SWITCHING.index(self.switching))],
-                               *(as_vector(f, getattr(self, f), 4) for f in ("a1", "K", "phi"))])
+    @property
+    def ny(self) -> int:
+        return 8
+
+    @property
+    def nr(self) -> int:
+        return 8

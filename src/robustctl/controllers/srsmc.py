@@ -19,30 +19,27 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .._validate import as_matrix, fail
+from ..component import Vec, derived
 from .rise import sgn
 from .surface import SurfaceLaw, surface
 
 
-@njit(cache=True)
-def init(t, y, r, c, z):
-    for j in range(int(c[0])):
+def init(t, y, r, p, z):
+    for j in range(p.n):
         z[j] = 0.0
 
 
-@njit(cache=True)
-def step(t, Ts, y, r, c, z, u, znew):
-    n, order, ny = int(c[0]), int(c[1]), int(c[2])
-    o = 3                              # c = [n, order, ny, c (n), d (n), M0 (n), lam (n), eps (n), M0x (n*ny)]
+def step(t, Ts, y, r, p, z, u, znew):
+    n, order, ny = p.n, p.order, p.M0x_gain.shape[1]
     for j in range(n):
-        sig = surface(y, r, c[o + j], c[o + n + j], j, n, order)
-        M0 = c[o + 2 * n + j]
+        sig = surface(y, r, p.c[j], p.d[j], j, n, order)
+        M0 = p.M0[j]
         for k in range(ny):
-            M0 += c[o + 5 * n + j * ny + k] * abs(y[k])
-        st = sig + c[o + 3 * n + j] * z[j]
-        u[j] = M0 * sgn(math.sin(math.pi * st / c[o + 4 * n + j]))
+            M0 += p.M0x_gain[j, k] * abs(y[k])
+        st = sig + p.lam[j] * z[j]
+        u[j] = M0 * sgn(math.sin(math.pi * st / p.eps[j]))
         znew[j] = z[j] + Ts * sgn(sig)
 
 
@@ -50,9 +47,9 @@ def step(t, Ts, y, r, c, z, u, znew):
 class SelfReconfiguringSMC(SurfaceLaw):
     """SR-SMC with per-channel ``c``, ``d`` (surface), ``M0``, ``lam`` (lambda), ``eps``."""
 
-    M0: tuple = (1.0,)
-    lam: tuple = (0.1,)
-    eps: tuple = (0.01,)
+    M0: Vec["n"] = (1.0,)
+    lam: Vec["n"] = (0.1,)
+    eps: Vec["n"] = (0.01,)
     M0x: tuple | None = None           # (n, ny) gains on abs(y) in M0(x)
     init = staticmethod(init)
     step = staticmethod(step)
@@ -68,11 +65,7 @@ class SelfReconfiguringSMC(SurfaceLaw):
     def state_names(self) -> tuple:
         return tuple(f"I_sgn_sigma{j}" for j in range(self.n))
 
-    @property
-    def ny(self) -> int:
-        return self.n * self.order
-
-    def pack(self) -> np.ndarray:
-        n, ny = self.n, self.ny
-        M0x = np.zeros((n, ny)) if self.M0x is None else as_matrix("M0x", self.M0x, (n, ny))
-        return np.concatenate([self.pack_fields("M0", "lam", "eps", head=(ny,)), M0x.ravel()])
+    @derived
+    def M0x_gain(self) -> np.ndarray:
+        """The (n, ny) gains on abs(y) in M0(x) (zeros without ``M0x``)."""
+        return np.zeros((self.n, self.ny)) if self.M0x is None else as_matrix("M0x", self.M0x, (self.n, self.ny))

@@ -21,20 +21,52 @@ class Stepper:
     def __init__(self, controller, Ts: float):
         self.controller = controller
         self.Ts = positive("Ts", Ts)
-        self._c = controller.packed()
-        self._init, self._step = type(controller).init, type(controller).step
+        self._c = controller.pack()
         self.u = np.zeros(controller.nu)
         self._z, self._zn = np.zeros(controller.nz), np.zeros(controller.nz)
         self._r0 = np.zeros(0)
+        self._ny = self._nr = None
+        self._kernel = controller.compiled()
 
     def init(self, t: float, y, r=None) -> None:
-        y = np.ascontiguousarray(y, dtype=float)
-        r = self._r0 if r is None else np.ascontiguousarray(r, dtype=float)
+        """Start from the first measurement: fixes the lengths of ``y`` and ``r`` every step must match."""
+        y, r = self.controller.check_io(y, r, where="Stepper.init")
+        self._ny, self._nr = y.shape[0], r.shape[0]
+        self._y, self._r = np.zeros(self._ny), (np.zeros(self._nr) if self._nr else self._r0)
         self._z[:] = 0.0
+        self._init = self._kernel.prepare("call_init", float(t), y, r, self._c, self._z)
+        self._step = self._kernel.prepare("call_step", float(t), self.Ts, y, r, self._c, self._z, self.u, self._zn)
         self._init(float(t), y, r, self._c, self._z)
 
+    def _coerce(self, name, v, n, buf):
+        if n is None:
+            raise RuntimeError("Stepper.step before Stepper.init: call init(t, y, r) with the first measurement")
+        try:
+            a = np.asarray(v, dtype=float)
+        except (TypeError, ValueError):
+            from .._validate import fail
+            fail(name, v, "is not numeric", "pass a vector of numbers")
+        if a.shape != (n,):
+            from .._validate import fail
+            fail(name, v, f"has shape {a.shape} but init fixed ({n},) for {type(self.controller).__name__}",
+                 f"pass {n} values every step")
+        buf[:] = a
+        return buf
+
     def step(self, t: float, y: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
-        self._step(t, self.Ts, y, self._r0 if r is None else r, self._c, self._z, self.u, self._zn)
+        """The command for measurement ``y`` (and reference ``r``); lists and other dtypes are converted,
+        a wrong length is refused."""
+        if not (type(y) is np.ndarray and y.dtype == _F8 and y.shape == (self._ny,) and y.flags.c_contiguous):
+            y = self._coerce("y", y, self._ny, self._y)
+        if r is None:
+            r = self._r0
+            if self._nr:
+                from .._validate import fail
+                fail("r", None, f"is missing but init was given a reference of {self._nr} values",
+                     "pass r every step")
+        elif not (type(r) is np.ndarray and r.dtype == _F8 and r.shape == (self._nr,) and r.flags.c_contiguous):
+            r = self._coerce("r", r, self._nr, self._r)
+        self._step(float(t), self.Ts, y, r, self._c, self._z, self.u, self._zn)
         self._z, self._zn = self._zn, self._z
         return self.u
 
@@ -42,3 +74,6 @@ class Stepper:
     def state(self) -> np.ndarray:
         """A copy of the controller state (for logging or hand-over to :meth:`Controller.step_once`)."""
         return self._z.copy()
+
+
+_F8 = np.dtype(np.float64)

@@ -4,8 +4,9 @@ For n channels, ``order`` 1 (y = [q], r = [q_d]) or 2 (y = [q, qdot], r = [q_d, 
 
     sigma_j = c_j e_j  (+ d_j edot_j for order 2),   e = y - r (no reference: regulation to 0)
 
-:class:`SurfaceLaw` holds n, order, c, d with their checks; a law's packed parameters start
-[n, order, *head, c (n), d (n), ...] so its step reads c at 2 + len(head).
+:class:`SurfaceLaw` declares n, order and the per-channel ``c``, ``d`` (``Vec["n"]``) with their
+checks; a law adds its own per-channel fields the same way and reads them by name
+(``p.c[j]``, ``p.M0[j]``).
 """
 from __future__ import annotations
 
@@ -15,10 +16,11 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_vector, choice, positive_vector
+from ..component import Vec
 from .base import Controller
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def surface(y, r, cc, dd, j, n, order):
     sig = cc * (y[j] - (r[j] if r.shape[0] > j else 0.0))
     if order == 2:
@@ -30,8 +32,8 @@ def surface(y, r, cc, dd, j, n, order):
 class SurfaceLaw(Controller):
     n: int = 1
     order: int = 1
-    c: tuple = (1.0,)
-    d: tuple = (0.0,)
+    c: Vec["n"] = (1.0,)
+    d: Vec["n"] = (0.0,)
 
     def check(self, *positive: str, free: tuple = ()):
         """Validate the surface and the law's per-channel fields (``positive`` > 0, ``free`` finite)."""
@@ -48,9 +50,19 @@ class SurfaceLaw(Controller):
     def nu(self) -> int:
         return self.n
 
-    def pack_fields(self, *fields: str, head=()) -> np.ndarray:
-        return np.concatenate([[self.n, self.order, *head], *(as_vector(f, getattr(self, f), self.n)
-                                                              for f in ("c", "d", *fields))])
+    @property
+    def ny(self) -> int:
+        """The surface reads e (order 1) or e and edot (order 2): y = [q] or [q, qdot]."""
+        return self.n * self.order
+
+    @property
+    def nr(self) -> int:
+        return self.n * self.order
+
+    @property
+    def accepts_reference(self) -> tuple[int, ...]:
+        """None (regulation to 0), [q_d] (order 1) or [q_d, qd_d] (a missing qd_d reads as 0)."""
+        return tuple(sorted({0, self.n * self.order, 2 * self.n}))
 
     def sigma(self, e, edot=None) -> np.ndarray:
         """sigma on arrays of errors (..., n)."""

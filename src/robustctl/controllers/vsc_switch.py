@@ -6,16 +6,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
 from .._validate import fail, positive
 from .base import Controller
 
 
-@njit(cache=True)
 def step(t, Ts, y, r, c, z, u, znew):
-    u[0] = c[0] if y[0] * y[1] > 0.0 else c[1]
+    u[0] = c.a1_sq if y[0] * y[1] > 0.0 else c.a2_sq
 
 
 @dataclass(frozen=True)
@@ -34,5 +30,6 @@ class VscSwitch(Controller):
     def nu(self) -> int:
         return 1
 
-    def pack(self) -> np.ndarray:
-        return np.array([self.a1_sq, self.a2_sq])
+    @property
+    def ny(self) -> int:
+        return 2

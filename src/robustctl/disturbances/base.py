@@ -18,7 +18,7 @@ from ..component import Component, evaluate_over_time
 
 @dataclass(frozen=True)
 class Disturbance(Component):
-    numba_functions: ClassVar[tuple[str, ...]] = ("dist",)
+    slots: ClassVar[tuple[str, ...]] = ("dist",)
 
     @property
     def nd(self) -> int:
@@ -26,7 +26,8 @@ class Disturbance(Component):
 
     def __call__(self, t, x=None) -> np.ndarray:
         x = np.zeros(1) if x is None else np.ascontiguousarray(x, dtype=float)
-        return evaluate_over_time(type(self).dist, self.pack(), t, self.nd, x)
+        call = self.compiled().prepare("call_dist", 0.0, x, self.pack(), np.zeros(self.nd))
+        return evaluate_over_time(call, self.pack(), t, self.nd, x)
 
 
 @dataclass(frozen=True)

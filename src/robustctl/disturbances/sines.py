@@ -5,32 +5,29 @@ from dataclasses import dataclass
 
 import math
 import numpy as np
-from numba import njit
 
 from .._validate import as_matrix, as_vector, fail
+from ..component import Mat, derived
 from .base import Disturbance
 
 
-@njit(cache=True)
 def dist(t, x, p, out):
-    # p = [n, K, a (n*K), w (n*K), phi (n*K), c (n)]
-    n = int(p[0])
-    K = int(p[1])
-    o = 2
+    n, K = p.amplitude.shape
     for j in range(n):
-        s = p[o + 3 * n * K + j]
+        s = p.c[j]
         for k in range(K):
-            idx = j * K + k
-            s += p[o + idx] * math.sin(p[o + n * K + idx] * t + p[o + 2 * n * K + idx])
+            s += p.amplitude[j, k] * math.sin(p.omega[j, k] * t + p.phi[j, k])
         out[j] = s
 
 
 @dataclass(frozen=True)
 class SumOfSines(Disturbance):
-    """Per-channel sums of sinusoids. ``amplitude``, ``omega`` [rad/s], ``phase`` [rad]: (n, K)."""
+    """Per-channel sums of sinusoids. ``amplitude``, ``omega`` [rad/s], ``phase`` [rad]: (n, K);
+    ``offset`` (n). The compiled code reads the phases and offsets with their defaults filled in
+    (``phi``, zeros without ``phase``; ``c``, zeros without ``offset``)."""
 
-    amplitude: tuple = ((0.0,),)
-    omega: tuple = ((1.0,),)
+    amplitude: Mat[None, None] = ((0.0,),)
+    omega: Mat[None, None] = ((1.0,),)
     phase: tuple | None = None
     offset: tuple | None = None
     dist = staticmethod(dist)
@@ -56,10 +53,14 @@ class SumOfSines(Disturbance):
         c = np.zeros(a.shape[0]) if self.offset is None else np.abs(as_vector("offset", self.offset))
         return a.sum(1) + c, (a * w).sum(1)
 
-    def pack(self) -> np.ndarray:
+    @derived
+    def phi(self) -> np.ndarray:
+        """Phases (n, K) [rad] (zeros when ``phase`` is not given)."""
         a = as_matrix("amplitude", self.amplitude)
-        n, K = a.shape
-        w = as_matrix("omega", self.omega)
-        ph = np.zeros_like(a) if self.phase is None else as_matrix("phase", self.phase)
-        c = np.zeros(n) if self.offset is None else as_vector("offset", self.offset, n)
-        return np.concatenate([[n, K], a.ravel(), w.ravel(), ph.ravel(), c])
+        return np.zeros_like(a) if self.phase is None else as_matrix("phase", self.phase)
+
+    @derived
+    def c(self) -> np.ndarray:
+        """Offsets (n) (zeros when ``offset`` is not given)."""
+        n = self.nd
+        return np.zeros(n) if self.offset is None else as_vector("offset", self.offset, n)

@@ -3,14 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
 from .._validate import positive_int
 from .base import Disturbance
 
 
-@njit(cache=True)
 def dist(t, x, p, out):
     for j in range(out.shape[0]):
         out[j] = 0.0
@@ -27,6 +23,3 @@ class NoDisturbance(Disturbance):
     @property
     def nd(self) -> int:
         return self.n
-
-    def pack(self) -> np.ndarray:
-        return np.zeros(1)

@@ -1,63 +1,466 @@
-"""Build (once) and load the compiled kernel for a combination of component functions.
+"""Build, cache and load compiled kernels: a template module with its slots bound to component functions.
 
-The kernel source is the template of :mod:`kernel_template` with the component imports
-filled in. It is written to ``$ROBUSTCTL_CACHE_DIR`` (default ``~/.cache/robustctl``) under a
-name that hashes the template and the source files of every component involved, so an
-edited plant or law gets a fresh kernel, and numba's on-disk cache (``cache=True``) lets a
-new process load the machine code instead of compiling it again.
+A *template* is an ordinary module (:mod:`.loop`, :mod:`.calls`) that names its slots in
+``SLOTS`` and the functions to compile in ``JIT``. :func:`build` links the slot functions by
+identity (:class:`.linker.Linker`: fresh copies of them and of everything they call), then
+
+* if every linked function lives in an importable module, writes the template, with its slot
+  block replaced by the bindings, to ``$ROBUSTCTL_CACHE_DIR/kernels/<template>-<key>/kernel.py``
+  (default ``~/.cache/robustctl``) and compiles it with numba's on-disk cache, so a new process
+  loads the machine code instead of compiling. The key covers the whole call graph, compile-time
+  globals and library versions, so an edited helper in any file gets a new kernel, never a stale one;
+* otherwise (``__main__``, a notebook cell, stdin, a closure) or when the cache folder is not
+  writable, builds it in memory: compiled once per process, no file written.
+
+Each cache folder has a ``manifest.json`` with the checksum of every file numba wrote; a folder
+whose files do not match (truncated, corrupted, foreign) is rebuilt with a warning, and an error
+while loading a cached kernel does the same. A component function numba cannot compile is
+reported as :class:`KernelBuildError` naming the component, the function and what to change.
 """
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
-import importlib
-import importlib.util
+import json
 import os
+import shutil
 import sys
 import tempfile
-from functools import lru_cache
+import time
+import types
+import warnings
 from pathlib import Path
 
-from .kernel_template import TEMPLATE
+import numba
+from numba.core.errors import NumbaError
 
-_SLOTS = ("plant", "init", "step", "ref", "dist", "act")
+from ..errors import RobustCtlError
+from .linker import KernelBuildError, Linker, _globals_used
+
+__all__ = ["build", "cache_dir", "cache_info", "clear_cache", "component_calls", "KernelBuildError",
+           "CacheWarning"]
+
+_BEGIN, _END = "# <slots>", "# </slots>"
+
+
+class CacheWarning(RobustCtlError, RuntimeWarning):
+    """The kernel cache could not be used as it was (rebuilt or bypassed); results are unaffected."""
+
+
+def cache_root() -> Path:
+    root = os.environ.get("ROBUSTCTL_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "robustctl")
+    return Path(root) / "kernels"
 
 
 def cache_dir() -> Path:
-    root = os.environ.get("ROBUSTCTL_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "robustctl")
-    p = Path(root) / "kernels"
+    """The kernel cache folder (created if missing)."""
+    p = cache_root()
     p.mkdir(parents=True, exist_ok=True)
     return p
 
 
-def _source_digest(modules: tuple[str, ...]) -> str:
-    h = hashlib.sha256(TEMPLATE.encode())
-    for name in sorted(set(modules)) + ["robustctl.engine.rng"]:
-        mod = importlib.import_module(name)
-        h.update(name.encode())
-        h.update(Path(mod.__file__).read_bytes())
-    return h.hexdigest()[:20]
+_WRITABLE: dict[str, bool] = {}
 
 
-@lru_cache(maxsize=None)
-def load_kernel(refs: tuple[tuple[str, str], ...]):
-    """``refs``: (module, function) for plant deriv, controller init, step, reference, disturbance, actuator."""
-    fill = {}
-    for slot, (mod, fn) in zip(_SLOTS, refs):
-        fill[f"{slot}_mod"], fill[f"{slot}_fn"] = mod, fn
-    src = TEMPLATE.format(**fill)
-    digest = _source_digest(tuple(m for m, _ in refs))
-    name = f"rcl_kernel_{digest}"
-    path = cache_dir() / f"{name}.py"
-    if not path.exists() or path.read_text() != src:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+def _writable(root: Path) -> bool:
+    key = str(root)
+    if key not in _WRITABLE:
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=root):
+                pass
+            _WRITABLE[key] = True
+        except OSError as e:
+            warnings.warn(f"the kernel cache {root} is not writable ({e.strerror or e}); compiling in memory "
+                          f"(every new process compiles again). Fix: set ROBUSTCTL_CACHE_DIR to a writable "
+                          f"folder.", CacheWarning, stacklevel=4)
+            _WRITABLE[key] = False
+    return _WRITABLE[key]
+
+
+class Kernel:
+    """A built template: its compiled functions as attributes, plus how it was built."""
+
+    def __init__(self, name: str, template, ns: dict, folder: Path | None, descriptions: dict, bound: dict):
+        self.name, self.template, self.folder = name, template, folder
+        self.descriptions, self.bound = descriptions, bound
+        self._ns = ns
+        self._ready: set = set()
+        for fn in template.JIT:
+            setattr(self, fn, ns[fn])
+
+    @property
+    def in_memory(self) -> bool:
+        return self.folder is None
+
+    def prepare(self, fn: str, *args):
+        """The compiled function ``fn`` for these argument types (compiled or loaded once, checked)."""
+        disp = self._ns[fn]
+        sig = tuple(numba.typeof(a) for a in args)
+        if (fn, sig) in self._ready:
+            return disp
+        with self._locked():
+            try:
+                self._compile(disp, sig, fn)
+            except KernelBuildError:
+                raise
+            except Exception as e:
+                culprit = _diagnose(self, fn, args, e)      # a component function that does not compile?
+                if culprit is not None or self.folder is None:
+                    if self.folder is not None:
+                        _write_manifest(self.folder)       # what numba did write is sound
+                    raise (culprit or _kernel_error(self, e)) from None
+                # otherwise a cache file numba could not read: rebuild it once
+                warnings.warn(f"the cached kernel {self.folder.name} could not be loaded ({type(e).__name__}: "
+                              f"{e}); rebuilding it", CacheWarning, stacklevel=3)
+                _wipe(self.folder)
+                self._reload()
+                disp = self._ns[fn]
+                try:
+                    self._compile(disp, sig, fn)
+                except Exception as e2:
+                    raise _kernel_error(self, e2) from None
+            if self.folder is not None:
+                _write_manifest(self.folder)
+        self._ready.add((fn, sig))
+        return disp
+
+    def _compile(self, disp, sig, fn):
+        disp.compile(sig)
+
+    def _reload(self):
+        fresh = build(self.template, self.bound_originals, self.descriptions, _force=True)
+        self._ns = fresh._ns
+        for f in self.template.JIT:
+            setattr(self, f, self._ns[f])
+
+    def _locked(self):
+        return _folder_lock(self.folder)
+
+    def __call__(self, fn: str, *args):
+        return self.prepare(fn, *args)(*args)
+
+
+_HELD: dict[str, int] = {}
+
+
+@contextlib.contextmanager
+def _folder_lock(folder: Path | None):
+    """An exclusive lock on a kernel folder across processes (re-entrant within one process)."""
+    if folder is None:
+        yield
+        return
+    key = str(folder)
+    if _HELD.get(key):
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    with open(folder / ".lock", "a+") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        _HELD[key] = 1
+        try:
+            yield
+        finally:
+            _HELD[key] = 0
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+_BUILT: dict[str, Kernel] = {}
+#: (template, ((slot, function object), ...)) -> kernel: the functions are held, so identities stay unique.
+#: Like numba, a kernel sees the globals its functions read as they were when it was built.
+_BY_IDENTITY: dict[tuple, Kernel] = {}
+
+
+def _text(template, bound: dict, descriptions: dict, key: str) -> str:
+    src = Path(template.__file__).read_text()
+    a, b = src.index(_BEGIN), src.index(_END) + len(_END)
+    lines = [f"# bound by robustctl.engine.kernels (key {key})"]
+    for s in template.SLOTS:
+        if s in bound:
+            lines.append(f"{s} = __rc_slots__[{s!r}]   # {descriptions.get(s, '')}")
+        else:
+            lines.append(f"{s} = None   # not bound")
+    head = f"# generated from {template.__name__} by robustctl: do not edit (the source is {template.__name__})\n"
+    return head + src[:a] + "\n".join(lines) + src[b:]
+
+
+def build(template, slots: dict, descriptions: dict | None = None, *, _force: bool = False) -> Kernel:
+    """Compile ``template`` with ``slots`` ({slot name: function}) bound; one build per key and process."""
+    descriptions = dict(descriptions or {})
+    memo = (template.__name__, tuple(sorted(slots.items(), key=lambda kv: kv[0])))
+    if not _force and memo in _BY_IDENTITY:
+        return _BY_IDENTITY[memo]                 # same function objects in this process: same kernel
+    linker = Linker()
+    bound = {}
+    for s in template.SLOTS:
+        if s in slots:
+            bound[s] = linker.link(slots[s], descriptions.get(s, s))
+    helpers = {}                                   # what the template itself reads (noise generator, Status)
+    own = set(template.SLOTS) | set(template.JIT)
+    for fn in template.JIT:
+        for name, attrs in _globals_used(getattr(template, fn).__code__).items():
+            if name in vars(template) and name not in own and name not in helpers:
+                helpers[name] = linker._value(vars(template)[name], attrs, f"{template.__name__}.{name}")
+    src = Path(template.__file__).read_bytes()
+    key = linker.digest(src, repr(sorted(bound)).encode())
+    short = template.__name__.rsplit(".", 1)[-1]
+    name = f"rcl_{short}_{key}"
+    if name in _BUILT and not _force:
+        _BY_IDENTITY[memo] = _BUILT[name]
+        return _BUILT[name]
+    text = _text(template, bound, descriptions, key)
+    folder = None
+    if linker.cacheable and _writable(cache_root()):
+        folder = cache_root() / f"{short}-{key}"
+        _prepare_folder(folder, text, template, descriptions, linker)
+        filename = str(folder / "kernel.py")
+    else:
+        filename = f"<robustctl {short} kernel {key} in memory: {linker.why_not_cacheable or 'cache not writable'}>"
+    mod = types.ModuleType(name)
+    mod.__file__ = filename
+    mod.__dict__["__rc_slots__"] = bound
+    exec(compile(text, filename, "exec"), mod.__dict__)
+    ns = mod.__dict__
+    ns.update(helpers)
+    for fn, opts in template.JIT.items():
+        ns[fn] = numba.njit(cache=folder is not None, **opts)(ns[fn])
+    if folder is not None:
+        sys.modules[name] = mod          # numba's cached environments re-import the module by name
+    k = Kernel(name, template, ns, folder, descriptions, bound)
+    k.bound_originals = dict(slots)
+    k.functions = linker.functions()
+    _BUILT[name] = k
+    _BY_IDENTITY[memo] = k
+    return k
+
+
+# ------------------------------------------------------------------ the cache folder
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _numba_files(folder: Path) -> dict[str, Path]:
+    pc = folder / "__pycache__"
+    return {p.name: p for p in sorted(pc.iterdir())} if pc.is_dir() else {}
+
+
+def _write_manifest(folder: Path) -> None:
+    files = {n: _sha(p) for n, p in _numba_files(folder).items()}
+    man = folder / "manifest.json"
+    try:
+        old = json.loads(man.read_text()).get("files")
+    except (OSError, ValueError):
+        old = None
+    if old == files:
+        return
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+    try:
         with os.fdopen(fd, "w") as f:
-            f.write(src)
-        os.replace(tmp, path)  # atomic: concurrent builders never see half a file
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+            json.dump({"files": files, "written": time.time()}, f, indent=1)
+        os.replace(tmp, man)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _wipe(folder: Path) -> None:
+    shutil.rmtree(folder / "__pycache__", ignore_errors=True)
+    with contextlib.suppress(FileNotFoundError):
+        (folder / "manifest.json").unlink()
+
+
+def _verify(folder: Path) -> str | None:
+    """Why the cached files of ``folder`` cannot be trusted, or None."""
+    files = _numba_files(folder)
+    try:
+        listed = json.loads((folder / "manifest.json").read_text())["files"]
+    except FileNotFoundError:
+        return "it has no manifest" if files else None
+    except (OSError, ValueError, KeyError, TypeError):
+        return "its manifest is unreadable"
+    for n in files:
+        if n not in listed:
+            return f"{n} is not in its manifest"
+    for n, digest in listed.items():
+        if n not in files:
+            return f"{n} is missing"
+        if _sha(files[n]) != digest:
+            return f"{n} does not match its checksum"
+    return None
+
+
+def _prepare_folder(folder: Path, text: str, template, descriptions: dict, linker: Linker) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    with _folder_lock(folder):
+        path = folder / "kernel.py"
+        try:
+            same = path.read_text() == text
+        except (OSError, UnicodeDecodeError):
+            same = False
+        if not same:
+            if path.exists():
+                warnings.warn(f"the cached kernel {folder.name} had a different kernel.py; rebuilding it",
+                              CacheWarning, stacklevel=4)
+            _wipe(folder)
+            _atomic_write(path, text)
+            info = {"template": template.__name__, "slots": descriptions,
+                    "functions": [f"{f.__module__}.{f.__qualname__}" for f in linker.functions()],
+                    "created": time.time()}
+            _atomic_write(folder / "info.json", json.dumps(info, indent=1))
+        else:
+            why = _verify(folder)
+            if why:
+                warnings.warn(f"the cached kernel {folder.name} is damaged ({why}); rebuilding it",
+                              CacheWarning, stacklevel=4)
+                _wipe(folder)
+    for leftover in folder.glob("*.tmp"):
+        with contextlib.suppress(OSError):
+            if time.time() - leftover.stat().st_mtime > 3600:
+                leftover.unlink()
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)              # concurrent builders never see half a file
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def cache_info() -> dict:
+    """What the kernel cache holds: folder, count, bytes, and one entry per kernel."""
+    root = cache_root()
+    out = {"folder": str(root), "kernels": [], "bytes": 0}
+    if not root.is_dir():
+        return out
+    for d in sorted(p for p in root.iterdir() if p.is_dir()):
+        size = sum(f.stat().st_size for f in d.rglob("*") if f.is_file())
+        try:
+            info = json.loads((d / "info.json").read_text())
+        except (OSError, ValueError):
+            info = {}
+        used = max((f.stat().st_mtime for f in d.rglob("*") if f.is_file()), default=0.0)
+        out["kernels"].append({"name": d.name, "bytes": size, "slots": info.get("slots", {}),
+                               "damaged": _verify(d), "last_used": used})
+        out["bytes"] += size
+    return out
+
+
+def clear_cache() -> int:
+    """Delete every cached kernel; returns how many folders were removed."""
+    root = cache_root()
+    n = 0
+    if root.is_dir():
+        for d in root.iterdir():
+            if d.is_dir():
+                shutil.rmtree(d, ignore_errors=True)
+                n += 1
+            else:
+                with contextlib.suppress(OSError):
+                    d.unlink()
+    _BUILT.clear()
+    _BY_IDENTITY.clear()
+    return n
+
+
+# ------------------------------------------------------------------ components called from Python
+_SLOT_OF = {"deriv": "plant_deriv", "init": "ctrl_init", "step": "ctrl_step", "ref": "ref_eval",
+            "dist": "dist_eval", "act": "act_eval"}
+
+
+def component_slots(cls) -> tuple[dict, dict]:
+    """({template slot: function}, {template slot: description}) of a component class."""
+    slots, desc = {}, {}
+    for s, fn in cls.slot_functions().items():
+        slots[_SLOT_OF[s]] = fn
+        desc[_SLOT_OF[s]] = f"{cls.__module__}.{cls.__qualname__}.{s}"
+    return slots, desc
+
+
+def component_calls(cls) -> Kernel:
+    """The :mod:`.calls` kernel of one component class (its slots callable from Python)."""
+    from . import calls
+    slots, desc = component_slots(cls)
+    return build(calls, slots, desc)
+
+
+# ------------------------------------------------------------------ compile errors in one sentence
+def _slot_signatures(kernel: Kernel, fn: str, args) -> dict:
+    """Argument types each bound slot receives inside ``fn`` (for compiling them one by one)."""
+    from numba import types as nt
+    arr = nt.float64[::1]
+    f8 = nt.float64
+
+    def rec(a):
+        return numba.typeof(a).dtype
+
+    if fn == "run_batch":
+        P, C, R, Q, AP = args[:5]
+        return {"plant_deriv": (f8, arr, arr, arr, rec(P), arr), "ctrl_init": (f8, arr, arr, rec(C), arr),
+                "ctrl_step": (f8, f8, arr, arr, rec(C), arr, arr, arr), "ref_eval": (f8, rec(R), arr),
+                "dist_eval": (f8, arr, rec(Q), arr), "act_eval": (arr, rec(AP), arr)}
+    one = {"call_deriv": ("plant_deriv", lambda a: (f8, arr, arr, arr, rec(a[4]), arr)),
+           "call_init": ("ctrl_init", lambda a: (f8, arr, arr, rec(a[3]), arr)),
+           "call_step": ("ctrl_step", lambda a: (f8, f8, arr, arr, rec(a[4]), arr, arr, arr)),
+           "call_ref": ("ref_eval", lambda a: (f8, rec(a[1]), arr)),
+           "call_dist": ("dist_eval", lambda a: (f8, arr, rec(a[2]), arr)),
+           "call_act": ("act_eval", lambda a: (arr, rec(a[1]), arr))}
+    if fn in one:
+        slot, sig = one[fn]
+        return {slot: sig(args)}
+    return {}
+
+
+def _numba_summary(e: Exception) -> str:
+    if not isinstance(e, NumbaError):
+        return f"{type(e).__name__}: {e}"[:400]
+    keep, where = [], ""
+    for line in str(e).splitlines():
+        s = line.strip()
+        if not s or s.startswith(("Failed in", "During:", "<source", "^", "- ", "There are", "Of which")):
+            continue
+        if s.startswith("File \"") and "robustctl" + os.sep + "engine" not in s and "kernel" not in s:
+            where = where or s.rstrip(":")
+            continue
+        if s.startswith("File \""):
+            continue
+        keep.append(s)
+        if len(keep) >= 2:
+            break
+    msg = " ".join(keep)[:400]
+    return msg + (f" ({where})" if where else "")
+
+
+def _diagnose(kernel: Kernel, fn: str, args, err: Exception) -> KernelBuildError | None:
+    """The slot function that fails to compile on its own, as one sentence; None if each compiles."""
+    sigs = _slot_signatures(kernel, fn, args)
+    for slot, sig in sigs.items():
+        disp = kernel.bound.get(slot)
+        if disp is None:
+            continue
+        try:
+            disp.compile(sig)
+        except Exception as e:
+            what = kernel.descriptions.get(slot, slot)
+            return KernelBuildError(
+                f"{what} cannot be compiled by numba for the engine: {_numba_summary(e)}. Fix: write it with "
+                f"the slot's arguments ({', '.join(str(t) for t in sig)}), using only numbers, NumPy arrays, "
+                f"math/NumPy functions numba supports and the parameter record's fields, and write results into "
+                f"the output array instead of returning them.")
+    return None
+
+
+def _kernel_error(kernel: Kernel, err: Exception) -> KernelBuildError:
+    return KernelBuildError(f"the {kernel.template.__name__} kernel for "
+                            f"{', '.join(kernel.descriptions.values()) or 'these components'} cannot be compiled: "
+                            f"{_numba_summary(err)}. Fix: check that each function writes outputs of the declared "
+                            f"sizes (nx, nu, nz, nr, nd).")

@@ -14,7 +14,9 @@ from ..plants.base import Plant
 from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
-from .kernels import load_kernel
+from . import loop
+from .kernels import build, component_slots
+from .loop import Config, Outputs
 from .result import SimResult
 from .rng import derive_seeds
 from .tableaus import get_method
@@ -37,12 +39,47 @@ def _as_list(field, value, base):
     return items
 
 
-def _stack(items):
-    rows = [np.asarray(c.pack(), dtype=float) for c in items]
-    if len({r.shape for r in rows}) != 1:
-        fail("parameters", [r.shape for r in rows], "have different packed sizes across the batch",
-             "give samples of the same structure (same dimensions)")
-    return np.ascontiguousarray(np.stack(rows))
+def _stack(field, items):
+    """The per-sample parameter records of ``items`` as one structured array (1 or N rows)."""
+    recs = [c.pack() for c in items]
+    dt = recs[0].dtype
+    for c, r in zip(items, recs):
+        if r.dtype != dt:
+            fail(field, type(c).__name__, f"has parameter layout {r.dtype} in one sample and {dt} in another",
+                 "give samples of the same structure (same dimensions)")
+    return recs[0].copy() if len(recs) == 1 else np.concatenate(recs)
+
+
+def _check_sizes(plant, ctrl, ref, dist, act) -> None:
+    """Every component's declared dimensions against the plant's, before any compiled code runs."""
+    nx, nu, nd = plant.nx, plant.nu, plant.nd
+    pn, cn = type(plant).__name__, type(ctrl).__name__
+    if ctrl.nu != nu:
+        fail("controller", cn, f"outputs {ctrl.nu} controls but the plant {pn} takes nu = {nu}",
+             "build the controller for this plant's inputs")
+    ny = ctrl.ny
+    if ny is not None and ny != nx:
+        fail("controller", cn, f"reads a measurement of ny = {ny} values but the plant {pn} has nx = {nx} states",
+             f"give the law gains/matrices for {nx} states (e.g. K of shape ({nu}, {nx}))")
+    accepted = ctrl.accepts_reference
+    if accepted is not None and ref.nr not in accepted:
+        want = " or ".join(str(n) for n in accepted)
+        fail("reference", type(ref).__name__, f"has nr = {ref.nr} channels but {cn} reads a reference of {want}",
+             f"give a reference with {want} channels" if want != "0" else "leave the reference out")
+    if dist.nd != nd:
+        fail("disturbance", type(dist).__name__, f"has nd = {dist.nd} channels but the plant {pn} takes nd = {nd}",
+             f"give a disturbance with {nd} channels")
+    if act.n is not None and act.n != nu:
+        fail("actuator", type(act).__name__, f"maps n = {act.n} commands but the plant {pn} takes nu = {nu}",
+             f"give an actuator for {nu} inputs")
+
+
+def _seed(field, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        fail(field, value, "is not an integer", "give a whole number >= 0 (the seed is recorded with the result)")
+    if value < 0 or value >= 2**64:
+        fail(field, value, "must lie in [0, 2**64)", "give a non-negative whole number")
+    return int(value)
 
 
 def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None, disturbance=None,
@@ -110,12 +147,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     dists = _as_list("disturbance", disturbance if disturbance is not None else NoDisturbance(p0.nd), Disturbance)
     acts = _as_list("actuator", actuator if actuator is not None else Identity(), Actuator)
     nx, nu, nd = p0.nx, p0.nu, p0.nd
-    if c0.nu != nu:
-        fail("controller", type(c0).__name__, f"outputs {c0.nu} controls but the plant takes {nu}",
-             "build the controller for this plant's inputs")
-    if dists[0].nd != nd:
-        fail("disturbance", type(dists[0]).__name__, f"has {dists[0].nd} channels but the plant takes {nd}",
-             f"give a disturbance with {nd} channels")
+    _check_sizes(p0, c0, ref, dists[0], acts[0])
     X0 = as_matrix("x0", x0)
     if X0.shape[1] != nx:
         fail("x0", x0, f"has {X0.shape[1]} states per sample, the plant has {nx}", f"give {nx} initial states")
@@ -124,7 +156,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                     ("actuator", len(acts)), ("x0", X0.shape[0])):
         if n not in (1, N):
             fail(name, f"{n} entries", f"does not match the batch size {N}", f"give 1 or {N} entries")
-    X0 = np.ascontiguousarray(np.broadcast_to(X0, (N, nx)))
+    X0 = np.array(np.broadcast_to(X0, (N, nx)), dtype=float, order="C")   # always a fresh writable array
 
     Ts = positive("Ts", Ts)
     t_final = positive("t_final", t_final)
@@ -146,14 +178,15 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     umin, umax, rate = limits.arrays(nu)
 
     if seeds is None:
-        root = int(seed)
+        root = _seed("seed", seed)
         seed_arr = derive_seeds(root, N)
     else:
         root = None
-        seed_arr = np.asarray(seeds, dtype=np.uint64).ravel()
-        if seed_arr.size not in (1, N):
-            fail("seeds", seeds, f"has {seed_arr.size} entries for a batch of {N}", f"give {N} seeds")
-        seed_arr = np.ascontiguousarray(np.broadcast_to(seed_arr, (N,)))
+        given = list(np.ravel(np.asarray(seeds, dtype=object)))
+        if len(given) not in (1, N):
+            fail("seeds", seeds, f"has {len(given)} entries for a batch of {N}", f"give {N} seeds")
+        seed_arr = np.array([_seed(f"seeds[{i}]", s) for i, s in enumerate(given)], dtype=np.uint64)
+        seed_arr = np.array(np.broadcast_to(seed_arr, (N,)), dtype=np.uint64, order="C")
 
     nt = nsteps // record_every + 1
     nr, nz = ref.nr, c0.nz
@@ -166,15 +199,16 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     t_fail = np.full(N, np.nan)
     u_peak = np.zeros((N, nu))
 
-    refs = (type(p0).function_refs()["deriv"], type(c0).function_refs()["init"], type(c0).function_refs()["step"],
-            type(ref).function_refs()["ref"], type(dists[0]).function_refs()["dist"],
-            type(acts[0]).function_refs()["act"])
-    kern = load_kernel(refs)
-    kern.run_batch(_stack(plants), _stack(ctrls), _stack([ref]), _stack(dists), _stack(acts), X0, seed_arr,
-                   t0, Ts, nsteps, substeps, record_every, int(sensor.delay),
-                   noise.vector(nd), int(noise.every), sensor.std_vector(nx), umin, umax, rate, divergence_limit,
-                   TA, TB, TC, nu, nz, nr, nd,
-                   out["x"], out["u"], out["v"], out["r"], out["z"], status, t_fail, u_peak)
+    kern = _closed_loop_kernel(type(p0), type(c0), type(ref), type(dists[0]), type(acts[0]))
+    cfg = Config(t0=float(t0), Ts=float(Ts), nsteps=nsteps, nsub=substeps, rec_every=record_every,
+                 delay=int(sensor.delay), noise_std=noise.vector(nd), noise_every=int(noise.every),
+                 meas_std=sensor.std_vector(nx), umin=umin, umax=umax, rate=rate, div_lim=float(divergence_limit),
+                 TA=TA, TB=TB, TC=TC, nu=nu, nz=nz, nr=nr, nd=nd)
+    outs = Outputs(x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status, t_fail=t_fail,
+                   u_peak=u_peak)
+    args = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
+            _stack("disturbance", dists), _stack("actuator", acts), X0, seed_arr, cfg, outs)
+    kern.prepare("run_batch", *args)(*args)
     t = t0 + np.arange(nt) * record_every * Ts
     return SimResult(t=t, x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status,
                      t_fail=t_fail, u_peak=u_peak, seeds=seed_arr, root_seed=root, Ts=Ts, substeps=substeps,
@@ -183,3 +217,13 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                      info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
                            "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(nx).tolist(),
                            "delay": sensor.delay})
+
+
+def _closed_loop_kernel(*classes):
+    """The :mod:`.loop` kernel for these component classes (plant, controller, reference, disturbance, actuator)."""
+    slots, desc = {}, {}
+    for cls in classes:
+        s, d = component_slots(cls)
+        slots.update(s)
+        desc.update(d)
+    return build(loop, slots, desc)

@@ -2,14 +2,14 @@
 
 A plant is the *true* system: ``xdot = f(t, x, u, d; p)``. Implement, in the plant's own file:
 
-1. a frozen dataclass subclass of :class:`Plant` whose fields are the true physical
-   parameters, validated in ``__post_init__``;
-2. ``pack()`` returning those parameters as a float64 vector;
-3. a module-level ``@njit`` function ``deriv(t, x, u, d, p, dx)`` that writes the state
-   derivative into ``dx`` (``x``: state, ``u``: plant input held by the engine,
-   ``d``: disturbance vector of length ``nd``, ``p``: the packed parameters), and set
-   ``deriv = staticmethod(deriv)`` on the class;
-4. the dimensions ``nx``, ``nu``, ``nd`` and the names of states and inputs.
+1. a frozen dataclass subclass of :class:`Plant` whose annotated fields are the true physical
+   parameters (``m: float``, ``b: Vec[4]``, a nested :class:`~robustctl.component.Params`; see
+   :mod:`robustctl.component`), checked in ``__post_init__``;
+2. a function ``deriv(t, x, u, d, p, dx)`` that writes the state derivative into ``dx``
+   (``x``: state, ``u``: plant input held by the engine, ``d``: disturbance vector of length
+   ``nd``, ``p``: the parameter record, read by name: ``p.m``, ``p.b[j]``), as a class attribute
+   (``deriv = staticmethod(deriv)``, or a ``@staticmethod`` in the class body; plain Python or numba);
+3. the names of states and inputs (``nx``, ``nu`` follow) and ``nd`` if it is not ``nx``.
 
 The engine alone integrates ``deriv``; a plant never advances time itself.
 """
@@ -25,7 +25,7 @@ from ..component import Component
 
 @dataclass(frozen=True)
 class Plant(Component):
-    numba_functions: ClassVar[tuple[str, ...]] = ("deriv",)
+    slots: ClassVar[tuple[str, ...]] = ("deriv",)
     state_names: ClassVar[tuple[str, ...]] = ()
     input_names: ClassVar[tuple[str, ...]] = ()
 
@@ -48,5 +48,9 @@ class Plant(Component):
         u = np.ascontiguousarray(np.atleast_1d(u), dtype=float)
         d = np.zeros(self.nd) if d is None else np.ascontiguousarray(np.atleast_1d(d), dtype=float)
         dx = np.empty_like(x)
-        type(self).deriv(float(t), x, u, d, self.pack(), dx)
+        if x.shape != (self.nx,) or u.shape != (self.nu,) or d.shape != (self.nd,):
+            from .._validate import fail
+            fail("x, u, d", (x.shape, u.shape, d.shape), f"have the wrong lengths for {type(self).__name__}",
+                 f"give x ({self.nx},), u ({self.nu},), d ({self.nd},)")
+        self.compiled()("call_deriv", float(t), x, u, d, self.pack(), dx)
         return dx

@@ -18,10 +18,11 @@ import numpy as np
 from numba import njit
 
 from .._validate import positive
+from ..component import Params
 from .base import Plant
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def terms(theta, thetad, M, m, l, g, out):
     """out = [f11, b11, f22, b22] at (theta, thetadot)."""
     s, c = math.sin(theta), math.cos(theta)
@@ -32,16 +33,16 @@ def terms(theta, thetad, M, m, l, g, out):
     out[3] = -c / (l * D)
 
 
-@njit(cache=True)
-def _terms_many(theta, thetad, p, out):
+@njit
+def _terms_many(theta, thetad, M, m, l, g, out):
     for i in range(theta.shape[0]):
-        terms(theta[i], thetad[i], p[0], p[1], p[2], p[3], out[4 * i:4 * i + 4])
+        terms(theta[i], thetad[i], M, m, l, g, out[4 * i:4 * i + 4])
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
+    q = p.params
     w = np.empty(4)
-    terms(x[2], x[3], p[0], p[1], p[2], p[3], w)
+    terms(x[2], x[3], q.M, q.m, q.l, q.g, w)
     dx[0] = x[1]
     dx[1] = w[0] + w[1] * u[0] + d[0]
     dx[2] = x[3]
@@ -49,8 +50,10 @@ def deriv(t, x, u, d, p, dx):
 
 
 @dataclass(frozen=True)
-class CartPoleParams:
-    """Cart mass M [kg], pendulum point mass m [kg], length l [m], gravity g [m/s^2] (Chapter 3 values)."""
+class CartPoleParams(Params):
+    """Cart mass M [kg], pendulum point mass m [kg], length l [m], gravity g [m/s^2] (Chapter 3 values).
+
+    One declaration for the true plant (``p.params.M``) and the laws' nominal model (``c.nominal.M``)."""
 
     M: float = 0.5
     m: float = 0.2
@@ -61,9 +64,6 @@ class CartPoleParams:
         for f in ("M", "m", "l", "g"):
             positive(f, getattr(self, f))
 
-    def pack(self) -> np.ndarray:
-        return np.array([self.M, self.m, self.l, self.g])
-
     def scaled(self, M: float = 1.0, m: float = 1.0, l: float = 1.0) -> "CartPoleParams":
         """These parameters with M, m, l multiplied by the given factors (for robustness studies)."""
         return CartPoleParams(self.M * M, self.m * m, self.l * l, self.g)
@@ -72,7 +72,7 @@ class CartPoleParams:
         """[f11, b11, f22, b22] on arrays of (theta, thetadot), stacked on the last axis."""
         th, thd = np.broadcast_arrays(np.asarray(theta, float), np.asarray(thetadot, float))
         out = np.empty(th.size * 4)
-        _terms_many(th.ravel(), thd.ravel(), self.pack(), out)
+        _terms_many(th.ravel(), thd.ravel(), float(self.M), float(self.m), float(self.l), float(self.g), out)
         return out.reshape(th.shape + (4,))
 
 
@@ -88,9 +88,6 @@ class CartPole(Plant):
     @property
     def nd(self) -> int:
         return 2
-
-    def pack(self) -> np.ndarray:
-        return self.params.pack()
 
     def linearized(self):
         """(A, B) of the linearisation at the upright equilibrium (for LQR baselines)."""

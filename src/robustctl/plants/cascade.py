@@ -4,13 +4,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-from numba import njit
-
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
     dx[0] = x[0] + x[1] + d[0]                  # (2.35)
     dx[1] = x[1] * x[1] + x[0] + u[0] + d[1]    # (2.36)
@@ -21,6 +17,3 @@ class StrictFeedbackExample(Plant):
     deriv = staticmethod(deriv)
     state_names: ClassVar[tuple] = ("x1", "x2")
     input_names: ClassVar[tuple] = ("u",)
-
-    def pack(self) -> np.ndarray:
-        return np.zeros(1)

@@ -9,17 +9,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-from numba import njit
-
 from .._validate import fail, finite
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
     dx[0] = x[1]
-    dx[1] = p[0] * u[0] - p[1] * x[1] + d[0]
+    dx[1] = p.b * u[0] - p.c * x[1] + d[0]
 
 
 @dataclass(frozen=True)
@@ -38,6 +34,3 @@ class DoubleIntegrator(Plant):
     @property
     def nd(self) -> int:
         return 1
-
-    def pack(self) -> np.ndarray:
-        return np.array([self.b, self.c], dtype=float)

@@ -4,21 +4,19 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
-
 from .._validate import as_matrix, fail
+from ..component import Mat
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    n, m = int(p[0]), int(p[1])
+    n, m = p.B.shape
     for i in range(n):
         acc = d[i]
         for j in range(n):
-            acc += p[2 + i * n + j] * x[j]
+            acc += p.A[i, j] * x[j]
         for j in range(m):
-            acc += p[2 + n * n + i * m + j] * u[j]
+            acc += p.B[i, j] * u[j]
         dx[i] = acc
 
 
@@ -26,8 +24,8 @@ def deriv(t, x, u, d, p, dx):
 class LinearPlant(Plant):
     """xdot = A x + B u + d with A (n, n), B (n, m)."""
 
-    A: tuple = ((0.0,),)
-    B: tuple = ((1.0,),)
+    A: Mat[None, None] = ((0.0,),)
+    B: Mat["nx", None] = ((1.0,),)
     deriv = staticmethod(deriv)
 
     def __post_init__(self):
@@ -47,7 +45,3 @@ class LinearPlant(Plant):
     @property
     def input_names(self):
         return tuple(f"u{i + 1}" for i in range(self.matrices[1].shape[1]))
-
-    def pack(self) -> np.ndarray:
-        A, B = self.matrices
-        return np.concatenate([[A.shape[0], B.shape[1]], A.ravel(), B.ravel()])

@@ -4,13 +4,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-from numba import njit
-
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
     dx[0] = x[1] + d[0]
     dx[1] = -u[0] * x[0] + d[1]     # (2.65)
@@ -21,6 +17,3 @@ class ParametricOscillator(Plant):
     deriv = staticmethod(deriv)
     state_names: ClassVar[tuple] = ("x", "xdot")
     input_names: ClassVar[tuple] = ("u",)
-
-    def pack(self) -> np.ndarray:
-        return np.zeros(1)

@@ -10,15 +10,13 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
 from .._validate import finite, positive
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    a, c, b = p[0], p[1], p[2]
+    a, c, b = p.a, p.c, p.b
     dx[0] = x[1] + d[0]
     dx[1] = -a * math.sin(x[0]) - c * x[1] + b * u[0] + d[1]
 
@@ -38,9 +36,6 @@ class Pendulum(Plant):
         positive("a", self.a)
         positive("c", self.c, strict=False)
         finite("b", self.b)
-
-    def pack(self) -> np.ndarray:
-        return np.array([self.a, self.c, self.b], dtype=float)
 
     def f(self, x: np.ndarray) -> np.ndarray:
         """Drift f(x) (no input, no disturbance), for analysis: x (..., 2) -> (..., 2)."""

@@ -17,10 +17,11 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_vector, positive
+from ..component import Params, Vec
 from .base import Plant
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def drift(x, g0, Jx, Jy, Jz, j):
     """Entry j of f(x, xdot) of (4.1)-(4.4); also the controllers' nominal model (nominal g0, J)."""
     if j == 0:
@@ -32,7 +33,7 @@ def drift(x, g0, Jx, Jy, Jz, j):
     return -x[6] * x[5] * (Jy - Jx) / Jz
 
 
-@njit(inline="always", cache=True)
+@njit(inline="always")
 def gain(x, m, Jx, Jy, Jz, l, j):
     """Diagonal entry j of g_o(x) = diag(cos(theta) cos(phi)/m, l/Jx, l/Jy, l/Jz)."""
     if j == 0:
@@ -40,13 +41,13 @@ def gain(x, m, Jx, Jy, Jz, l, j):
     return l / (Jx if j == 1 else (Jy if j == 2 else Jz))
 
 
-@njit(inline="always", cache=True)
-def dynamics(x, u, d, p, o, dx):
-    """(4.1)-(4.4), (4.10) with the input multipliers b = p[o:o + 4]."""
-    g0, m, Jx, Jy, Jz, l = p[0], p[1], p[2], p[3], p[4], p[5]
+@njit(inline="always")
+def dynamics(x, u, d, q, b, dx):
+    """(4.1)-(4.4), (4.10) with physical parameters ``q`` (a QuadrotorParams record) and input multipliers b."""
+    g0, m, Jx, Jy, Jz, l = q.g0, q.m, q.Jx, q.Jy, q.Jz, q.l
     for j in range(4):
         dx[j] = x[4 + j]
-        dx[4 + j] = drift(x, g0, Jx, Jy, Jz, j) + gain(x, m, Jx, Jy, Jz, l, j) * (p[o + j] * u[j]) + d[j]
+        dx[4 + j] = drift(x, g0, Jx, Jy, Jz, j) + gain(x, m, Jx, Jy, Jz, l, j) * (b[j] * u[j]) + d[j]
 
 
 def _on_rows(fn, q, qd, *params) -> np.ndarray:
@@ -56,14 +57,16 @@ def _on_rows(fn, q, qd, *params) -> np.ndarray:
     return f.reshape(x.shape[:-1] + (4,))
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    dynamics(x, u, d, p, 6, dx)
+    dynamics(x, u, d, p.params, p.b, dx)
 
 
 @dataclass(frozen=True)
-class QuadrotorParams:
-    """Physical parameters (Section 4.5): mass [kg], inertias [kg m^2], arm length [m], gravity."""
+class QuadrotorParams(Params):
+    """Physical parameters (Section 4.5): mass [kg], inertias [kg m^2], arm length [m], gravity [m/s^2].
+
+    One declaration for the true plant and for every law's nominal model (``p.params.m`` in the
+    plant, ``c.nominal.m`` in a law)."""
 
     m: float = 6.804
     Jx: float = 0.6768
@@ -82,7 +85,7 @@ class Quadrotor(Plant):
     """True quadrotor: physical parameters and the unknown input-gain multipliers ``b`` = diag(Dg)."""
 
     params: QuadrotorParams = QuadrotorParams()
-    b: tuple = (1.0, 1.0, 1.0, 1.0)
+    b: Vec[4] = (1.0, 1.0, 1.0, 1.0)
     deriv = staticmethod(deriv)
     state_names: ClassVar[tuple] = ("z1", "phi", "theta", "psi", "z1dot", "phidot", "thetadot", "psidot")
     input_names: ClassVar[tuple] = ("u1", "u2", "u3", "u4")
@@ -108,14 +111,9 @@ class Quadrotor(Plant):
     def b_at(self, t) -> np.ndarray:
         return np.broadcast_to(np.asarray(self.b, float), np.shape(t) + (4,))
 
-    def pack(self) -> np.ndarray:
-        q = self.params
-        return np.concatenate([[q.g0, q.m, q.Jx, q.Jy, q.Jz, q.l], as_vector("b", self.b, 4)])
 
-
-@njit(cache=True)
 def deriv_flip(t, x, u, d, p, dx):
-    dynamics(x, u, d, p, 6 if t < p[14] else 10, dx)     # b before / after the flip time
+    dynamics(x, u, d, p.params, p.b if t < p.t_flip else p.b_after, dx)     # b before / after the flip time
 
 
 @dataclass(frozen=True)
@@ -123,16 +121,13 @@ class QuadrotorSignFlip(Quadrotor):
     """The quadrotor whose input multipliers change from ``b`` to ``b_after`` at ``t_flip`` (any signs:
     Chapter 6's unknown, changing control direction)."""
 
-    b_after: tuple = (1.0, 1.0, 1.0, 1.0)
+    b_after: Vec[4] = (1.0, 1.0, 1.0, 1.0)
     t_flip: float = math.inf
     deriv = staticmethod(deriv_flip)
 
     def __post_init__(self):
         as_vector("b", self.b, 4)
         as_vector("b_after", self.b_after, 4)
-
-    def pack(self) -> np.ndarray:
-        return np.concatenate([super().pack(), as_vector("b_after", self.b_after, 4), [self.t_flip]])
 
     def b_at(self, t) -> np.ndarray:
         """Multipliers in force at times t, (..., 4)."""

@@ -7,16 +7,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-from numba import njit
-
 from .._validate import fail, finite
 from .base import Plant
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    dx[0] = p[0] * x[0] + p[1] * x[0] * x[0] + p[2] * u[0] + d[0]
+    dx[0] = p.f1 * x[0] + p.f2 * x[0] * x[0] + p.b * u[0] + d[0]
 
 
 @dataclass(frozen=True)
@@ -33,6 +29,3 @@ class ScalarInputGain(Plant):
         finite("f2", self.f2)
         if finite("b", self.b) == 0:
             fail("b", self.b, "makes the plant uncontrollable", "give a non-zero input gain")
-
-    def pack(self) -> np.ndarray:
-        return np.array([self.f1, self.f2, self.b], dtype=float)

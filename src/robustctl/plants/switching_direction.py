@@ -2,7 +2,8 @@
 
     xdot = f1 x + a sin(w t) + b(t, x) u + d,   b(t, x) = b0 s_t(t) s_x(x)
 
-s_t(t) = (-1)^(number of flip times <= t) (up to four flips; NaN entries unused) and
+s_t(t) = (-1)^(number of flip times <= t) (up to four flips; the compiled table ``flips`` holds
+them padded with NaN, unused) and
 s_x(x) = -1 where x > x_flip (the direction also depends on the state; x_flip = inf: never).
 """
 from __future__ import annotations
@@ -15,25 +16,26 @@ import numpy as np
 from numba import njit
 
 from .._validate import as_vector, fail, finite
+from ..component import derived
 from .base import Plant
 
 MAX_FLIPS = 4
 
 
-@njit(inline="always", cache=True)
-def direction(t, x0, p):
+@njit(inline="always")
+def direction(t, x0, flips, x_flip):
+    """s_t(t) s_x(x0) with the flip times ``flips`` (MAX_FLIPS entries, NaN: unused) and threshold ``x_flip``."""
     s = 1.0
     for i in range(MAX_FLIPS):
-        if t >= p[5 + i]:               # NaN compares False: unused slot
+        if t >= flips[i]:               # NaN compares False: unused slot
             s = -s
-    if x0 > p[4]:
+    if x0 > x_flip:
         s = -s
     return s
 
 
-@njit(cache=True)
 def deriv(t, x, u, d, p, dx):
-    dx[0] = p[0] * x[0] + p[1] * math.sin(p[2] * t) + p[3] * direction(t, x[0], p) * u[0] + d[0]
+    dx[0] = p.f1 * x[0] + p.a * math.sin(p.w * t) + p.b0 * direction(t, x[0], p.flips, p.x_flip) * u[0] + d[0]
 
 
 @dataclass(frozen=True)
@@ -57,16 +59,20 @@ class SwitchingDirection(Plant):
         if ft.size > MAX_FLIPS:
             fail("flip_times", self.flip_times, f"has more than {MAX_FLIPS} entries", f"give at most {MAX_FLIPS}")
 
-    def pack(self) -> np.ndarray:
+    @derived
+    def flips(self) -> np.ndarray:
+        """The flip times padded with NaN to MAX_FLIPS entries (the compiled table)."""
         ft = np.full(MAX_FLIPS, np.nan)
         ft[:len(self.flip_times)] = self.flip_times
-        return np.concatenate([[self.f1, self.a, self.w, self.b0, self.x_flip], ft])
+        return ft
 
     def gain(self, t, x) -> np.ndarray:
         """b(t, x) on arrays (for condition checks)."""
-        p = self.pack()
+        p = self.pack()[0]
+        flips, x_flip = p["flips"], p["x_flip"]
         t, x = np.broadcast_arrays(np.asarray(t, float), np.asarray(x, float))
-        return np.array([self.b0 * direction(ti, xi, p) for ti, xi in zip(t.ravel(), x.ravel())]).reshape(t.shape)
+        return np.array([self.b0 * direction(ti, xi, flips, x_flip)
+                         for ti, xi in zip(t.ravel(), x.ravel())]).reshape(t.shape)
 
     def drift(self, t, x) -> np.ndarray:
         return self.f1 * np.asarray(x, float) + self.a * np.sin(self.w * np.asarray(t, float))

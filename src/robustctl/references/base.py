@@ -15,7 +15,7 @@ from ..component import Component, evaluate_over_time
 
 @dataclass(frozen=True)
 class Reference(Component):
-    numba_functions: ClassVar[tuple[str, ...]] = ("ref",)
+    slots: ClassVar[tuple[str, ...]] = ("ref",)
 
     @property
     def nr(self) -> int:
@@ -23,4 +23,5 @@ class Reference(Component):
 
     def __call__(self, t) -> np.ndarray:
         """Evaluate at one time or an array of times; returns shape (nr,) or (len(t), nr)."""
-        return evaluate_over_time(type(self).ref, self.pack(), t, self.nr)
+        return evaluate_over_time(self.compiled().prepare("call_ref", 0.0, self.pack(), np.zeros(self.nr)),
+                                  self.pack(), t, self.nr)

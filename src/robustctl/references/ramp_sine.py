@@ -10,58 +10,49 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
-
-from .._validate import as_vector, fail
+from .._validate import as_vector
+from ..component import Vec
 from .base import Reference
 
 
-@njit(cache=True)
 def ref(t, p, out):
-    n = int(p[0])
+    n = p.offset.shape[0]
     for j in range(n):
-        c, v, a, w, ph = p[1 + j], p[1 + n + j], p[1 + 2 * n + j], p[1 + 3 * n + j], p[1 + 4 * n + j]
+        c, v, a, w, ph = p.offset[j], p.slope[j], p.amplitude[j], p.omega[j], p.phase[j]
         out[j] = c + v * t + a * math.sin(w * t + ph)
         out[n + j] = v + a * w * math.cos(w * t + ph)
 
 
 @dataclass(frozen=True)
 class RampSine(Reference):
-    offset: tuple = (0.0,)
-    slope: tuple = (0.0,)
-    amplitude: tuple = (0.0,)
-    omega: tuple = (0.0,)
-    phase: tuple = (0.0,)
+    """Per-channel offset, slope, amplitude, angular frequency [rad/s] and phase [rad]; each of
+    slope..phase is one number per channel or one for all."""
+
+    offset: Vec[None] = (0.0,)
+    slope: Vec["n"] = (0.0,)
+    amplitude: Vec["n"] = (0.0,)
+    omega: Vec["n"] = (0.0,)
+    phase: Vec["n"] = (0.0,)
     ref = staticmethod(ref)
 
     def __post_init__(self):
-        n = len(as_vector("offset", self.offset))
-        for f in ("slope", "amplitude", "omega", "phase"):
-            v = np.atleast_1d(np.asarray(getattr(self, f), dtype=float))
-            if v.size not in (1, n):
-                fail(f, getattr(self, f), f"has {v.size} entries, offset has {n}", f"give 1 or {n} entries")
-            as_vector(f, v)
+        for f in ("offset", "slope", "amplitude", "omega", "phase"):
+            as_vector(f, self.pack()[f][0])
 
     @property
     def n(self) -> int:
-        return len(self.offset)
+        return len(as_vector("offset", self.offset))
 
     @property
     def nr(self) -> int:
         return 2 * self.n
 
-    def pack(self) -> np.ndarray:
-        n = self.n
-        vecs = [np.broadcast_to(np.atleast_1d(np.asarray(getattr(self, f), dtype=float)), (n,))
-                for f in ("offset", "slope", "amplitude", "omega", "phase")]
-        return np.concatenate([[n], *vecs])
-
     def bounds(self, derivative: int) -> np.ndarray:
         """Bound on abs(d^k q_d / dt^k) per channel (k >= 2: a w^k)."""
-        a, w = np.abs(self.pack()[1 + 2 * self.n:1 + 4 * self.n].reshape(2, self.n))
         if derivative < 2:
             raise ValueError("bounds are given for derivatives >= 2")
-        return a * w ** derivative
+        p = self.pack()[0]
+        return np.abs(p["amplitude"]) * np.abs(p["omega"]) ** derivative
 
 
 def quadrotor_trajectory(a: float = 20 * math.pi / 180) -> RampSine:

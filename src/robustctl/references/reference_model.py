@@ -2,7 +2,8 @@
 
 The response to the user's input ``delta(t)`` is computed with python-control
 (``forced_response``, exact for the input linearly interpolated between the grid points) on a
-grid of spacing ``dt`` up to ``t_final`` and packed; the compiled ``ref`` interpolates linearly
+grid of spacing ``dt`` up to ``t_final`` into the table ``xm`` (a derived parameter, one row per
+grid time); the compiled ``ref`` interpolates linearly
 (error about dt^2 max|xm''| / 8). Am must be Hurwitz.
 """
 from __future__ import annotations
@@ -11,21 +12,21 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from numba import njit
 
 from .._validate import as_matrix, as_vector, hurwitz, positive
+from ..component import derived
 from .base import Reference
 
 
-@njit(cache=True)
 def ref(t, p, out):
-    n, dt, N = int(p[0]), p[1], int(p[2])
+    N, n = p.xm.shape
+    dt = p.dt
     s = t / dt
     k = min(max(int(s), 0), N - 2)
     w = min(max(s - k, 0.0), 1.0)
     for j in range(n):
-        a = p[3 + k * n + j]
-        b = p[3 + (k + 1) * n + j]
+        a = p.xm[k, j]
+        b = p.xm[k + 1, j]
         out[j] = a + w * (b - a)
 
 
@@ -61,6 +62,7 @@ class ReferenceModel(Reference):
         resp = control.forced_response(control.ss(Am, Bm, np.eye(n), np.zeros((n, 1))), T=t, U=d, X0=x0)
         return t, np.asarray(resp.states).T, d
 
-    def pack(self) -> np.ndarray:
-        t, xm, _ = self.response()
-        return np.concatenate([[xm.shape[1], self.dt, t.size], xm.ravel()])
+    @derived
+    def xm(self) -> np.ndarray:
+        """The tabulated response xm (N, n) on the grid t_k = k dt (what ``ref`` interpolates)."""
+        return self.response()[1]

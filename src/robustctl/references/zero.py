@@ -3,14 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from numba import njit
-
 from .._validate import positive_int
 from .base import Reference
 
 
-@njit(cache=True)
 def ref(t, p, out):
     for j in range(out.shape[0]):
         out[j] = 0.0
@@ -29,6 +25,3 @@ class Zero(Reference):
     @property
     def nr(self) -> int:
         return self.n
-
-    def pack(self) -> np.ndarray:
-        return np.zeros(1)

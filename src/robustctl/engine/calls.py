@@ -1,0 +1,36 @@
+"""Entry points that call one component's functions from Python (step API, ``Plant.rhs``, ...).
+
+Compiled by :mod:`robustctl.engine.kernels` like :mod:`.loop`, with the slots bound to one
+component's functions; parameters arrive as the one-element record array of
+:meth:`robustctl.component.Declared.pack`.
+"""
+SLOTS = ("plant_deriv", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+JIT = {"call_deriv": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}}
+
+# <slots> the builder replaces this block with the component functions
+plant_deriv = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
+# </slots>
+
+
+def call_deriv(t, x, u, d, P, dx):
+    plant_deriv(t, x, u, d, P[0], dx)
+
+
+def call_init(t, y, r, C, z):
+    ctrl_init(t, y, r, C[0], z)
+
+
+def call_step(t, Ts, y, r, C, z, u, znew):
+    ctrl_step(t, Ts, y, r, C[0], z, u, znew)
+
+
+def call_ref(t, P, out):
+    ref_eval(t, P[0], out)
+
+
+def call_dist(t, x, P, out):
+    dist_eval(t, x, P[0], out)
+
+
+def call_act(u, P, v):
+    act_eval(u, P[0], v)

@@ -1,0 +1,210 @@
+"""Compile component functions by identity, with a key that covers everything they call.
+
+:class:`Linker` takes the function objects of a kernel's slots (plain Python functions or numba
+functions, from any module, ``__main__``, a notebook cell or a closure) and makes a fresh numba
+function of each, and of every function they call, transitively, across modules. The fresh copies
+call each other, never a pre-compiled dispatcher whose own on-disk cache could be stale (numba's
+cache of a function does not notice that a callee in another file changed). While linking it
+hashes what determines the machine code: each function's bytecode, constants and names, its
+numba options, the values of the module globals it reads at compile time (numbers, arrays,
+enumerations, tuples), the closure cells, and the versions of Python, NumPy, numba and llvmlite.
+Equal keys mean equal code; an edit anywhere in the closure gives a new key.
+"""
+from __future__ import annotations
+
+import dis
+import enum
+import hashlib
+import os
+import platform
+import sys
+import types
+
+import llvmlite
+import numba
+import numpy as np
+from numba.core.dispatcher import Dispatcher
+
+from ..errors import RobustCtlError
+
+#: top-level packages whose functions numba implements itself; they are never relinked
+_LIBRARY_ROOTS = frozenset({"numpy", "numba", "math", "cmath", "builtins", "scipy", "llvmlite", "operator",
+                            "random", "_operator"})
+_KEPT_OPTIONS = ("inline", "fastmath", "error_model", "boundscheck", "nogil", "parallel")
+
+
+class KernelBuildError(RobustCtlError, TypeError):
+    """A component function that the engine cannot compile (the message names component, function and fix)."""
+
+
+def _is_library(obj) -> bool:
+    mod = getattr(obj, "__module__", None) or ""
+    return mod.split(".")[0] in _LIBRARY_ROOTS
+
+
+def python_function(obj):
+    """(plain function, numba options) of a function-like object, or (None, None)."""
+    if isinstance(obj, staticmethod):
+        obj = obj.__func__
+    if isinstance(obj, Dispatcher):
+        return obj.py_func, {k: v for k, v in obj.targetoptions.items() if k in _KEPT_OPTIONS}
+    if isinstance(obj, types.FunctionType) and not _is_library(obj):
+        return obj, {}
+    return None, None
+
+
+def _code_objects(code):
+    yield code
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            yield from _code_objects(c)
+
+
+def _globals_used(code) -> dict[str, set[str]]:
+    """Global names read by ``code`` (nested code included), each with the attributes read off it."""
+    out: dict[str, set[str]] = {}
+    for co in _code_objects(code):
+        last = None
+        for ins in dis.get_instructions(co):
+            if ins.opname == "LOAD_GLOBAL":
+                last = ins.argval
+                out.setdefault(last, set())
+            elif ins.opname in ("LOAD_ATTR", "LOAD_METHOD") and last is not None:
+                out[last].add(ins.argval)
+                last = None
+            else:
+                last = None
+    return out
+
+
+def _code_bytes(code) -> bytes:
+    parts = []
+    for co in _code_objects(code):
+        consts = tuple(c if not isinstance(c, types.CodeType) else "<code>" for c in co.co_consts)
+        parts.append(repr((co.co_code, consts, co.co_names, co.co_varnames, co.co_freevars, co.co_cellvars,
+                           co.co_argcount, co.co_kwonlyargcount, co.co_flags)).encode())
+    return b"\x00".join(parts)
+
+
+def _value_bytes(v) -> bytes | None:
+    """Bytes of a compile-time constant, or None if ``v`` is not one."""
+    if v is None or isinstance(v, (bool, int, float, complex, str, bytes)):
+        return repr((type(v).__name__, v)).encode()
+    if isinstance(v, np.generic):
+        return repr((v.dtype.str, v.item())).encode()
+    if isinstance(v, np.ndarray):
+        return repr((v.dtype.str, v.shape)).encode() + np.ascontiguousarray(v).tobytes()
+    if isinstance(v, np.dtype):
+        return repr(v).encode()
+    if isinstance(v, enum.Enum):
+        return repr((type(v).__qualname__, v.name, v.value)).encode()
+    if isinstance(v, type) and issubclass(v, enum.Enum):
+        return repr((v.__module__, v.__qualname__, [(m.name, m.value) for m in v])).encode()
+    if isinstance(v, tuple):
+        items = [_value_bytes(e) for e in v]
+        return None if any(i is None for i in items) else b"(" + b",".join(items) + b")"
+    return None
+
+
+def versions() -> bytes:
+    return repr((sys.version_info[:3], np.__version__, numba.__version__, llvmlite.__version__,
+                 platform.machine(), os.environ.get("ROBUSTCTL_BOUNDSCHECK", ""))).encode()
+
+
+class Linker:
+    """Relink a set of slot functions into fresh numba functions and compute their key."""
+
+    def __init__(self):
+        self._done: dict[int, Dispatcher] = {}
+        self._order: list = []                     # originals, for the digest and reports
+        self._hash = hashlib.sha256(versions())
+        #: False when some function has no importable home (``__main__``, a notebook, stdin, a closure)
+        self.cacheable = True
+        self.why_not_cacheable = ""
+        self.boundscheck = bool(os.environ.get("ROBUSTCTL_BOUNDSCHECK"))
+
+    def digest(self, *extra: bytes) -> str:
+        h = self._hash.copy()
+        for e in extra:
+            h.update(e)
+        return h.hexdigest()[:24]
+
+    def link(self, obj, where: str) -> Dispatcher:
+        py, opts = python_function(obj)
+        if py is None:
+            raise KernelBuildError(f"{where} is {obj!r}, not a function. Fix: give a Python function "
+                                   f"(plain, staticmethod or numba) with the slot's arguments.")
+        key = id(py)
+        if key in self._done:
+            return self._done[key]
+        self._note_home(py, where)
+        g = dict(py.__globals__)              # a snapshot: compile-time globals are frozen at link time
+        closure = None
+        if py.__closure__:
+            closure = tuple(types.CellType(self._value(cell.cell_contents, set(), f"{where}: closure {name}"))
+                            for name, cell in zip(py.__code__.co_freevars, py.__closure__))
+        fresh = types.FunctionType(py.__code__, g, py.__name__, py.__defaults__, closure)
+        fresh.__qualname__, fresh.__module__ = py.__qualname__, py.__module__
+        fresh.__kwdefaults__ = py.__kwdefaults__
+        if self.boundscheck:
+            opts = {**opts, "boundscheck": True}
+        disp = numba.njit(**opts)(fresh)
+        self._done[key] = disp
+        self._order.append(py)
+        self._hash.update(repr((py.__module__, py.__qualname__, sorted(opts.items()))).encode())
+        self._hash.update(_code_bytes(py.__code__))
+        if py.__defaults__:
+            self._hash.update(b"defaults" + (_value_bytes(py.__defaults__) or repr(py.__defaults__).encode()))
+        for name, attrs in sorted(_globals_used(py.__code__).items()):
+            if name not in py.__globals__:
+                self._hash.update(b"builtin:" + name.encode())
+                continue
+            g[name] = self._value(py.__globals__[name], attrs, f"{py.__module__}.{name}")
+        return disp
+
+    def _note_home(self, py, where):
+        if not self.cacheable:
+            return
+        fname = py.__code__.co_filename
+        if py.__module__ == "__main__" or py.__module__ is None:
+            self.cacheable, self.why_not_cacheable = False, f"{where} is defined in __main__"
+        elif py.__closure__:
+            self.cacheable, self.why_not_cacheable = False, f"{where} is a closure"
+        elif not os.path.isfile(fname):
+            self.cacheable, self.why_not_cacheable = False, f"{where} has no source file ({fname})"
+
+    def _value(self, v, attrs: set[str], where: str):
+        """The value a relinked function sees for global ``where`` (hashing it on the way)."""
+        py, _ = python_function(v)
+        if py is not None:
+            self._hash.update(b"fn:" + where.encode())
+            return self.link(v, where)
+        if isinstance(v, types.ModuleType):
+            self._hash.update(b"mod:" + v.__name__.encode())
+            if v.__name__.split(".")[0] in _LIBRARY_ROOTS:
+                return v
+            proxy = None
+            for a in sorted(attrs):
+                sub = getattr(v, a, None)
+                if python_function(sub)[0] is not None:
+                    if proxy is None:
+                        proxy = types.ModuleType(v.__name__)
+                        proxy.__dict__.update(vars(v))
+                    setattr(proxy, a, self.link(sub, f"{v.__name__}.{a}"))
+                else:
+                    b = _value_bytes(sub)
+                    self._hash.update(a.encode() + b"=" + (b if b is not None else type(sub).__name__.encode()))
+            return proxy if proxy is not None else v
+        b = _value_bytes(v)
+        if b is not None:
+            self._hash.update(where.encode() + b"=" + b)
+        else:
+            # numba types, ufuncs, classes...: their identity is their repr (unless it is an address)
+            r = repr(v)
+            r = type(v).__qualname__ if " at 0x" in r else r
+            self._hash.update(where.encode() + b"~" + type(v).__qualname__.encode() + r.encode()[:400])
+        return v
+
+    def functions(self) -> list:
+        """Every original function linked, callees included (for reports and ``cache info``)."""
+        return list(self._order)

@@ -1,0 +1,185 @@
+"""The closed-loop time loop: the one place in robustctl that advances time.
+
+An ordinary module: :mod:`robustctl.engine.kernels` compiles it once per combination of
+component functions, with the *slots* below bound to those functions (it copies this file
+with the slot block replaced, so numba can cache the machine code on disk, or builds it in
+memory for functions with no file of their own). Imported as it is, the slots are unbound.
+
+Per sample ``i`` (``prange`` over samples; no state is shared between samples):
+for period k = 0..nsteps: measure (with noise and delay), read the reference, run the
+controller, apply limits and the actuator, record every ``rec_every`` periods, then hold
+the plant input and advance the plant ``nsub`` explicit Runge-Kutta substeps. The status
+of a sample becomes DIVERGED or NONFINITE at the first period whose state leaves the
+divergence bound or stops being finite; that sample stops there, its remaining records
+stay NaN, and the other samples continue.
+"""
+import math
+from collections import namedtuple
+
+import numpy as np
+from numba import prange
+
+from robustctl.engine.result import Status
+from robustctl.engine.rng import normals
+
+#: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`)
+SLOTS = ("plant_deriv", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+#: numba options of the functions the builder compiles
+JIT = {"any_positive": {}, "run_sample": {}, "run_batch": {"parallel": True}}
+
+#: Everything about a run that is the same for all samples. Arrays are float64 and C-contiguous.
+Config = namedtuple("Config", [
+    "t0", "Ts", "nsteps", "nsub", "rec_every", "delay",      # time grid, substeps, decimation, sensor delay
+    "noise_std", "noise_every", "meas_std",                  # disturbance noise (nd,), hold, sensor noise (nx,)
+    "umin", "umax", "rate", "div_lim",                       # command limits (nu,), divergence bound
+    "TA", "TB", "TC",                                        # Butcher tableau
+    "nu", "nz", "nr", "nd"])
+#: Per-sample outputs, written in place: records (N, nt, n) NaN-filled, status (N,) int8, t_fail (N,), u_peak (N, nu)
+Outputs = namedtuple("Outputs", ["x", "u", "v", "r", "z", "status", "t_fail", "u_peak"])
+
+# <slots> the builder replaces this block with the component functions
+plant_deriv = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
+# </slots>
+
+
+def any_positive(a):
+    for j in range(a.shape[0]):
+        if a[j] > 0.0:
+            return True
+    return False
+
+
+def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
+    """Sample ``i``: parameter records P (plant), C (controller), Q (disturbance), AP (actuator),
+    each of length 1 (shared) or N; reference tabulated on the period grid ``rtab`` (nsteps + 1, nr)."""
+    zero = np.int64(0)
+    p = P[i if P.shape[0] > 1 else zero]
+    c = C[i if C.shape[0] > 1 else zero]
+    q = Q[i if Q.shape[0] > 1 else zero]
+    ap = AP[i if AP.shape[0] > 1 else zero]
+    seed = seeds[i]
+    nx = X0.shape[1]
+    nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
+    delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
+    TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
+    ns = TB.shape[0]
+    x = X0[i].copy()
+    xs = np.empty(nx)
+    K = np.empty((ns, nx))
+    ybuf = np.empty((delay + 1, nx))
+    y = np.empty(nx)
+    r = np.zeros(nr)
+    z = np.zeros(nz)
+    znew = np.zeros(nz)
+    u = np.zeros(nu)
+    ulim = np.zeros(nu)
+    uprev = np.zeros(nu)
+    v = np.zeros(nu)
+    dn = np.zeros(nd)
+    dd = np.zeros(nd)
+    d = np.zeros(nd)
+    mnoise = np.zeros(nx)
+    any_dnoise = any_positive(cfg.noise_std)
+    any_mnoise = any_positive(cfg.meas_std)
+    any_rate = False
+    for j in range(nu):
+        if cfg.rate[j] < np.inf:
+            any_rate = True
+    h = Ts / nsub
+    rec = 0
+    for k in range(cfg.nsteps + 1):
+        t = cfg.t0 + k * Ts
+        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
+        if any_mnoise:
+            normals(seed ^ np.uint64(0x5DEECE66D), k, mnoise)
+        slot = k % (delay + 1)
+        for j in range(nx):
+            ybuf[slot, j] = x[j] + cfg.meas_std[j] * mnoise[j]
+        src = (k - delay) % (delay + 1) if k >= delay else 0
+        for j in range(nx):
+            y[j] = ybuf[src, j]
+        for j in range(nr):
+            r[j] = rtab[k, j]
+        # ---- controller tick ----
+        if k == 0:
+            ctrl_init(t, y, r, c, z)
+        ctrl_step(t, Ts, y, r, c, z, u, znew)
+        for j in range(nz):
+            z[j] = znew[j]
+        for j in range(nu):
+            a = abs(u[j])
+            if a > out.u_peak[i, j] or not (a == a):
+                out.u_peak[i, j] = a
+            uj = min(max(u[j], cfg.umin[j]), cfg.umax[j])
+            if any_rate and k > 0:
+                du = cfg.rate[j] * Ts
+                uj = min(max(uj, uprev[j] - du), uprev[j] + du)
+            ulim[j] = uj
+            uprev[j] = uj
+        act_eval(ulim, ap, v)
+        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
+        if k % cfg.rec_every == 0:
+            for j in range(nx):
+                out.x[i, rec, j] = x[j]
+            for j in range(nu):
+                out.u[i, rec, j] = ulim[j]
+                out.v[i, rec, j] = v[j]
+            for j in range(nr):
+                out.r[i, rec, j] = r[j]
+            for j in range(nz):
+                out.z[i, rec, j] = z[j]
+            rec += 1
+        bad = False
+        for j in range(nu):
+            if not math.isfinite(v[j]):
+                bad = True
+        if bad:
+            out.status[i] = Status.NONFINITE
+            out.t_fail[i] = t
+            return
+        if k == cfg.nsteps:
+            break
+        # ---- disturbance noise, held over `noise_every` periods ----
+        if any_dnoise and k % cfg.noise_every == 0:
+            normals(seed, k // cfg.noise_every, dn)
+            for j in range(nd):
+                dn[j] *= cfg.noise_std[j]
+        # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
+        for m in range(nsub):
+            tm = t + m * h
+            for s in range(ns):
+                for j in range(nx):
+                    acc = x[j]
+                    for l in range(s):
+                        acc += h * TA[s, l] * K[l, j]
+                    xs[j] = acc
+                ts = tm + TC[s] * h
+                dist_eval(ts, xs, q, dd)
+                for j in range(nd):
+                    d[j] = dd[j] + dn[j]
+                plant_deriv(ts, xs, v, d, p, K[s])
+            for j in range(nx):
+                acc = 0.0
+                for s in range(ns):
+                    acc += TB[s] * K[s, j]
+                x[j] += h * acc
+        # ---- status ----
+        for j in range(nx):
+            if not math.isfinite(x[j]):
+                out.status[i] = Status.NONFINITE
+                out.t_fail[i] = t + Ts
+                return
+            if abs(x[j]) > cfg.div_lim:
+                out.status[i] = Status.DIVERGED
+                out.t_fail[i] = t + Ts
+                return
+
+
+def run_batch(P, C, R, Q, AP, X0, seeds, cfg, out):
+    """Every sample of the batch (``prange``). The reference (one record ``R``, shared by all
+    samples) is tabulated once on the period grid."""
+    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
+    for k in range(cfg.nsteps + 1):
+        ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
+    for i in prange(X0.shape[0]):
+        run_sample(np.int64(i), P, C, Q, AP, X0, seeds, cfg, rtab, out)
