@@ -49,8 +49,8 @@ def test_backstepping_lyapunov_identity(outputs):
 def test_rise_control_continuous(outputs):
     out = run("rise", outputs)
     du = out.metrics["max_du"]
-    assert du["rise Ts=0.001"] / du["rise Ts=0.0005"] == pytest.approx(2.0, rel=0.1)
-    assert du["smc Ts=0.001"] == pytest.approx(du["smc Ts=0.0005"], rel=0.05)
+    assert du["rise"] / du["rise_half_Ts"] == pytest.approx(2.0, rel=0.1)
+    assert du["smc"] == pytest.approx(du["smc_half_Ts"], rel=0.05)
 
 
 def test_equivalent_control_matches(outputs):

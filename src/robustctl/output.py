@@ -76,7 +76,7 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
         tmp = Path(tempfile.mkdtemp(prefix=tmp_prefix(scenario.name), dir=out_dir))
         os.chmod(tmp, 0o755)                       # mkdtemp's 0700 would hide results from other users
         t0 = time.perf_counter()
-        result = scenario.run_fn(params, seed)
+        result = scenario.execute(params, seed)
         elapsed = time.perf_counter() - t0
         files = []
         for name, fig in result.figures.items():

@@ -25,18 +25,29 @@ class Claim:
     measured: str           # what was measured, with numbers
     passed: bool
 
+    #: a claim whose criterion is still in code, not in the scenario's [claims] table
+    verdict_kind = "closed-loop"
+
+    @property
+    def verdict(self) -> str:
+        return "pass" if self.passed else "fail"
+
     def as_dict(self):
-        return {"name": self.name, "claim": self.claim, "measured": self.measured, "passed": bool(self.passed)}
+        return {"name": self.name, "claim": self.claim, "measured": self.measured, "passed": bool(self.passed),
+                "verdict": self.verdict, "kind": "closed-loop", "reason": "",
+                "criterion": "in the scenario's code (not yet in its [claims] table)", "checks": []}
 
 
 @dataclass
 class ScenarioOutput:
     metrics: dict[str, float]
-    claims: list[Claim]
+    claims: list                 # Claim (criterion in code) or claims.Verdict (criterion in the table)
     figures: dict[str, Any] = field(default_factory=dict)      # name -> matplotlib Figure
     tables: dict[str, Any] = field(default_factory=dict)       # name -> pandas DataFrame
     results: dict[str, Any] = field(default_factory=dict)      # name -> SimResult (for tests, not written)
     notes: list[str] = field(default_factory=list)
+    #: units of table columns ({table: {column: unit}}), written into the Parquet schema
+    units: dict[str, dict[str, str]] = field(default_factory=dict)
 
     @property
     def passed(self) -> bool:
@@ -56,9 +67,33 @@ class Scenario:
     #: how ``robustctl sweep`` runs one batch of this scenario's samples (None: not sweepable)
     sweep: "SweepTarget | None" = None
 
-    def defaults(self) -> dict:
+    def _file(self) -> dict:
         text = resources.files("robustctl.scenarios").joinpath("params", f"{self.name}.toml").read_text()
         return tomllib.loads(text)
+
+    def defaults(self) -> dict:
+        """The parameters of ``params/<name>.toml`` (its ``[claims]`` table is not a parameter)."""
+        params = self._file()
+        params.pop("claims", None)
+        return params
+
+    def criteria(self):
+        """The parsed ``[claims]`` table (:mod:`robustctl.scenarios.claims`); empty if the file has none."""
+        from .claims import parse
+        return parse(self.name, self._file().get("claims", {}))
+
+    def execute(self, params: dict, seed: int) -> ScenarioOutput:
+        """Run on resolved ``params`` and judge the metrics by the ``[claims]`` table. A scenario with a
+        table cannot add claims of its own: every verdict comes from a criterion in the table."""
+        from .claims import judge
+        out = self.run_fn(params, seed)
+        specs = self.criteria()
+        if specs:
+            if out.claims:
+                raise RuntimeError(f"scenario {self.name!r} has a [claims] table and returned claims of its "
+                                   f"own ({[c.name for c in out.claims]}): every claim must be in the table")
+            out.claims = judge(self.name, specs, out.metrics, params)
+        return out
 
     def resolve(self, overrides: dict | None = None) -> dict:
         """Defaults with ``overrides`` ({"dotted.key": value}) applied, type-checked and validated
@@ -88,7 +123,7 @@ class Scenario:
     def run(self, overrides: dict | None = None, seed: int = 0) -> ScenarioOutput:
         from .._validate import seed as check_seed
         s = check_seed("seed", seed)
-        return self.run_fn(self.resolve(overrides), s)
+        return self.execute(self.resolve(overrides), s)
 
 
 def _merge(name, key, default, value):

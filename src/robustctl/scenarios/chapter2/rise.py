@@ -11,7 +11,7 @@ from ...disturbances import SumOfSines
 from ...engine import simulate
 from ...plants.double_integrator import DoubleIntegrator
 from ...references.ramp_sine import RampSine
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -33,34 +33,22 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     zN = d_b[0] + p["xd_amp"] * p["xd_w"] ** 2
     zD = dd_b[0] + p["xd_amp"] * p["xd_w"] ** 3
     gc = check_gain(p["beta"], p["a2"], zN, zD)
-    jumps = {f"{name} Ts={Ts:g}": float(max_increment(r.u[0, 1:, 0])) for (name, Ts), r in runs.items()}
-    ratio_rise = jumps[f"rise Ts={p['Ts']:g}"] / jumps[f"rise Ts={p['Ts'] / 2:g}"]
-    ratio_smc = jumps[f"smc Ts={p['Ts']:g}"] / jumps[f"smc Ts={p['Ts'] / 2:g}"]
-    chat = {f"{name} Ts={Ts:g}": float(chattering(r.t, r.u[0, :, 0], t_start=5.0)) for (name, Ts), r in runs.items()}
+    label = {p["Ts"]: "", p["Ts"] / 2: "_half_Ts"}        # metric names: the run and the run at Ts / 2
+    jumps = {f"{name}{label[Ts]}": float(max_increment(r.u[0, 1:, 0])) for (name, Ts), r in runs.items()}
+    chat = {f"{name}{label[Ts]}": float(chattering(r.t, r.u[0, :, 0], t_start=5.0)) for (name, Ts), r in runs.items()}
     late = res.t > p["t_final"] / 2
-    claims = [
-        Claim("gain condition (2.101)", "beta > zeta_Nd + zeta_Nddot / a2", gc.summary(), bool(gc.satisfied.all())),
-        Claim("asymptotic tracking", f"|e1| -> 0 (2.100); |e1| <= {p['tol']} after settling",
-              f"settles at t = {ts:.3g} s; max |e1| over the second half {np.max(np.abs(e1[late])):.2e}",
-              np.isfinite(ts) and ts < 10.0 and np.max(np.abs(e1[late])) < p["tol"] / 10),
-        Claim("continuous control", "u is continuous: sample-to-sample jumps shrink with Ts; sgn-SMC's do not",
-              f"halving Ts divides RISE's max |du| by {ratio_rise:.2f}, SMC's by {ratio_smc:.2f}; "
-              + "; ".join(f"{k}: {v:.3g}" for k, v in jumps.items()),
-              ratio_rise > 1.6 and ratio_smc < 1.3),
-        Claim("less chattering than SMC", "RISE has no high-frequency switching",
-              "; ".join(f"{k}: {v:.3g}" for k, v in chat.items()),
-              chat[f"rise Ts={p['Ts']:g}"] < 0.1 * chat[f"smc Ts={p['Ts']:g}"]),
-    ]
+    metrics = {"settling_time": ts, "max_abs_e1_second_half": float(np.max(np.abs(e1[late]))),
+               "beta_required": float(gc.required[0]), "max_du": jumps, "chattering": chat,
+               "du_ratio_rise": jumps["rise"] / jumps["rise_half_Ts"], "du_ratio_smc": jumps["smc"] / jumps["smc_half_Ts"],
+               "chattering_ratio_rise_to_smc": chat["rise"] / chat["smc"]}
     smc = runs[("smc", p["Ts"])]
-    fig = stacked(res.t, [("x1, x_d", [(res.x[0, :, 0], "x1 (RISE)"), (res.r[0, :, 0], "x_d", "--")]),
-                          ("e1", [(e1, "RISE"), (smc.error()[0, :, 0], "sign SMC")]),
-                          ("u", [(smc.u[0, :, 0], "sign SMC"), (res.u[0, :, 0], "RISE")])],
+    fig = stacked(res.t, [("x1, x_d [m]", [(res.x[0, :, 0], "x1 (RISE)"), (res.r[0, :, 0], "x_d", "--")]),
+                          ("|e1| [m] (log)", [(np.abs(e1), "RISE"), (np.abs(smc.error()[0, :, 0]), "sign SMC")]),
+                          ("u [N] (unit mass)", [(smc.u[0, :, 0], "sign SMC"), (res.u[0, :, 0], "RISE")])],
                   title="2.8 RISE tracking (2.98) with d(t) vs sign SMC")
     import pandas as pd
-    return ScenarioOutput(metrics={"settling_time": ts, "beta_required": float(gc.required[0]), "max_du": jumps,
-                                   "chattering": chat},
-                          claims=claims, figures={"rise": fig},
-                          tables={"trajectories": pd.concat([r.to_dataframe().assign(case=f"{n} Ts={T:g}")
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"rise": fig},
+                          tables={"trajectories": pd.concat([r.to_dataframe().assign(case=f"{n}{label[T]}")
                                                              for (n, T), r in runs.items()])},
                           results={f"{n}_{T:g}": r for (n, T), r in runs.items()})
 
