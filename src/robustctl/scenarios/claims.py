@@ -215,7 +215,9 @@ def judge(scenario: str, specs, metrics: dict, params: dict) -> list[Verdict]:
                 holds = bool(OPS[c.op](m, th)) and math.isfinite(m)
                 margin = (th - m) if c.op in ("<", "<=") else (m - th) if c.op in (">", ">=") else None
             rel = (margin / abs(th)) if margin is not None and th not in (0, 0.0) and math.isfinite(margin) else None
-            d = {"metric": c.metric, "criterion": c.describe(), "op": c.op, "threshold": th, "units": c.units,
+            shown = c.describe() + (f" (= {th:.4g})" if not isinstance(th, bool) and (
+                isinstance(c.threshold, str) or c.factor != 1 or c.offset) else "")
+            d = {"metric": c.metric, "criterion": shown, "op": c.op, "threshold": th, "units": c.units,
                  "measured": m, "margin": margin, "relative_margin": rel, "holds": holds, "source": c.source,
                  "ref": c.ref}
             if c.set_after_measuring is not None:

@@ -8,7 +8,7 @@ from ...analysis.metrics import chattering, reaching_time, settling_time
 from ...controllers.sequential_smc import cartpole_instance
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import law, x0
 
@@ -40,32 +40,16 @@ def run(p: dict, seed: int) -> ScenarioOutput:
          "min_z": float(x[:, 0].min()), "t_min_z": float(t[np.argmin(x[:, 0])]), "z_final": float(x[-1, 0]),
          "max_abs_theta_star": float(np.max(np.abs(ths))), "k": ctrl.k, "equivalent_control_max_error": eq_err,
          "chattering_u": chat}
-    claims = [
-        Claim("pendulum settles by ~15 s", f"|theta| <= {tol[2]} rad and |thetadot| <= {tol[3]} rad/s within about 15 s",
-              f"theta settles at {st['theta']:.2f} s, thetadot at {st['thetadot']:.2f} s",
-              max(st["theta"], st["thetadot"]) <= p["t_pendulum"]),
-        Claim("cart settles by ~30 s", f"|z| <= {tol[0]} m and |zdot| <= {tol[1]} m/s by about 30 s",
-              f"z settles at {st['z']:.2f} s, zdot at {st['zdot']:.2f} s (z(30) = {x[-1, 0]:.4f} m; "
-              f"min z {m['min_z']:.3f} m at {m['t_min_z']:.2f} s)", max(st["z"], st["zdot"]) <= p["t_final"]),
-        Claim("|theta1*| <= k", "the fictitious control (3.26) is bounded by k",
-              f"max |theta1*| {m['max_abs_theta_star']:.5f} <= k = {ctrl.k:.5f}", m["max_abs_theta_star"] <= ctrl.k),
-        Claim("s reaches zero in finite time", "sdot = -M1 sgn(s) reaches s = 0 by |s(0)| / M1 and stays",
-              f"|s| <= {s_tol:.1e} at {t_reach:.3f} s (bound {t_reach_bound:.3f} s); max |s| afterwards {s_after:.1e}",
-              t_reach <= t_reach_bound * 1.05 + p["Ts"] and s_after <= 2 * s_tol),
-        Claim("u bounded", f"u stays within reasonable limits (we state |u| <= {p['u_bound']} N)",
-              f"max |u| {umax:.3f} N; at rest |u| <= {u_rest:.4f} N (M1/|gamma| ~ {p['M1'] * ctrl.nominal.l * ctrl.nominal.M:.4f});"
-              f" guard (3.31) active {guard} periods", umax <= p["u_bound"]),
-        Claim("equivalent control (3.24)", "on theta = theta1*, thetadot = 0: zddot = g tan(theta1*)",
-              f"max error over a 13 x 9 grid of (z, zdot): {eq_err:.2e} m/s^2", eq_err < 1e-9),
-    ]
+    m.update({"pendulum_settling_time": max(st["theta"], st["thetadot"]), "cart_settling_time": max(st["z"], st["zdot"]),
+              "s_tol": s_tol})
     fig4 = stacked(t, [("theta [rad]", [(x[:, 2], "theta"), (ths, "theta1*", "--")]),
                        ("thetadot [rad/s]", [(x[:, 3], "")]), ("z [m]", [(x[:, 0], "")]),
                        ("zdot [m/s]", [(x[:, 1], "")])], title="Fig. 3.4: states of the cart-pole under sequential SMC")
-    fig5 = stacked(t, [("u [N]", [(u, "")]), ("theta1* [rad]", [(ths, "")]), ("s", [(s, "")])],
+    fig5 = stacked(t, [("u [N]", [(u, "")]), ("theta1* [rad]", [(ths, "")]), ("|s| [rad/s] (log)", [(np.abs(s) + 1e-12, "")])],
                    title="Fig. 3.5: control u, fictitious control theta1* and surface s")
     table = pd.DataFrame({"t": t, "z": x[:, 0], "zdot": x[:, 1], "theta": x[:, 2], "thetadot": x[:, 3], "u": u,
                           "theta_star": ths, "s": s}).iloc[::p["table_every"]]
-    return ScenarioOutput(metrics=m, claims=claims, figures={"fig3_4_states": fig4, "fig3_5_control": fig5},
+    return ScenarioOutput(metrics=m, claims=[], figures={"fig3_4_states": fig4, "fig3_5_control": fig5},
                           tables={"trajectory": table}, results={"run": res})
 
 
