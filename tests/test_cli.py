@@ -18,10 +18,10 @@ def test_run_writes_files(tmp_path, capsys):
     assert main(["run", "backstepping", "--set", "k=2.0", "--seed", "7", "--out", str(tmp_path)]) == 0
     d = tmp_path / "backstepping"
     names = set(os.listdir(d))
-    assert {"backstepping.png", "backstepping.svg", "trajectory.csv", "summary.json"} <= names
+    assert {"backstepping.png", "backstepping.svg", "trajectory.parquet", "summary.json"} <= names
     s = json.loads((d / "summary.json").read_text())
     assert s["seed"] == 7 and s["parameters"]["k"] == 2.0 and s["passed"]
-    assert len(pd.read_csv(d / "trajectory.csv")) > 100
+    assert len(pd.read_parquet(d / "trajectory.parquet")) > 100
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
 
 
@@ -48,3 +48,22 @@ def test_help_everywhere(capsys):
         with pytest.raises(SystemExit) as e:
             main(argv)
         assert e.value.code == 0
+
+
+def test_run_check_exits_1_when_a_claim_fails_and_says_which(tmp_path, capsys):
+    """`--set t_final=5`: RISE settles at 3.5 s, after half the horizon, so asymptotic tracking fails
+    and the line names the criterion that decided it."""
+    assert main(["run", "rise", "--set", "t_final=5.0", "--out", str(tmp_path)]) == 0       # no --check: 0
+    out = capsys.readouterr().out
+    assert "[FAIL] asymptotic_tracking" in out and "settling_time < 0.5 t_final (= 2.5) s" in out
+    assert main(["run", "rise", "--set", "t_final=5.0", "--check", "--out", str(tmp_path)]) == 1
+    assert main(["run", "rise", "--check", "--out", str(tmp_path)]) == 0
+
+
+def test_tables_are_parquet_with_units(tmp_path):
+    import pyarrow.parquet as pq
+    assert main(["run", "cartpole-sequential-smc", "--out", str(tmp_path)]) == 0
+    schema = pq.read_schema(tmp_path / "cartpole-sequential-smc" / "trajectory.parquet")
+    units = {f.name: f.metadata[b"units"].decode() for f in schema}
+    assert units["t"] == "s" and units["z"] == "m" and units["theta"] == "rad" and units["u"] == "N"
+    assert json.loads(schema.metadata[b"robustctl.units"])["zdot"] == "m/s"

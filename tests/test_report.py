@@ -62,8 +62,16 @@ def test_report_states_every_claim_figure_parameter_and_stand_in(report):
     assert html.count("<details>") == len(summaries)               # the parameters of each scenario
     if any(s["chapter"] == 5 for s in summaries):
         assert "stand-in" in html and "Stevens &amp; Lewis" in html
-    # self-contained: no file or network reference, every image inline
-    assert not re.search(r'(src|href)="(?!data:|#)', html)
+    # self-contained: every image inline; the only other links are to the scenario's own data files
+    assert not re.search(r'src="(?!data:)', html)
+    for href in re.findall(r'href="([^"]*)"', html):
+        assert href.startswith("#") or (path.parent / href).resolve().is_file(), href
+    for s in summaries:                                              # what decided each claim, and the rerun
+        assert escape(f"robustctl run {s['scenario']} --seed {s['seed']}") in html
+        for c in s["claims"]:
+            for k in c.get("checks") or []:
+                assert escape(k["criterion"]) in html and escape(k["ref"]) in html
+    assert 'id="counts"' in html
 
 
 def test_report_command_rebuilds_and_refuses_an_empty_folder(report, tmp_path, capsys):

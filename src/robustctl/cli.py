@@ -44,7 +44,11 @@ def _report(path, summary) -> None:
     status = "all claims hold" if summary["passed"] else "SOME CLAIMS FAIL"
     print(f"{summary['scenario']}: {status} ({summary['elapsed_s']:.1f} s) -> {path}")
     for c in summary["claims"]:
-        print(f"  [{'ok' if c['passed'] else 'FAIL'}] {c['name']}: {c['measured']}")
+        v = c.get("verdict", "pass" if c["passed"] else "fail")
+        tag = {"pass": "ok", "fail": "FAIL", "not reproduced": "not reproduced"}[v]
+        kind = " (design check)" if c.get("kind") == "design check" else ""
+        crit = f" [criterion: {c['criterion']}]" if c.get("checks") else ""
+        print(f"  [{tag}]{kind} {c['name']}: {c['measured']}{crit}")
 
 
 def cmd_run(args) -> int:
@@ -62,7 +66,7 @@ def cmd_run(args) -> int:
         return 0
     path, summary = run_and_write(sc, overrides, args.seed, args.out)
     _report(path, summary)
-    return 0
+    return 1 if args.check and not summary["passed"] else 0
 
 
 def cmd_reproduce(args) -> int:
@@ -197,6 +201,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default="results", help="output folder (default: results)")
     r.add_argument("--seed", type=int, default=0, help="root seed of every random draw (default 0)")
     r.add_argument("--dry-run", action="store_true", help="validate the parameters and --out, run and write nothing")
+    r.add_argument("--check", action="store_true",
+                   help="exit with status 1 when a claim fails (as reproduce does); the files are written either way")
     r.set_defaults(fn=cmd_run)
     rp = sub.add_parser("reproduce", help="run every scenario and check the dissertation's claims")
     rp.add_argument("--out", default="results", help="output folder (default: results)")
@@ -243,7 +249,7 @@ def _one_line(msg: str) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit status: 0 done, 1 a claim fails (``reproduce``), 2 the command could not do what was asked
+    """Exit status: 0 done, 1 a claim fails (``reproduce``, ``run --check``), 2 the command could not do what was asked
     (bad input, an unwritable or full disk, a fault of the run: one line on stderr, nothing partial
     written), 130 interrupted (Ctrl-C)."""
     for stream in (sys.stdout, sys.stderr):       # a path or name this terminal cannot show is escaped, not fatal

@@ -1,7 +1,7 @@
 """Writing a scenario's files atomically: built in a hidden temporary folder, then renamed.
 
-Layout of ``OUT/NAME/``: one PNG and one SVG per figure, one CSV per table (opens with
-``pandas.read_csv``), and ``summary.json`` (metrics, claims, seed, the full parameter set,
+Layout of ``OUT/NAME/``: one PNG and one SVG per figure, one Parquet file per table (opens with
+``pandas.read_parquet``; the unit of each column is in the file's schema), and ``summary.json`` (metrics, claims, seed, the full parameter set,
 package version, timing). A failed run leaves nothing behind.
 """
 from __future__ import annotations
@@ -52,6 +52,25 @@ def atomic_text(path: Path, text: str) -> None:
     atomic_write(path, lambda p: p.write_text(text))
 
 
+#: units of columns every table shares
+COMMON_UNITS = {"t": "s", "time": "s", "sample": "", "case": ""}
+
+
+def write_table(path: Path, df, units: dict) -> None:
+    """``df`` as Parquet (zstd), each column's unit in its field metadata (``b"units"``; empty: not
+    declared or dimensionless) and all of them as JSON in the schema metadata (``b"robustctl.units"``).
+    ``pandas.read_parquet`` opens it; ``pyarrow.parquet.read_schema`` shows the units."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.Table.from_pandas(df.reset_index(drop=True), preserve_index=False)
+    unit = {c: units.get(c, COMMON_UNITS.get(c, "")) for c in table.column_names}
+    fields = [f.with_metadata({b"units": unit[f.name].encode()}) for f in table.schema]
+    meta = dict(table.schema.metadata or {})
+    meta[b"robustctl.units"] = json.dumps(unit).encode()
+    table = pa.Table.from_arrays(table.columns, schema=pa.schema(fields, metadata=meta))
+    atomic_write(path, lambda p: pq.write_table(table, p, compression="zstd"))
+
+
 def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLike) -> tuple[Path, dict]:
     """Run ``scenario`` and write its files to ``out_dir/scenario.name`` atomically.
 
@@ -85,8 +104,8 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
                 files.append(f"{name}.{ext}")
             plt.close(fig)
         for name, df in result.tables.items():
-            df.to_csv(tmp / f"{name}.csv", index=False)
-            files.append(f"{name}.csv")
+            write_table(tmp / f"{name}.parquet", df, result.units.get(name, {}))
+            files.append(f"{name}.parquet")
         summary = {"scenario": scenario.name, "chapter": scenario.chapter, "title": scenario.title,
                    "robustctl_version": __version__, "seed": seed, "parameters": params,
                    "overrides": overrides, "metrics": result.metrics,

@@ -59,7 +59,8 @@ class Criterion:
     set_after_measuring: dict | None = None
     n: str | None = None              # sample size of a proportion ("metric:NAME")
 
-    def describe(self) -> str:
+    def describe(self, value=None) -> str:
+        """``metric op threshold units``; ``value``: the resolved threshold, shown when it is not a literal."""
         th = self.threshold
         if isinstance(th, str):
             th = th.split(":", 1)[1]
@@ -69,6 +70,9 @@ class Criterion:
         if self.offset:
             off = self.offset.split(":", 1)[1] if isinstance(self.offset, str) else f"{self.offset:g}"
             th = f"{th} + {off}"
+        if value is not None and not isinstance(value, bool) and (
+                isinstance(self.threshold, str) or self.factor != 1 or self.offset):
+            th = f"{th} (= {value:.4g})"
         return f"{self.metric} {self.op} {th}" + (f" {self.units}" if self.units else "")
 
 
@@ -215,8 +219,7 @@ def judge(scenario: str, specs, metrics: dict, params: dict) -> list[Verdict]:
                 holds = bool(OPS[c.op](m, th)) and math.isfinite(m)
                 margin = (th - m) if c.op in ("<", "<=") else (m - th) if c.op in (">", ">=") else None
             rel = (margin / abs(th)) if margin is not None and th not in (0, 0.0) and math.isfinite(margin) else None
-            shown = c.describe() + (f" (= {th:.4g})" if not isinstance(th, bool) and (
-                isinstance(c.threshold, str) or c.factor != 1 or c.offset) else "")
+            shown = c.describe(th)
             d = {"metric": c.metric, "criterion": shown, "op": c.op, "threshold": th, "units": c.units,
                  "measured": m, "margin": margin, "relative_margin": rel, "holds": holds, "source": c.source,
                  "ref": c.ref}

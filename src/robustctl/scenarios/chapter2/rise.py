@@ -50,7 +50,9 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     return ScenarioOutput(metrics=metrics, claims=[], figures={"rise": fig},
                           tables={"trajectories": pd.concat([r.to_dataframe().assign(case=f"{n}{label[T]}")
                                                              for (n, T), r in runs.items()])},
-                          results={f"{n}_{T:g}": r for (n, T), r in runs.items()})
+                          results={f"{n}_{T:g}": r for (n, T), r in runs.items()},
+                          units={"trajectories": {"x1": "m", "x2": "m/s", "u": "N", "ref_x1": "m", "ref_x2": "m/s",
+                                                  "plant_u": "N"}})
 
 
 SCENARIO = Scenario("rise", 2, "RISE / integral sliding mode tracking (2.88)-(2.101)",

@@ -50,7 +50,9 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     table = pd.DataFrame({"t": t, "z": x[:, 0], "zdot": x[:, 1], "theta": x[:, 2], "thetadot": x[:, 3], "u": u,
                           "theta_star": ths, "s": s}).iloc[::p["table_every"]]
     return ScenarioOutput(metrics=m, claims=[], figures={"fig3_4_states": fig4, "fig3_5_control": fig5},
-                          tables={"trajectory": table}, results={"run": res})
+                          tables={"trajectory": table}, results={"run": res},
+                          units={"trajectory": {"z": "m", "zdot": "m/s", "theta": "rad", "thetadot": "rad/s", "u": "N",
+                                                "theta_star": "rad", "s": "rad/s"}})
 
 
 SCENARIO = Scenario("cartpole-sequential-smc", 3, "Sequential SMC of the cart-pole (3.17)-(3.31)",
