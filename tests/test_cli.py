@@ -67,3 +67,18 @@ def test_tables_are_parquet_with_units(tmp_path):
     units = {f.name: f.metadata[b"units"].decode() for f in schema}
     assert units["t"] == "s" and units["z"] == "m" and units["theta"] == "rad" and units["u"] == "N"
     assert json.loads(schema.metadata[b"robustctl.units"])["zdot"] == "m/s"
+
+
+def test_decimate_keeps_short_tables_and_thins_long_ones():
+    import numpy as np
+    from robustctl.output import decimate
+    t = np.arange(10001) * 1e-3
+    df = pd.DataFrame({"sample": np.repeat([0, 1], t.size), "t": np.tile(t, 2), "x": np.tile(np.sin(t), 2)})
+    out, stride, n = decimate(df, max_times=4000)
+    assert stride == 3 and n == 10001
+    assert out["t"].iloc[-1] == t[-1] and set(out["sample"]) == {0, 1}
+    assert out.groupby("sample").size().max() <= 4001
+    short = df[df["t"] < 1.0]
+    assert decimate(short, max_times=4000)[0] is short
+    nt = pd.DataFrame({"a": range(10)})
+    assert decimate(nt)[1] == 1

@@ -56,17 +56,40 @@ def atomic_text(path: Path, text: str) -> None:
 COMMON_UNITS = {"t": "s", "time": "s", "sample": "", "case": ""}
 
 
-def write_table(path: Path, df, units: dict) -> None:
-    """``df`` as Parquet (zstd), each column's unit in its field metadata (``b"units"``; empty: not
-    declared or dimensionless) and all of them as JSON in the schema metadata (``b"robustctl.units"``).
-    ``pandas.read_parquet`` opens it; ``pyarrow.parquet.read_schema`` shows the units."""
+#: a time series keeps at most this many distinct times (about 5 points per pixel of a figure)
+MAX_TIMES = 4000
+
+
+def decimate(df, max_times: int = MAX_TIMES):
+    """``df`` with every ``stride``-th distinct time (and the last) when it has more than
+    ``max_times`` distinct values of ``t``; tables without ``t`` are kept whole. Returns
+    ``(df, stride, n_times)``. Metrics and claims are computed from the full-rate run before this."""
+    import numpy as np
+    if "t" not in df.columns:
+        return df, 1, None
+    times = np.unique(df["t"].to_numpy())
+    if times.size <= max_times:
+        return df, 1, int(times.size)
+    stride = int(np.ceil(times.size / max_times))
+    keep = np.union1d(times[::stride], times[-1:])
+    return df[df["t"].isin(keep)], stride, int(times.size)
+
+
+def write_table(path: Path, df, units: dict, rerun: str = "") -> None:
+    """``df`` as Parquet (zstd), decimated in time (:func:`decimate`); each column's unit in its field
+    metadata (``b"units"``; empty: not declared or dimensionless), all of them as JSON in the schema
+    metadata (``b"robustctl.units"``) with the decimation (``b"robustctl.decimation"``: stride, times
+    at full rate, the command that reruns it at full rate). ``pandas.read_parquet`` opens it."""
     import pyarrow as pa
     import pyarrow.parquet as pq
+    df, stride, n_times = decimate(df)
     table = pa.Table.from_pandas(df.reset_index(drop=True), preserve_index=False)
     unit = {c: units.get(c, COMMON_UNITS.get(c, "")) for c in table.column_names}
     fields = [f.with_metadata({b"units": unit[f.name].encode()}) for f in table.schema]
     meta = dict(table.schema.metadata or {})
     meta[b"robustctl.units"] = json.dumps(unit).encode()
+    meta[b"robustctl.decimation"] = json.dumps({"stride": stride, "times_at_full_rate": n_times,
+                                                "full_rate": rerun}).encode()
     table = pa.Table.from_arrays(table.columns, schema=pa.schema(fields, metadata=meta))
     atomic_write(path, lambda p: pq.write_table(table, p, compression="zstd"))
 
@@ -104,7 +127,8 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
                 files.append(f"{name}.{ext}")
             plt.close(fig)
         for name, df in result.tables.items():
-            write_table(tmp / f"{name}.parquet", df, result.units.get(name, {}))
+            write_table(tmp / f"{name}.parquet", df, result.units.get(name, {}),
+                        rerun=f"robustctl run {scenario.name} --seed {seed} (then ScenarioOutput.tables[{name!r}])")
             files.append(f"{name}.parquet")
         summary = {"scenario": scenario.name, "chapter": scenario.chapter, "title": scenario.title,
                    "robustctl_version": __version__, "seed": seed, "parameters": params,
