@@ -1,0 +1,76 @@
+"""Invariants of the engine that a wrong loop cannot keep (found by the mutation set,
+benchmarks/mutants.py): time-varying inputs integrated at every Runge-Kutta stage, distinct
+seeds per sample, the noise's standard deviation and hold, and the mutant list itself."""
+import numpy as np
+import pytest
+
+import robustctl as rc
+from robustctl.controllers.constant import ConstantControl
+from robustctl.disturbances import SumOfSines
+from robustctl.plants.linear import LinearPlant
+
+
+def _forced(method, Ts, substeps):
+    """xdot = -x + d(t), d = sin(3 t): exact solution in closed form."""
+    plant = LinearPlant(A=[[-1.0]], B=[[0.0]])
+    res = rc.simulate(plant, ConstantControl(value=(0.0,)), [1.0], t_final=2.0, Ts=Ts, substeps=substeps,
+                      method=method, disturbance=SumOfSines(amplitude=((1.0,),), omega=((3.0,),)))
+    t = res.t[-1]
+    exact = (np.exp(-t) * (1.0 + 3.0 / 10.0) + (np.sin(3 * t) - 3 * np.cos(3 * t)) / 10.0)
+    return abs(res.x[0, -1, 0] - exact)
+
+
+@pytest.mark.parametrize("method, order", [("heun", 2), ("rk3", 3), ("rk4", 4)])
+def test_time_varying_disturbance_keeps_the_order_of_the_method(method, order):
+    """d(t) must be evaluated at each stage's time t + c_s h: otherwise the order drops to 1."""
+    errs = [_forced(method, 0.1, n) for n in (2, 4, 8)]
+    slope = np.polyfit(np.log([0.05, 0.025, 0.0125]), np.log(errs), 1)[0]
+    assert slope == pytest.approx(order, abs=0.3), (method, slope, errs)
+
+
+def test_substeps_and_periods_agree_on_a_time_varying_input():
+    """10 substeps of 1 ms inside a 10 ms period = 10 periods of 1 ms (open loop, constant u)."""
+    a, b = _forced("rk4", 0.01, 10), _forced("rk4", 0.001, 1)
+    assert a < 1e-10 and b < 1e-10
+
+
+def _noise_run(n=4, std=0.5, every=1, seed=7):
+    """xdot = d with d = noise only: x increments by Ts * noise each period."""
+    plant = LinearPlant(A=[[0.0]], B=[[0.0]])
+    res = rc.simulate([plant] * n, ConstantControl(value=(0.0,)), [0.0], t_final=20.0, Ts=0.01,
+                      noise=rc.GaussianNoise(std=std, every=every), seed=seed)
+    return np.diff(res.x[:, :, 0], axis=1) / 0.01
+
+
+def test_every_sample_of_a_batch_gets_its_own_noise():
+    from robustctl.engine.rng import derive_seeds
+    s = derive_seeds(2013, 1000)
+    assert len(set(s.tolist())) == 1000
+    d = _noise_run()
+    for i in range(1, d.shape[0]):
+        assert abs(np.corrcoef(d[0], d[i])[0, 1]) < 0.1
+
+
+@pytest.mark.parametrize("std", [0.5, 2.0])
+def test_noise_has_the_requested_standard_deviation(std):
+    d = _noise_run(n=1, std=std)[0]
+    assert d.std() == pytest.approx(std, rel=0.05) and abs(d.mean()) < 0.1 * std
+
+
+def test_noise_is_held_over_every_periods():
+    d = _noise_run(n=1, every=5)[0]
+    blocks = d[: d.size // 5 * 5].reshape(-1, 5)
+    assert np.allclose(blocks, blocks[:, :1], rtol=1e-9, atol=1e-12)
+    assert np.std(blocks[:, 0]) > 0.3
+
+
+def test_the_mutant_list_applies_cleanly():
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    r = subprocess.run([sys.executable, str(root / "benchmarks" / "mutants.py"), "--check"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    n = int(r.stdout.split()[0])
+    assert n >= 30
