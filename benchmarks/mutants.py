@@ -11,6 +11,7 @@ of all targets first: kills only count if the baseline passes.
 
     python benchmarks/mutants.py                 # every mutant: kill rate and survivors
     python benchmarks/mutants.py --only rise-sgn-sign --only rk4-weights
+    python benchmarks/mutants.py --rev HEAD      # a snapshot of the last commit (keep editing meanwhile)
     python benchmarks/mutants.py --check         # each mutant applies cleanly (fast; the suite runs it)
 
 Slow (every mutant recompiles the kernels it touches): about a minute per mutant on 2 cores.
@@ -156,13 +157,26 @@ def apply(tree: Path, m: Mutant) -> None:
     f.write_text(text.replace(m.old, m.new))
 
 
+SOURCE = ROOT        # where copies come from (main() may point it at a snapshot of a commit)
+
+
 def copy_tree() -> Path:
     tmp = Path(tempfile.mkdtemp(prefix="robustctl-mutant-"))
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
-    shutil.copytree(ROOT / "src", tmp / "src", ignore=ignore)
-    shutil.copytree(ROOT / "tests", tmp / "tests", ignore=ignore)
-    shutil.copy(ROOT / "pyproject.toml", tmp / "pyproject.toml")
+    shutil.copytree(SOURCE / "src", tmp / "src", ignore=ignore)
+    shutil.copytree(SOURCE / "tests", tmp / "tests", ignore=ignore)
+    shutil.copy(SOURCE / "pyproject.toml", tmp / "pyproject.toml")
     return tmp
+
+
+def snapshot(rev: str) -> Path:
+    """``src``, ``tests`` and ``pyproject.toml`` of commit ``rev`` (edits made while the run goes on
+    cannot leak into it)."""
+    snap = Path(tempfile.mkdtemp(prefix="robustctl-mutant-snapshot-"))
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "src", "tests", "pyproject.toml"],
+                             capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(snap)], input=archive, check=True)
+    return snap
 
 
 def run_tests(tree: Path, tests, cache: str, timeout: float) -> tuple[str, float]:
@@ -190,7 +204,12 @@ def main(argv=None) -> int:
     ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated run of every target")
     ap.add_argument("--cache", default=os.path.join(tempfile.gettempdir(), "robustctl-mutants-cache"))
     ap.add_argument("--timeout", type=float, default=1200.0, help="seconds per mutant (default 1200)")
+    ap.add_argument("--rev", help="test this commit (a snapshot of it) instead of the working tree")
     a = ap.parse_args(argv)
+    global SOURCE
+    if a.rev and not (a.check or a.list):
+        SOURCE = snapshot(a.rev)
+        print(f"testing commit {a.rev} (snapshot {SOURCE})", flush=True)
     ids = [m.id for m in MUTANTS]
     assert len(set(ids)) == len(ids), "duplicate mutant ids"
     chosen = [m for m in MUTANTS if not a.only or m.id in a.only]
@@ -224,6 +243,8 @@ def main(argv=None) -> int:
             shutil.rmtree(tree, ignore_errors=True)
         results.append((m, verdict))
         print(f"{m.id:28s} {verdict:20s} {dt:6.0f} s  {m.what}", flush=True)
+    if SOURCE != ROOT:
+        shutil.rmtree(SOURCE, ignore_errors=True)
     killed = [m for m, v in results if v.startswith("killed")]
     survivors = [m for m, v in results if v == "survived"]
     print(f"\nkilled {len(killed)} of {len(results)} mutants ({len(killed) / len(results):.1%})")
