@@ -6,10 +6,14 @@ A scenario computes named metrics; what decides each claim is written in ``param
     statement = "|e1| -> 0 (2.100)"
     kind = "closed-loop"            # "closed-loop" | "design check" | "not reproduced"
     reason = "..."                  # required for "design check" and "not reproduced"
-    criteria = [
-      {metric = "settling_time", op = "<", threshold = "param:t_final", factor = 0.5, units = "s",
-       source = "ours", ref = "why this number"},
-    ]
+    [[claims.asymptotic_tracking.criteria]]       # one or more; all must hold
+    metric = "settling_time"
+    op = "<"                        # < <= > >= ==
+    threshold = "param:t_final"
+    factor = 0.5
+    units = "s"
+    source = "ours"                 # "dissertation" | "theory" | "ours"
+    ref = "why this number"
 
 Each criterion compares one metric (a dotted path into the scenario's metrics) with a threshold: a
 number, ``"param:NAME"`` (a resolved parameter) or ``"metric:NAME"`` (another metric), times

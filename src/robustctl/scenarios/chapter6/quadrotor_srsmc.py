@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import CH, condition_report, run_patterns, settle_per_sample
 
@@ -24,30 +24,27 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     m = {"settle_all_patterns": st.tolist(), "settle_worst": worst, "recover_after_flip": st_flip.tolist(),
          "recover_worst": worst_f, "max_abs_e_after_flip": e_post.tolist(), "condition_pattern0": chk.summary(list(CH)),
          "sampling_ratio": ratio.tolist(), "peak_u": peak.tolist()}
-    claims = [
-        Claim("converges in ~20 s for every sign pattern", f"errors within {p['tol']} by about {p['t_claim']:g} s "
-              "despite the unknown control direction", f"16 patterns: settling {np.nanmin(st):.2f}-{worst:.2f} s",
-              np.isfinite(worst) and worst <= p["t_claim"]),
-        Claim("survives signs flipping mid-flight", f"every sign flips at t = {p['t_flip']:g} s: the law reconfigures",
-              f"16 patterns: within tol {np.nanmin(st_flip):.2f}-{worst_f:.2f} s after the flip (0: it never left); "
-              f"worst |e| after the flip {np.round(e_post, 4).tolist()} vs tol {p['tol']}",
-              np.isfinite(worst_f) and worst_f <= p["t_claim"]),
-        Claim("condition (6.23) and sampling hold", "abs(G b M0) > abs(G f) + lambda along the run; abs(G b M0) Ts < eps",
-              f"{chk.summary(list(CH))}; sampling ratio {np.round(ratio, 3).tolist()}",
-              bool(np.all(ratio < 1.0) and np.all(chk.fraction > 0.95))),
-    ]
+    # a flip must show in the closed loop: the averaged (equivalent) thrust b1 u1 keeps its sign, so the
+    # mean of u1 after the flip changes sign against the same pattern without a flip (ratio about -1)
+    late = res.t >= p["t_flip"] + 5.0
+    mean_u1_flip, mean_u1_none = np.nanmean(fres.u[:, late, 0], 1), np.nanmean(res.u[:, late, 0], 1)
+    m.update({"settle_best": float(np.nanmin(st)), "thrust_mean_ratio_after_flip": (mean_u1_flip / mean_u1_none).tolist(),
+              "thrust_mean_ratio_after_flip_max": float(np.max(mean_u1_flip / mean_u1_none)),
+              "condition_fraction_min": float(np.min(chk.fraction)), "sampling_ratio_max": float(np.max(ratio))})
     e = fres.error()[0]
-    fig = stacked(fres.t, [(f"e {c}", [(e[:, j], "")]) for j, c in enumerate(CH)],
+    unit = {"z1": "m", "phi": "rad", "theta": "rad", "psi": "rad"}
+    fig = stacked(fres.t, [(f"e {c} [{unit.get(c, 'rad')}]", [(e[:, j], "")]) for j, c in enumerate(CH)],
                   title=f"Fig. 6.2 (variant): errors, signs {pats[0].astype(int).tolist()} flipping at {p['t_flip']:g} s")
     ee = res.error()
-    fig2 = stacked(res.t, [(f"e {c}", [(ee[k, :, j], "") for k in range(len(pats))]) for j, c in enumerate(CH)],
+    fig2 = stacked(res.t, [(f"|e {c}| [{unit.get(c, 'rad')}] (log)", [(np.abs(ee[k, :, j]) + 1e-12, "")
+                                                                    for k in range(len(pats))]) for j, c in enumerate(CH)],
                    title="SR-SMC: all 16 sign patterns of Dg (no flip)")
     table = pd.DataFrame({"pattern": [" ".join(f"{int(v):+d}" for v in s) for s in pats], "settle": st,
                           "recover_after_flip": st_flip, "status": res.status, "status_flip": fres.status})
-    return ScenarioOutput(metrics=m, claims=claims, figures={"fig6_2_variant_flip": fig, "all_patterns": fig2},
+    return ScenarioOutput(metrics=m, claims=[], figures={"fig6_2_variant_flip": fig, "all_patterns": fig2},
                           tables={"patterns": table}, results={"patterns": res, "flips": fres})
 
 
 SCENARIO = Scenario("quadrotor-srsmc", 6, "SR-SMC on the quadrotor with unknown, flipping control directions",
                     "variant satisfying (6.23): all 16 sign patterns and mid-flight flips converge "
-                    "(23-26 s; ~20 s claimed)", run)
+                    "(23-26 s: the dissertation's ~20 s is not reproduced)", run)
