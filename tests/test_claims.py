@@ -88,3 +88,14 @@ def test_wilson_interval():
     lo, hi = wilson(9, 10)
     assert lo == pytest.approx(0.5958, abs=1e-3) and hi == pytest.approx(0.9821, abs=1e-3)
     assert wilson(0, 5)[0] == 0.0 and wilson(5, 5)[1] == 1.0
+
+
+def test_a_proportion_states_n_and_interval_and_is_not_judged_on_too_few_samples():
+    spec = {"rate": {"statement": "tracks", "criteria": [
+        {"metric": "rate", "op": ">=", "threshold": 0.9, "n": "metric:n", "min_n": 100, "source": "ours",
+         "ref": "r"}]}}
+    few, = judge("x", parse("x", spec), {"rate": 1.0, "n": 16}, {})
+    assert few.verdict == "not judged" and few.passed and few.checks[0]["n"] == 16
+    many, = judge("x", parse("x", spec), {"rate": 0.926, "n": 500}, {})
+    assert many.verdict == "pass" and many.checks[0]["ci"][0] == pytest.approx(0.899, abs=2e-3)
+    assert "n = 500, 95% CI [0.900, 0.946]" in many.measured

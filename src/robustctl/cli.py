@@ -45,7 +45,7 @@ def _report(path, summary) -> None:
     print(f"{summary['scenario']}: {status} ({summary['elapsed_s']:.1f} s) -> {path}")
     for c in summary["claims"]:
         v = c.get("verdict", "pass" if c["passed"] else "fail")
-        tag = {"pass": "ok", "fail": "FAIL", "not reproduced": "not reproduced"}[v]
+        tag = {"pass": "ok", "fail": "FAIL", "not reproduced": "not reproduced", "not judged": "not judged"}[v]
         kind = " (design check)" if c.get("kind") == "design check" else ""
         crit = f" [criterion: {c['criterion']}]" if c.get("checks") else ""
         print(f"  [{tag}]{kind} {c['name']}: {c['measured']}{crit}")

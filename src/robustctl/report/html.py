@@ -63,7 +63,7 @@ def _figure(folder: Path, name: str, scenario: str) -> str:
             f"<figcaption>{escape(caption(scenario, stem))}</figcaption></figure>")
 
 
-VERDICT_CLASS = {"pass": "pass", "fail": "fail", "not reproduced": "notrep"}
+VERDICT_CLASS = {"pass": "pass", "fail": "fail", "not reproduced": "notrep", "not judged": "notrep"}
 
 
 def kind_of(c: dict) -> str:
@@ -99,6 +99,8 @@ def _check_rows(c: dict) -> str:
         m = escape(_num(k["measured"], k["units"]))
         if k.get("n"):
             m += f" (n = {k['n']}, 95% Wilson CI [{k['ci'][0]:.3f}, {k['ci'][1]:.3f}])"
+        if k.get("judged") is False:
+            m += f" <i>not judged: {escape(k['why_not_judged'])}</i>"
         meas.append(m + ("" if k["holds"] else " &#10007;"))
         rel = k.get("relative_margin")
         marg.append("" if k.get("margin") is None else escape(_num(k["margin"], k["units"]))
@@ -114,7 +116,7 @@ def _claims(claims: list[dict]) -> str:
     for c in claims:
         v = c.get("verdict", "pass" if c["passed"] else "fail")
         reason = f"<br><i>{escape(c['reason'])}</i>" if c.get("reason") else ""
-        label = {"pass": "pass", "fail": "FAIL", "not reproduced": "not reproduced"}[v]
+        label = {"pass": "pass", "fail": "FAIL", "not reproduced": "not reproduced", "not judged": "not judged"}[v]
         rows.append(f"<tr><td><b>{escape(c['name'])}</b><br>{escape(c['claim'])}</td>"
                     f"<td>{escape(kind_of(c))}{reason}</td>{_check_rows(c)}"
                     f"<td class=\"{VERDICT_CLASS[v]}\" data-verdict=\"{escape(v)}\">{label}</td></tr>")
@@ -227,6 +229,7 @@ def build_report(results: str | Path, *, order: list[str] | None = None, subtitl
     every = [c for s in summaries for c in s["claims"]]
     verdicts = [c.get("verdict", "pass" if c["passed"] else "fail") for c in every]
     n_hold, n_fail, n_notrep = verdicts.count("pass"), verdicts.count("fail"), verdicts.count("not reproduced")
+    n_notjudged = verdicts.count("not judged")
     n_design = sum(kind_of(c) == "design check" and v == "pass" for c, v in zip(every, verdicts))
     nav, body = [], []
     for ch, title in CHAPTERS.items():
@@ -240,7 +243,8 @@ def build_report(results: str | Path, *, order: list[str] | None = None, subtitl
             f'{"" if s["passed"] else " (FAIL)"}' for s in here) + "</li>")
     when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     verdict = (f"{n_hold} of {n_claims} claims hold ({n_hold - n_design} closed-loop results, {n_design} design "
-               f"checks); {n_notrep} not reproduced; " + ("none fails" if not n_fail else f"{n_fail} FAIL"))
+               f"checks); {n_notrep} not reproduced; " + (f"{n_notjudged} not judged (too few samples); " if n_notjudged else "")
+               + ("none fails" if not n_fail else f"{n_fail} FAIL"))
     html = (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
             f"<title>robustctl reproduction report</title><style>{CSS}</style></head><body><main>"

@@ -28,7 +28,9 @@ a scenario with a ``[claims]`` table cannot add claims of its own (:func:`robust
 Scenario.execute`). Verdicts: ``pass`` / ``fail`` (closed-loop results and design checks, counted
 apart) and ``not reproduced`` (a claim of the dissertation that this stand-in or sampled loop does
 not reproduce: judged against the dissertation's criterion, reported with the reason, and not
-counted as a failure of the run unless it unexpectedly passes, which is reported as ``pass``).
+counted as a failure of the run unless it unexpectedly passes, which is reported as ``pass``) and
+``not judged`` (a statistical claim run on fewer samples than its ``min_n``, e.g. the test suite's
+quick settings: its value and interval are shown, no verdict is drawn).
 """
 from __future__ import annotations
 
@@ -42,7 +44,7 @@ KINDS = ("closed-loop", "design check", "not reproduced")
 SOURCES = ("dissertation", "theory", "ours")
 OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge, "==": operator.eq}
 _CRITERION_KEYS = {"metric", "op", "threshold", "factor", "offset", "units", "source", "ref",
-                   "set_after_measuring", "n"}
+                   "set_after_measuring", "n", "min_n"}
 _CLAIM_KEYS = {"statement", "kind", "reason", "criteria"}
 
 
@@ -62,6 +64,7 @@ class Criterion:
     offset: object = 0.0
     set_after_measuring: dict | None = None
     n: str | None = None              # sample size of a proportion ("metric:NAME")
+    min_n: int = 0                    # below this sample size the claim is "not judged"
 
     def describe(self, value=None) -> str:
         """``metric op threshold units``; ``value``: the resolved threshold, shown when it is not a literal."""
@@ -130,7 +133,7 @@ def parse(scenario: str, table: dict) -> tuple[ClaimSpec, ...]:
             parsed.append(Criterion(metric=k["metric"], op=k["op"], threshold=k["threshold"],
                                     units=k.get("units", ""), source=k["source"], ref=k["ref"],
                                     factor=float(k.get("factor", 1.0)), offset=k.get("offset", 0.0),
-                                    set_after_measuring=sam, n=k.get("n")))
+                                    set_after_measuring=sam, n=k.get("n"), min_n=int(k.get("min_n", 0))))
         out.append(ClaimSpec(name, c["statement"], kind, c.get("reason", ""), tuple(parsed)))
     return tuple(out)
 
@@ -173,7 +176,7 @@ class Verdict:
     kind: str
     reason: str
     checks: list = field(default_factory=list)    # one dict per criterion
-    verdict: str = "pass"                          # "pass" | "fail" | "not reproduced"
+    verdict: str = "pass"                          # "pass" | "fail" | "not reproduced" | "not judged"
 
     @property
     def passed(self) -> bool:
@@ -209,7 +212,7 @@ def judge(scenario: str, specs, metrics: dict, params: dict) -> list[Verdict]:
     """Apply every criterion of ``specs`` to ``metrics`` (thresholds may refer to ``params``)."""
     out = []
     for spec in specs:
-        checks, ok = [], True
+        checks, ok, judged = [], True, True
         for c in spec.criteria:
             m = lookup(metrics, c.metric, "metric", scenario)
             th = _value(c.threshold, metrics, params, scenario)
@@ -233,8 +236,13 @@ def judge(scenario: str, specs, metrics: dict, params: dict) -> list[Verdict]:
                 n = int(_value(c.n, metrics, params, scenario))
                 d["n"] = n
                 d["ci"] = list(wilson(round(float(m) * n), n))
+                if n < c.min_n:
+                    d["judged"] = False
+                    d["why_not_judged"] = f"n = {n} samples is below the {c.min_n} this claim needs"
+                    judged = False
             checks.append(d)
             ok = ok and holds
-        verdict = "pass" if ok else ("not reproduced" if spec.kind == "not reproduced" else "fail")
+        verdict = ("not judged" if not judged else "pass" if ok
+                   else "not reproduced" if spec.kind == "not reproduced" else "fail")
         out.append(Verdict(spec.name, spec.statement, spec.kind, spec.reason, checks, verdict))
     return out

@@ -11,7 +11,7 @@ import pandas as pd
 
 from ...analysis.sja import check_assumption3, omega, omega_tilde
 from ...plants import aircraft_standin as ac
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import plt
 from .common import LABEL, law, run as simulate_case
 
@@ -52,11 +52,6 @@ def run(p: dict, seed: int) -> ScenarioOutput:
             rr[0], rr[1] = a, b
             E[i, j] = a3_eps(t1, t1 * rr)
     m["map_assumption3_holds_fraction"] = float(np.isfinite(E).mean())
-    claims = [Claim("Remark 12: far-off best guesses still track", f"with theta_hat / theta* in [{p['rho_min']:g}, "
-                    f"{p['rho_max']:g}] per array the loop tracks (|e| <= {p['tol']} over the last {p['window']:g} s "
-                    f"before the switch)", f"{100 * m['success_rate']:.1f} % of {n} samples; Assumption 3 holds for "
-                    f"{100 * m['assumption3_holds_fraction']:.1f} %, and then success is "
-                    f"{100 * m['success_when_assumption3_holds']:.1f} %", m["success_rate"] >= p["min_success"])]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     axes[0].scatter(r1.mean(1), r2.mean(1), c=ok, cmap="RdYlGn", vmin=0, vmax=1, s=10)
     axes[0].set_xlabel("mean theta1_hat / theta1*")
@@ -71,7 +66,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     fig.tight_layout()
     table = pd.DataFrame(np.hstack([r1, r2]), columns=[f"rho1_{i + 1}" for i in range(6)] + [f"rho2_{i + 1}" for i in range(6)])
     table["tracked"], table["max_abs_e_late"], table["assumption3_eps"] = ok, emax, eps
-    return ScenarioOutput(metrics=m, claims=claims, figures={"remark12": fig}, tables={"samples": table},
+    return ScenarioOutput(metrics=m, claims=[], figures={"remark12": fig}, tables={"samples": table},
                           notes=[f"Plant: {LABEL}."])
 
 
