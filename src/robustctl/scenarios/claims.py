@@ -141,6 +141,9 @@ def parse(scenario: str, table: dict) -> tuple[ClaimSpec, ...]:
 def lookup(tree: dict, path: str, what: str, scenario: str):
     node = tree
     for part in path.split("."):
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):     # "tol.3": an entry of a list
+            node = node[int(part)]
+            continue
         if not isinstance(node, dict) or part not in node:
             raise KeyError(f"scenario {scenario!r}: the [claims] table names {what} {path!r}, which the "
                            f"scenario does not compute (has: {sorted(tree) if isinstance(tree, dict) else tree})")

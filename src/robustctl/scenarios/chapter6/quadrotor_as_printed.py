@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import CH, condition_report, run_patterns, settle_per_sample
 
@@ -22,18 +22,15 @@ def run(p: dict, seed: int) -> ScenarioOutput:
          "condition_fraction": chk.fraction.tolist(), "condition_min_margin": chk.min_margin.tolist(),
          "sampling_ratio": ratio.tolist(), "max_abs_e_last_5s": np.max(np.abs(e[late, :4]), 0).tolist(),
          "status": one.messages()[0]}
-    claims = [
-        Claim("as printed it does not converge", "NOTES.md finding: with sigma = e + 0.01 edot, M0 = diag(100, 1, 1, 30), "
-              "lambda = 0.1 the example fails", f"{m['settled_patterns']} of 16 sign patterns settle; pattern "
-              f"{pats[i].astype(int).tolist()}: {m['status']}, max |e| over the last 5 s "
-              f"{np.round(m['max_abs_e_last_5s'], 3).tolist()}", m["settled_patterns"] == 0),
-        Claim("the condition check explains why", "(6.23) abs(G b M0) > abs(G f) + lambda fails for roll and pitch",
-              f"{chk.summary(list(CH))}; failing channels: {fail_ch}", {"phi", "theta"} <= set(fail_ch)),
-    ]
-    fig = stacked(one.t, [(f"e {c}", [(e[:, j], "")]) for j, c in enumerate(CH)] +
-                  [("(6.23) margin", [(chk.margin[:, j], c) for j, c in enumerate(CH)])],
+    m.update({"max_abs_e_psi_last_5s": float(m["max_abs_e_last_5s"][3]),
+              "condition_fraction_phi": float(chk.fraction[1]), "condition_fraction_theta": float(chk.fraction[2]),
+              "condition_fraction_psi": float(chk.fraction[3])})
+    unit = {"z1": "m"}
+    fig = stacked(one.t, [(f"|e {c}| [{unit.get(c, 'rad')}] (log)", [(np.abs(e[:, j]) + 1e-12, "")])
+                          for j, c in enumerate(CH)] +
+                  [("(6.23) margin [sigma units/s]", [(chk.margin[:, j], c) for j, c in enumerate(CH)])],
                   title="Fig. 6.2 as printed: errors and the margin of (6.23) (negative: fails)")
-    return ScenarioOutput(metrics=m, claims=claims, figures={"fig6_2_as_printed": fig},
+    return ScenarioOutput(metrics=m, claims=[], figures={"fig6_2_as_printed": fig},
                           tables={"trajectory": one.to_dataframe().iloc[::10]})
 
 

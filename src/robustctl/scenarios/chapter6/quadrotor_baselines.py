@@ -11,7 +11,7 @@ from ...controllers.monitoring_switch import MonitoringSwitch
 from ...controllers.nussbaum import Nussbaum
 from ...engine import simulate
 from ...plants.quadrotor import QuadrotorSignFlip
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import CH, disturbance, law, reference, settle_per_sample
 
@@ -38,31 +38,32 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         st = settle_per_sample(res, p["tol"])
         st_b = settle_per_sample(res, p["tol"], t_to=p["t_flip"])
         rec = settle_per_sample(res, p["tol"], t_from=p["t_flip"]) - p["t_flip"]
+        pre = (res.t >= p["t_flip"] - 5.0) & (res.t < p["t_flip"])
         for k, s in enumerate(pats):
             e = res.error()[k, :, :4]
+            scale = np.maximum(np.abs(e[0]), np.asarray(p["tol"]))     # initial error, at least tol
             rows.append({"law": name, "pattern": " ".join(f"{int(v):+d}" for v in s), "status": res.messages()[k],
                          "settle_before_flip": float(st_b[k]), "recover_after_flip": float(rec[k]),
                          "peak_abs_e_z": float(np.nanmax(np.abs(e[:, 0]))),
-                         "peak_abs_u1": float(res.u_peak[k, 0]), "settled_at_end": bool(np.isfinite(st[k]))})
+                         "peak_abs_u1": float(res.u_peak[k, 0]), "settled_at_end": bool(np.isfinite(st[k])),
+                         # alive: over the 5 s before the flip, the worst error relative to the start (< 1: it acts)
+                         "error_ratio_before_flip": float(np.nanmax(np.abs(e[pre]) / scale))})
     table = pd.DataFrame(rows)
     sr, ot = table[table.law == "SR-SMC"], table[table.law != "SR-SMC"]
-    sr_ok = bool(np.all(sr.settle_before_flip <= p["t_claim"]) and np.all(sr.recover_after_flip <= p["t_claim"]))
-    claims = [
-        Claim("SR-SMC converges and recovers", "every pattern converges and recovers after the mid-flight flip",
-              "; ".join(f"{r.pattern}: {r.settle_before_flip:.1f} s, recovers {r.recover_after_flip:.1f} s"
-                        for r in sr.itertuples()), sr_ok),
-        Claim("the baselines fail or peak", "Nussbaum and monitoring switching pay with transients, effort or loss",
-              "; ".join(f"{r.law} {r.pattern}: {r.status}, settled {r.settle_before_flip:.1f} s, recovered "
-                        f"{r.recover_after_flip:.1f} s, peak |e_z| {r.peak_abs_e_z:.3g}, peak |u1| {r.peak_abs_u1:.3g}"
-                        for r in ot.itertuples()),
-              bool(np.all(~np.isfinite(ot.recover_after_flip.to_numpy()) | ~np.isfinite(ot.settle_before_flip.to_numpy())
-                          | (ot.peak_abs_u1.to_numpy() > sr.peak_abs_u1.max())))),
-    ]
+    fail_or_peak = (~np.isfinite(ot.recover_after_flip.to_numpy()) | ~np.isfinite(ot.settle_before_flip.to_numpy())
+                    | (ot.peak_abs_u1.to_numpy() > sr.peak_abs_u1.max()))
+    metrics = {"comparison": table.to_dict(orient="records"),
+               "srsmc_settle_worst": float(sr.settle_before_flip.max(skipna=False)),
+               "srsmc_recover_worst": float(sr.recover_after_flip.max(skipna=False)),
+               "baseline_error_ratio_before_flip_max": float(ot.error_ratio_before_flip.max(skipna=False)),
+               "baselines_fail_or_peak": bool(np.all(fail_or_peak))}
     t = runs["SR-SMC"].t
-    fig = stacked(t, [(f"e {c}", [((r.t, r.error()[0, :, j]), n) for n, r in runs.items()]) for j, c in enumerate(CH)],
+    unit = {"z1": "m"}
+    fig = stacked(t, [(f"e {c} [{unit.get(c, 'rad')}]", [((r.t, r.error()[0, :, j]), n) for n, r in runs.items()])
+                      for j, c in enumerate(CH)],
                   title=f"Unknown, flipping directions (pattern {pats[0].astype(int).tolist()}, flip at "
                         f"{p['t_flip']:g} s): SR-SMC vs baselines")
-    return ScenarioOutput(metrics={"comparison": table.to_dict(orient="records")}, claims=claims,
+    return ScenarioOutput(metrics=metrics, claims=[],
                           figures={"quadrotor_baselines": fig}, tables={"comparison": table})
 
 
