@@ -74,3 +74,33 @@ def test_the_mutant_list_applies_cleanly():
     assert r.returncode == 0, r.stdout + r.stderr
     n = int(r.stdout.split()[0])
     assert n >= 30
+
+
+def test_adaptive_estimate_stays_in_its_projection_set():
+    """(2.59): theta_hat is projected onto [theta_min, theta_max]: bounds set inside the range the free
+    estimate sweeps must bind and hold."""
+    from robustctl.controllers.adaptive import AdaptiveInputGain
+    from robustctl.plants.scalar_gain import ScalarInputGain
+    plant, kw = ScalarInputGain(f1=1.0, f2=0.5, b=3.0), dict(t_final=5.0, Ts=1e-3)
+    free = rc.simulate(plant, AdaptiveInputGain(theta0=1.0, theta_min=1e-3, theta_max=1e3, gamma=20.0), [1.0], **kw)
+    lo_free, hi_free = free.z[0, :, 0].min(), free.z[0, :, 0].max()
+    assert hi_free - lo_free > 0.05
+    lo, hi = (lo_free + 1.0) / 2, (hi_free + 1.0) / 2 if hi_free > 1.0 else 1.0 + 1e-9
+    res = rc.simulate(plant, AdaptiveInputGain(theta0=1.0, theta_min=min(lo, 1.0), theta_max=max(hi, 1.0),
+                                               gamma=20.0), [1.0], **kw)
+    th = res.z[0, :, 0]
+    assert th.min() >= min(lo, 1.0) - 1e-12 and th.max() <= max(hi, 1.0) + 1e-12
+    assert th.min() == pytest.approx(min(lo, 1.0)) or th.max() == pytest.approx(max(hi, 1.0))   # it binds
+
+
+def test_quadrotor_pid_integral_advances_by_the_period():
+    """The PID baseline's integral state: z_{k+1} = z_k + Ts e_k, per channel."""
+    from robustctl.controllers.pid_quadrotor import PidQuadrotor
+    from robustctl.plants.quadrotor import Quadrotor
+    from robustctl.references.ramp_sine import quadrotor_trajectory
+    Ts = 1e-3
+    res = rc.simulate(Quadrotor(), PidQuadrotor(), [0, 0.1, 0.1, 0.1, 0, 0, 0, 0], t_final=0.05, Ts=Ts,
+                      reference=quadrotor_trajectory())
+    z = res.z[0][:, :4]
+    e = res.x[0][:, :4] - res.r[0][:, :4]
+    np.testing.assert_allclose(np.diff(z, axis=0), Ts * e[1:], rtol=1e-9, atol=1e-15)
