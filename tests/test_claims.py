@@ -99,3 +99,20 @@ def test_a_proportion_states_n_and_interval_and_is_not_judged_on_too_few_samples
     many, = judge("x", parse("x", spec), {"rate": 0.926, "n": 500}, {})
     assert many.verdict == "pass" and many.checks[0]["ci"][0] == pytest.approx(0.899, abs=2e-3)
     assert "n = 500, 95% CI [0.900, 0.946]" in many.measured
+
+
+def test_report_helpers_caption_counts_and_rerun():
+    from robustctl.report.html import caption, counts, rerun_command
+    assert caption("cartpole-sequential-smc", "fig3_4_states").endswith("Dissertation Fig. 3.4")
+    assert caption("rise", "rise").endswith("no figure in the dissertation")
+    s = {"scenario": "rise", "seed": 3, "overrides": {"t_final": 5.0, "known_sign": {"b": 2.0}}, "claims": [
+        {"passed": True, "verdict": "pass", "kind": "design check", "checks": [{"source": "dissertation"}]},
+        {"passed": True, "verdict": "not reproduced", "kind": "not reproduced", "checks": [{"source": "ours"}]},
+        {"passed": False, "verdict": "fail", "kind": "closed-loop",
+         "checks": [{"source": "theory"}, {"source": "ours"}]},
+        {"passed": True}]}                                             # a claim judged in code
+    c = counts([s])
+    assert c["kind"] == {"design check": 1, "not reproduced": 1, "closed-loop": 2}
+    assert c["verdict"]["closed-loop: fail"] == 1 and c["verdict"]["not reproduced: not reproduced"] == 1
+    assert c["source"] == {"dissertation": 1, "ours": 2, "theory": 1, "in code": 1}
+    assert rerun_command(s) == "robustctl run rise --seed 3 --set t_final=5.0 --set known_sign.b=2.0"
