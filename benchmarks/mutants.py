@@ -106,7 +106,8 @@ MUTANTS = (
            "znew[4 * j] = z[4 * j]", claims("quadrotor-srsmc-baselines") + ("tests/test_chapter6.py",),
            "the monitoring-function baseline never flips its direction"),
     Mutant("nussbaum-cos", "controllers/nussbaum.py", "k * k * math.cos(k)", "k * k * math.sin(k)",
-           claims("quadrotor-srsmc-baselines") + ("tests/test_chapter6.py",), "Nussbaum function k^2 sin k"),
+           claims("quadrotor-srsmc-baselines", "srsmc-scalar") + ("tests/test_chapter6.py", "tests/test_invariants.py"),
+           "Nussbaum function k^2 sin k"),
     # ---- engine ----
     Mutant("rk4-weights", "engine/tableaus.py", "(1 / 6, 1 / 3, 1 / 3, 1 / 6)", "(1 / 6, 1 / 6, 1 / 3, 1 / 3)",
            ENGINE, "RK4 weights"),

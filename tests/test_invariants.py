@@ -104,3 +104,17 @@ def test_quadrotor_pid_integral_advances_by_the_period():
     z = res.z[0][:, :4]
     e = res.x[0][:, :4] - res.r[0][:, :4]
     np.testing.assert_allclose(np.diff(z, axis=0), Ts * e[1:], rtol=1e-9, atol=1e-15)
+
+
+def test_nussbaum_law_is_k_squared_cos_k():
+    """u = k^2 cos(k) rho sigma with k advanced by Ts gamma sigma^2 (the Nussbaum gain of the baselines):
+    checked tick by tick against the recorded gain on a scalar plant (sigma = x, no reference)."""
+    from robustctl.controllers.nussbaum import Nussbaum
+    from robustctl.plants.scalar_gain import ScalarInputGain
+    Ts = 1e-3
+    res = rc.simulate(ScalarInputGain(f1=0.5, f2=0.0, b=1.0), Nussbaum(rho=(2.0,), gamma=(3.0,), k0=(1.5,)), [1.0],
+                      t_final=0.5, Ts=Ts)
+    x, u, k = res.x[0, :, 0], res.u[0, :, 0], res.z[0, :, 0]
+    k_before = np.concatenate([[1.5], k[:-1]])             # the gain the tick used
+    np.testing.assert_allclose(u, k_before ** 2 * np.cos(k_before) * 2.0 * x, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(np.diff(k), Ts * 3.0 * x[1:] ** 2, rtol=1e-9, atol=1e-15)
