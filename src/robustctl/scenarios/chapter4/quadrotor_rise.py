@@ -12,7 +12,7 @@ from ...disturbances import GaussianNoise
 from ...engine import simulate
 from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 CH = ("z1", "phi", "theta", "psi")
@@ -39,27 +39,19 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     chat_clean = float(chattering(clean.t, clean.u[0, :, 0], cutoff_hz=CHATTER_HZ, t_start=5.0))
     out["noise"]["chattering_u1"], out["no_noise"]["chattering_u1"] = chat_noise, chat_clean
     tol = np.array(p["tol"])
-    ok_noise = np.all(np.array(out["noise"]["max_abs_e_after_10s"]) <= tol)
-    ok_clean = np.all(np.array(out["no_noise"]["max_abs_e_after_10s"]) <= tol)
-    claims = [
-        Claim("tracking by ~10 s", f"errors of z1, phi, theta, psi converge in about 10 s (tolerance {p['tol']})",
-              f"max |e| after 10 s: noise {np.round(out['noise']['max_abs_e_after_10s'], 4).tolist()}, "
-              f"no noise {np.round(out['no_noise']['max_abs_e_after_10s'], 5).tolist()}", bool(ok_noise and ok_clean)),
-        Claim("thrust below 152 N", "largest control command stays below 152 N",
-              f"peak u1 {out['noise']['peak_u'][0]:.2f} N (noise), {out['no_noise']['peak_u'][0]:.2f} N (no noise)",
-              max(out["noise"]["peak_u"][0], out["no_noise"]["peak_u"][0]) < p["thrust_limit"]),
-        Claim("chattering comes from the noise", "u chatters only because of the injected noise",
-              f"u1 content above {CHATTER_HZ:g} Hz (RMS): noise {chat_noise:.3g} N, no noise {chat_clean:.3g} N "
-              "(the remainder is the dither of the sampled sgn term, ~beta Ts)", chat_clean < 0.3 * chat_noise),
-    ]
-    gain_claims, out["gain_condition"] = gain_condition(p, plant, ref, noisy)
-    claims += gain_claims
+    out["e_over_tol_after_10s_noise"] = float(np.max(np.array(out["noise"]["max_abs_e_after_10s"]) / tol))
+    out["e_over_tol_after_10s_no_noise"] = float(np.max(np.array(out["no_noise"]["max_abs_e_after_10s"]) / tol))
+    out["peak_u1"] = float(max(out["noise"]["peak_u"][0], out["no_noise"]["peak_u"][0]))
+    out["chattering_ratio_no_noise_to_noise"] = chat_clean / chat_noise
+    out["gain_condition"] = gain_condition(p, plant, ref, noisy)
     e = noisy.error()[0]
-    fig1 = stacked(noisy.t, [(f"e {c}", [(e[:, j], "")]) for j, c in enumerate(CH)],
+    unit = {"z1": "m"}
+    fig1 = stacked(noisy.t, [(f"|e {c}| [{unit.get(c, 'rad')}] (log)", [(np.abs(e[:, j]) + 1e-12, "")])
+                             for j, c in enumerate(CH)],
                    title="Fig. 4.1: tracking errors (RISE, Dg = diag(%s), noise)" % ", ".join(map(str, p["b"])))
-    fig2 = stacked(noisy.t, [(f"u{j + 1}", [(noisy.u[0, :, j], "")]) for j in range(4)],
+    fig2 = stacked(noisy.t, [(f"u{j + 1} [{'N' if j == 0 else 'N m'}]", [(noisy.u[0, :, j], "")]) for j in range(4)],
                    title="Fig. 4.2: control commands [N]")
-    return ScenarioOutput(metrics=out, claims=claims, figures={"fig4_1_errors": fig1, "fig4_2_controls": fig2},
+    return ScenarioOutput(metrics=out, claims=[], figures={"fig4_1_errors": fig1, "fig4_2_controls": fig2},
                           tables={"trajectory": noisy.to_dataframe()}, results={"noise": noisy, "no_noise": clean})
 
 
@@ -82,16 +74,9 @@ def gain_condition(p: dict, plant: Quadrotor, ref, res):
                            "required_beta": g_det.required.tolist(), "margin": g_det.margin.tolist()},
          "with_noise": {"zeta_Nd": g_noise.zeta_Nd.tolist(), "required_beta": g_noise.required.tolist(),
                         "margin": g_noise.margin.tolist()}}
-    claims = [
-        Claim("gain condition (4.19), smooth part", "beta > (zeta_Nd + zeta_Nddot / a2) / (1 - eps) with bounds "
-              "estimated along the run (no noise)", f"{a4.summary()}; eps = {eps:.3g}: {g_det.summary()}",
-              bool(np.all(g_det.satisfied))),
-        Claim("(4.19) is sufficient, not necessary", "with the sampled Gaussian noise, d has jumps: N_d = d' is "
-              "of order std / Ts and no constant beta of this size meets (4.19), yet tracking holds",
-              f"with noise: required beta {np.round(g_noise.required, 0).tolist()} vs beta {p['beta']}",
-              bool(not np.any(g_noise.satisfied))),
-    ]
-    return claims, m
+    m["smooth_channels_satisfied"] = int(np.sum(g_det.satisfied))
+    m["noise_channels_satisfied"] = int(np.sum(g_noise.satisfied))
+    return m
 
 
 SCENARIO = Scenario("quadrotor-rise", 4, "RISE attitude and altitude tracking of a quadrotor (4.1)-(4.39)",
