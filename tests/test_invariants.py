@@ -118,3 +118,14 @@ def test_nussbaum_law_is_k_squared_cos_k():
     k_before = np.concatenate([[1.5], k[:-1]])             # the gain the tick used
     np.testing.assert_allclose(u, k_before ** 2 * np.cos(k_before) * 2.0 * x, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(np.diff(k), Ts * 3.0 * x[1:] ** 2, rtol=1e-9, atol=1e-15)
+
+
+def test_plot_envelope_keeps_extremes_and_order():
+    from robustctl.scenarios.plotting import envelope
+    t = np.arange(100001) * 1e-4
+    y = np.sign(np.sin(2 * np.pi * 50 * t)) + 0.01 * t           # switching +-1 at 50 Hz plus a drift
+    tt, yy = envelope(t, y, n=1000)
+    assert tt.size <= 2 * 1000 + 100 and np.all(np.diff(tt) >= 0)
+    assert yy.max() == y.max() and yy.min() == y.min()
+    short = np.arange(10.0)
+    assert envelope(short, short)[1] is short

@@ -7,6 +7,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+#: a line with more points than this is drawn as its min/max envelope over as many buckets
+MAX_POINTS = 4000
+
+
+def envelope(t, y, n: int = MAX_POINTS):
+    """``(t, y)`` reduced to the min and the max of ``y`` over ``n`` equal buckets of samples (in
+    time order): what a figure of ~1000 pixels can show, switching envelopes included. Shorter
+    lines are returned unchanged."""
+    import numpy as np
+    t, y = np.asarray(t), np.asarray(y)
+    if y.ndim != 1 or y.size <= 2 * n or t.shape != y.shape:
+        return t, y
+    k = y.size // n
+    m = n * k
+    tb, yb = t[:m].reshape(n, k), y[:m].reshape(n, k)
+    with np.errstate(all="ignore"):
+        finite = np.isfinite(yb)
+        lo = np.where(finite, yb, np.inf).argmin(1)
+        hi = np.where(finite, yb, -np.inf).argmax(1)
+    first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+    rows = np.arange(n)
+    ti = np.stack([tb[rows, first], tb[rows, second]], 1).ravel()
+    yi = np.stack([yb[rows, first], yb[rows, second]], 1).ravel()
+    return np.concatenate([ti, t[m:]]), np.concatenate([yi, y[m:]])
+
+
 def stacked(t, series, *, title: str, xlabel: str = "time [s]", sharex=True, figsize=None):
     """One axis per entry of ``series``: [(ylabel, [(y, label, style), ...]), ...]. A ylabel that
     contains "(log)" gets a logarithmic axis (plot magnitudes there)."""
@@ -14,8 +40,8 @@ def stacked(t, series, *, title: str, xlabel: str = "time [s]", sharex=True, fig
     fig, axes = plt.subplots(n, 1, sharex=sharex, figsize=figsize or (7, 1.9 * n + 0.8), squeeze=False)
     for ax, (ylabel, lines) in zip(axes[:, 0], series):
         for y, label, *style in lines:
-            ax.plot(t if not isinstance(y, tuple) else y[0], y if not isinstance(y, tuple) else y[1],
-                    *(style or []), label=label, lw=1.0)
+            tt, yy = envelope(t if not isinstance(y, tuple) else y[0], y if not isinstance(y, tuple) else y[1])
+            ax.plot(tt, yy, *(style or []), label=label, lw=1.0)
         ax.set_ylabel(ylabel)
         if "(log)" in ylabel:                # a residual: on a linear axis it is invisible
             ax.set_yscale("log")
