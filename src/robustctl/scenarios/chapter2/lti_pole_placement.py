@@ -8,7 +8,7 @@ from ...analysis import lti
 from ...controllers.state_feedback import StateFeedback
 from ...engine import simulate
 from ...plants.linear import LinearPlant
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -47,19 +47,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                           ("x2", [(res.x[0, :, 1], "engine"), (xc[:, 1], "expm((A-BK)t) x0", "--")]),
                           ("u", [(res.u[0, :, 0], "")])],
                   title=f"2.1 LTI pole placement: eig(A-BK) = {np.round(eig, 3).tolist()}")
-    claims = [
-        Claim("controllable", "rank [B AB ... A^(n-1)B] = n", f"rank {rank} of n = {A.shape[0]}", rank == A.shape[0]),
-        Claim("poles placed", f"eig(A - BK) = {p['poles']}", f"{np.round(eig, 9).tolist()}",
-              bool(np.allclose(np.sort(eig), np.sort(p["poles"]), atol=1e-8))),
-        Claim("exponential decay", f"||x|| decays like exp({slow:g} t) (2.6)", f"fitted rate {rate:.4f} 1/s",
-              abs(rate - slow) < 0.05 * abs(slow)),
-        Claim("matches exact sampled-data solution", "engine = c2d(ZOH) closed loop (python-control)",
-              f"max error {err_discrete:.2e}", err_discrete < 1e-9),
-    ]
+    placement_error = float(np.max(np.abs(np.sort(eig) - np.sort(np.real(poles)))))
     return ScenarioOutput(metrics={"controllability_rank": rank, "K": K.ravel().tolist(), "eig_closed_loop": eig.tolist(),
                                    "decay_rate_fitted": rate, "max_err_vs_c2d": err_discrete,
-                                   "max_err_vs_continuous": err_cont},
-                          claims=claims, figures={"states": fig}, tables={"trajectory": res.to_dataframe()},
+                                   "max_err_vs_continuous": err_cont, "n_states": int(A.shape[0]),
+                                   "pole_placement_error": placement_error, "slowest_pole": slow,
+                                   "decay_rate_relative_error": abs(rate - slow) / abs(slow)},
+                          claims=[], figures={"states": fig}, tables={"trajectory": res.to_dataframe()},
                           results={"main": res})
 
 
