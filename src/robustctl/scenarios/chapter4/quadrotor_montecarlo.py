@@ -13,7 +13,7 @@ from ...disturbances import GaussianNoise
 from ...engine import simulate
 from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
-from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
+from ..base import Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
 from ..schema import B_GAIN, OneOf
 from .laws import LABELS, LAWS, build
@@ -72,23 +72,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     cont = continuity(p, kw["reference"], seed)
     m["continuity"] = cont
     r = m["rise"]
-    claims = [
-        Claim("robust to 50 % input-gain uncertainty", "the loop converges even when b_i are off by up to 50 %",
-              f"RISE success {100 * r['success_rate_b_ge_0.5']:.2f} % of {int(half.sum())} samples with all b_i >= 0.5 "
-              f"(settling to tol {p['tol']} within {deadline(p):g} s)", r["success_rate_b_ge_0.5"] >= 0.99),
-        Claim("where it fails", "failures concentrate where some b_i is small (weak actuation)",
-              "RISE success by min b bin [0,.1),..,[.9,1]: " + ", ".join(f"{x:.2f}" for x in r["success_by_min_b"]),
-              bool(np.nanmin(r["success_by_min_b"][5:]) >= np.nanmax(r["success_by_min_b"][:1]))),
-        Claim("continuous control (RISE) vs switching (sign SMC)",
-              "RISE's sample-to-sample change shrinks with Ts, sign SMC's does not",
-              "max |du1| ratio Ts -> Ts/2: " + ", ".join(f"{k} {v['du_ratio']:.2f}" for k, v in cont.items()),
-              cont["rise"]["du_ratio"] > 1.6 and cont["smc-sign"]["du_ratio"] < 1.3),
-        Claim("less chattering than sign SMC", "RISE rejects the disturbance with a continuous control",
-              f"u1 RMS above {CHATTER_HZ:g} Hz (no noise): " + ", ".join(f"{k} {v['chattering_u1']:.3g} N"
-                                                                   for k, v in cont.items()),
-              cont["rise"]["chattering_u1"] < 0.01 * cont["smc-sign"]["chattering_u1"]),
-    ]
-    return ScenarioOutput(metrics=m, claims=claims, figures=figures(p, b, study, m),
+    sb = np.asarray(r["success_by_min_b"], float)
+    m.update({"n_b_ge_half": int(half.sum()), "rise_success_rate_b_ge_half": r["success_rate_b_ge_0.5"],
+              "rise_success_worst_bin_min_b_ge_half": float(np.nanmin(sb[5:])),
+              "rise_success_bin_min_b_below_0_1": float(np.nanmax(sb[:1])),
+              "du_ratio_rise": cont["rise"]["du_ratio"], "du_ratio_smc_sign": cont["smc-sign"]["du_ratio"],
+              "chattering_ratio_rise_to_smc_sign": cont["rise"]["chattering_u1"] / cont["smc-sign"]["chattering_u1"]})
+    return ScenarioOutput(metrics=m, claims=[], figures=figures(p, b, study, m),
                           tables={"samples": pd.concat(rows, ignore_index=True),
                                   "summary": pd.DataFrame({k: v for k, v in m.items() if k in study}).T.drop(
                                       columns="success_by_min_b")})
