@@ -56,8 +56,8 @@ def atomic_text(path: Path, text: str) -> None:
 COMMON_UNITS = {"t": "s", "time": "s", "sample": "", "case": ""}
 
 
-#: a time series keeps at most this many distinct times (about 5 points per pixel of a figure)
-MAX_TIMES = 4000
+#: a time series keeps at most this many distinct times (about 2 per pixel of a figure's width)
+MAX_TIMES = 2000
 
 
 def decimate(df, max_times: int = MAX_TIMES):

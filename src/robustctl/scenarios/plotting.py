@@ -39,8 +39,9 @@ def stacked(t, series, *, title: str, xlabel: str = "time [s]", sharex=True, fig
     n = len(series)
     fig, axes = plt.subplots(n, 1, sharex=sharex, figsize=figsize or (7, 1.9 * n + 0.8), squeeze=False)
     for ax, (ylabel, lines) in zip(axes[:, 0], series):
+        n_env = max(500, MAX_POINTS // max(1, len(lines)))     # a panel holds about MAX_POINTS buckets in all
         for y, label, *style in lines:
-            tt, yy = envelope(t if not isinstance(y, tuple) else y[0], y if not isinstance(y, tuple) else y[1])
+            tt, yy = envelope(t if not isinstance(y, tuple) else y[0], y if not isinstance(y, tuple) else y[1], n_env)
             ax.plot(tt, yy, *(style or []), label=label, lw=1.0)
         ax.set_ylabel(ylabel)
         if "(log)" in ylabel:                # a residual: on a linear axis it is invisible
