@@ -129,3 +129,16 @@ def test_plot_envelope_keeps_extremes_and_order():
     assert yy.max() == y.max() and yy.min() == y.min()
     short = np.arange(10.0)
     assert envelope(short, short)[1] is short
+
+
+@pytest.mark.parametrize("x0", [1.0, -1.0])
+def test_input_limits_bind_on_both_sides(x0):
+    """u = -10 x from x0 = +-1 asks -+10: the recorded (applied) command stays in [umin, umax] = [-2, 3]
+    and reaches the bound on the side the law asks for."""
+    from robustctl.actuators import Limits
+    from robustctl.controllers.state_feedback import StateFeedback
+    res = rc.simulate(LinearPlant(A=[[0.0]], B=[[1.0]]), StateFeedback(K=[[10.0]]), [x0], t_final=0.5, Ts=0.01,
+                      limits=Limits(umin=-2.0, umax=3.0))
+    u = res.u[0, :, 0]
+    assert u.min() >= -2.0 and u.max() <= 3.0
+    assert u[0] == (-2.0 if x0 > 0 else 3.0)
