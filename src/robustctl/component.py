@@ -331,9 +331,9 @@ class Component(Declared):
         from .engine.kernels import component_calls
         return component_calls(type(self))
 
-    def _call(self, fn: str, *args):
-        """Call entry ``fn`` of :mod:`robustctl.engine.calls` (float64 vectors and this component's record);
-        the compiled function is looked up once per instance."""
+    def _entry(self, fn: str, *args):
+        """The compiled entry ``fn`` of :mod:`robustctl.engine.calls` for these argument types (float64
+        vectors and this component's record), looked up once per instance."""
         ready = self.__dict__.get("_rc_ready")
         if ready is None:
             ready = {}
@@ -341,7 +341,10 @@ class Component(Declared):
         f = ready.get(fn)
         if f is None:
             f = ready[fn] = self.compiled().prepare(fn, *args)
-        return f(*args)
+        return f
+
+    def _call(self, fn: str, *args):
+        return self._entry(fn, *args)(*args)
 
 
 def unbound_slot(*args):

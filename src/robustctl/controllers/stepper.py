@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import positive
+from .._validate import fail, positive
 
 
 class Stepper:
@@ -46,10 +46,8 @@ class Stepper:
         try:
             a = np.asarray(v, dtype=float)
         except (TypeError, ValueError):
-            from .._validate import fail
             fail(name, v, "is not numeric", "pass a vector of numbers")
         if a.shape != (n,):
-            from .._validate import fail
             fail(name, v, f"has shape {a.shape} but init fixed ({n},) for {type(self.controller).__name__}",
                  f"pass {n} values every step")
         buf[:] = a
@@ -63,9 +61,7 @@ class Stepper:
         if r is None:
             r = self._r0
             if self._nr:
-                from .._validate import fail
-                fail("r", None, f"is missing but init was given a reference of {self._nr} values",
-                     "pass r every step")
+                fail("r", None, f"is missing but init was given a reference of {self._nr} values", "pass r every step")
         elif r.__class__ is not _ND or r.dtype is not _F8 or r.shape != self._rs or r.strides != _S8:
             r = self._coerce("r", r, self._nr, self._r)
         self._step(float(t), self.Ts, y, r, self._c, self._z, self.u, self._zn)

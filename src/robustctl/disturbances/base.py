@@ -26,7 +26,7 @@ class Disturbance(Component):
 
     def __call__(self, t, x=None) -> np.ndarray:
         x = np.zeros(1) if x is None else np.ascontiguousarray(x, dtype=float)
-        call = self.compiled().prepare("call_dist", 0.0, x, self.pack(), np.zeros(self.nd))
+        call = self._entry("call_dist", 0.0, x, self.pack(), np.zeros(self.nd))
         return evaluate_over_time(call, self.pack(), t, self.nd, x)
 
 

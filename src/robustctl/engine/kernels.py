@@ -38,7 +38,7 @@ from numba.core.errors import NumbaError
 from ..errors import RobustCtlError
 from .linker import KernelBuildError, Linker, _globals_used
 
-__all__ = ["build", "cache_dir", "cache_info", "clear_cache", "component_calls", "KernelBuildError",
+__all__ = ["build", "cache_root", "cache_info", "clear_cache", "component_calls", "KernelBuildError",
            "CacheWarning"]
 
 _BEGIN, _END = "# <slots>", "# </slots>"
@@ -52,13 +52,6 @@ def cache_root() -> Path:
     root = os.environ.get("ROBUSTCTL_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "robustctl")
     return Path(root) / "kernels"
-
-
-def cache_dir() -> Path:
-    """The kernel cache folder (created if missing)."""
-    p = cache_root()
-    p.mkdir(parents=True, exist_ok=True)
-    return p
 
 
 _WRITABLE: dict[str, bool] = {}
@@ -83,17 +76,14 @@ def _writable(root: Path) -> bool:
 class Kernel:
     """A built template: its compiled functions as attributes, plus how it was built."""
 
-    def __init__(self, name: str, template, ns: dict, folder: Path | None, descriptions: dict, bound: dict):
+    def __init__(self, name: str, template, ns: dict, folder: Path | None, descriptions: dict, bound: dict,
+                 originals: dict):
         self.name, self.template, self.folder = name, template, folder
-        self.descriptions, self.bound = descriptions, bound
+        self.descriptions, self.bound, self.originals = descriptions, bound, originals
         self._ns = ns
         self._ready: dict = {}
         for fn in template.JIT:
             setattr(self, fn, ns[fn])
-
-    @property
-    def in_memory(self) -> bool:
-        return self.folder is None
 
     def prepare(self, fn: str, *args):
         """The compiled function ``fn`` for these argument types (compiled or loaded once, checked)."""
@@ -104,7 +94,7 @@ class Kernel:
             return got
         with self._locked():
             try:
-                entry = self._compile(disp, sig, fn)
+                entry = disp.compile(sig)          # numba returns the compiled entry point
             except KernelBuildError:
                 raise
             except Exception as e:
@@ -120,7 +110,7 @@ class Kernel:
                 self._reload()
                 disp = self._ns[fn]
                 try:
-                    entry = self._compile(disp, sig, fn)
+                    entry = disp.compile(sig)          # numba returns the compiled entry point
                 except Exception as e2:
                     raise _kernel_error(self, e2) from None
             if self.folder is not None:
@@ -130,21 +120,14 @@ class Kernel:
         self._ready[(fn, sig)] = entry
         return entry
 
-    def _compile(self, disp, sig, fn):
-        return disp.compile(sig)          # numba returns the compiled entry point
-
-
     def _reload(self):
-        fresh = build(self.template, self.bound_originals, self.descriptions, _force=True)
+        fresh = build(self.template, self.originals, self.descriptions, _force=True)
         self._ns = fresh._ns
         for f in self.template.JIT:
             setattr(self, f, self._ns[f])
 
     def _locked(self):
         return _folder_lock(self.folder)
-
-    def __call__(self, fn: str, *args):
-        return self.prepare(fn, *args)(*args)
 
 
 _HELD: dict[str, int] = {}
@@ -235,9 +218,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, _force: bo
         ns[fn] = numba.njit(cache=folder is not None, **opts)(ns[fn])
     if folder is not None:
         sys.modules[name] = mod          # numba's cached environments re-import the module by name
-    k = Kernel(name, template, ns, folder, descriptions, bound)
-    k.bound_originals = dict(slots)
-    k.functions = linker.functions()
+    k = Kernel(name, template, ns, folder, descriptions, bound, dict(slots))
     _BUILT[name] = k
     _BY_IDENTITY[memo] = k
     return k

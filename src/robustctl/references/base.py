@@ -23,5 +23,5 @@ class Reference(Component):
 
     def __call__(self, t) -> np.ndarray:
         """Evaluate at one time or an array of times; returns shape (nr,) or (len(t), nr)."""
-        return evaluate_over_time(self.compiled().prepare("call_ref", 0.0, self.pack(), np.zeros(self.nr)),
+        return evaluate_over_time(self._entry("call_ref", 0.0, self.pack(), np.zeros(self.nr)),
                                   self.pack(), t, self.nr)
