@@ -111,3 +111,84 @@ def test_examples_run():
     out = subprocess.run([sys.executable, str(root / "examples" / "step_over_pipe.py"), "--seconds", "0.2",
                           "--rate", "100"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0 and "20 periods at 100 Hz" in out.stdout, out.stderr
+
+
+def _mymotor():
+    import sys
+    from pathlib import Path
+    root = str(Path(__file__).resolve().parent.parent / "examples")
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    import mymotor
+    return mymotor
+
+
+def test_own_law_generates_c_that_replays_a_recorded_run(tmp_path):
+    """examples/mymotor's SuperTwisting (a law outside src/): the C (gcc -Wall -Wextra -Werror) reproduces the
+    engine's controls of a recorded closed-loop run and the step API's, float64, to 1e-12 relative."""
+    import robustctl as rc
+    from robustctl.references.ramp_sine import RampSine
+    mm = _mymotor()
+    law = mm.SuperTwisting(k1=35.0)
+    res = rc.simulate(mm.DCMotor(J=0.012), law, [0.2, 0.0], t_final=0.5, Ts=1e-3,
+                      reference=RampSine(offset=(0.0,), amplitude=(1.0,), omega=(2.0,)))
+    n = res.t.size - 1
+    Y, R, U = res.x[0, :n], res.r[0, :n], res.u[0, :n]
+    b = build(law, tmp_path, Ts=res.Ts, name="st")               # compiles with -Wall -Wextra -Werror
+    assert (b.ny, b.nr, b.nu) == (2, 2, 1)
+    Uc = replay(b, Y, R)
+    assert np.max(np.abs(Uc - U)) <= 1e-12 * np.max(np.abs(U)), np.max(np.abs(Uc - U))
+    st = law.stepper(Ts=res.Ts)
+    st.init(0.0, Y[0], R[0])
+    Us = np.array([st.step(k * res.Ts, Y[k], R[k]).copy() for k in range(n)])
+    assert np.max(np.abs(Uc - Us)) <= 1e-12 * np.max(np.abs(Us))
+
+
+def test_public_generate_and_cli_for_an_import_path(tmp_path, monkeypatch):
+    import subprocess
+    from robustctl.cli import main
+    from robustctl.codegen import generate
+    mm = _mymotor()
+    h, c = generate(mm.SuperTwisting(), 1e-3, name="st")
+    assert "#define ST_NR 2" in h and "#define ST_NY 2" in h and ".k1 = 30.0" in c
+    assert main(["codegen", "mymotor.laws:SuperTwisting", "--Ts", "0.002", "--set", "k2=250.0",
+                 "--out", str(tmp_path)]) == 0
+    src = (tmp_path / "super_twisting.c").read_text()
+    assert ".k2 = 250.0" in src and "#define SUPER_TWISTING_TS 0.002" in (tmp_path / "super_twisting.h").read_text()
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-c", str(tmp_path / "super_twisting.c"),
+                        "-o", str(tmp_path / "s.o")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert main(["codegen", "mymotor.laws:SuperTwisting", "--out", str(tmp_path)]) == 2          # no --Ts
+    assert main(["codegen", "mymotor.laws:SuperTwisting", "--Ts", "1e-3", "--set", "kk=1", "--out",
+                 str(tmp_path)]) == 2                                                           # no such field
+    assert main(["codegen", "mymotor.motor:DCMotor", "--Ts", "1e-3", "--out", str(tmp_path)]) == 2   # not a law
+
+
+def test_set_reaches_the_nominal_model_of_a_scenario_law(tmp_path):
+    """docs/hardware.md: --set reaches every declared field of the law, the nominal model included."""
+    from robustctl.cli import main
+    assert main(["codegen", "quadrotor-rise", "--set", "nominal.m=0.5", "--set", "k1=[2.0, 6.0, 3.0, 3.0]",
+                 "--out", str(tmp_path)]) == 0
+    src = (tmp_path / "quadrotor_rise.c").read_text()
+    assert ".m = 0.5," in src and ".k1 = {2.0, 6.0, 3.0, 3.0}" in src
+    assert main(["codegen", "quadrotor-rise", "--set", "nominal.mass=0.5", "--out", str(tmp_path)]) == 2
+
+
+def _p_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -c.k * y[0]
+
+
+def test_law_without_reference_gets_nr_0():
+    """A law that declares no reference (``nr`` left unset) reads none: NR 0 and r may be NULL."""
+    from dataclasses import dataclass
+
+    import robustctl as rc
+    from robustctl.codegen import generate
+
+    @dataclass(frozen=True)
+    class P(rc.Controller):
+        k: float = 2.0
+        nu, ny = 1, 1
+        step = staticmethod(_p_step)
+    h, c = generate(P(), 1e-3, name="p")
+    assert "#define P_NR 0" in h and "r may be NULL" in h and "#define P_NY 1" in h and ".k = 2.0" in c

@@ -145,12 +145,24 @@ def cmd_sweep(args) -> int:
 def cmd_codegen(args) -> int:
     from pathlib import Path
 
-    from .codegen.c import generate
+    from .codegen import generate
     from .output import atomic_text
-    from .codegen.targets import c_name, target
+    from .codegen.targets import c_name, law_from_path, target
     from ._fs import check_out
-    ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
-    base = c_name(args.name)
+    from ._validate import positive
+    if ":" in args.name:                                 # MODULE:Class, a law of your own
+        if args.Ts is None:
+            raise RobustCtlError(f"codegen {args.name}: the controller period is missing. Fix: give --Ts SECONDS, "
+                                 "e.g. --Ts 0.001")
+        ctrl, ny, nr = law_from_path(args.name, _parse_set(args.set), ny=args.ny, nr=args.nr)
+        Ts = positive("--Ts", args.Ts)
+    else:
+        if args.ny is not None or args.nr is not None:
+            raise RobustCtlError(f"codegen {args.name}: --ny / --nr are for a law named by MODULE:Class; a scenario's "
+                                 "law has its own sizes. Fix: leave them out")
+        ctrl, Ts, ny, nr = target(args.name, _parse_set(args.set))
+        Ts = Ts if args.Ts is None else positive("--Ts", args.Ts)
+    base = args.c_name or c_name(args.name)
     h, c = generate(ctrl, Ts=Ts, ny=ny, nr=nr, precision=args.precision, name=base)
     from .output import _missing_parents
     out = check_out(args.out)
@@ -226,12 +238,22 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--dry-run", action="store_true", help="validate the sweep file and --out, run and write nothing")
     sw.set_defaults(fn=cmd_sweep)
     from .codegen.targets import TARGETS
-    cg = sub.add_parser("codegen", help="write C99 init/step code for a chapter's law",
+    cg = sub.add_parser("codegen", help="write C99 init/step code for any law (MODULE:Class) or a chapter's law",
                         description="Generate a self-contained C99 header and source (no dynamic memory, only "
-                                    "math.h) for the law of a scenario: " + ", ".join(TARGETS) + ".")
-    cg.add_argument("name", help="scenario whose law to generate")
+                                    "math.h) for a controller class named by import path (mypkg.laws:SuperTwisting, "
+                                    "built from its defaults and --set; give --Ts) or for the law of a scenario: "
+                                    + ", ".join(TARGETS) + ".")
+    cg.add_argument("name", help="MODULE:Class of a controller, or a scenario whose law to generate")
     cg.add_argument("--precision", choices=("float64", "float32"), default="float64")
-    cg.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario parameter (gains...)")
+    cg.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help="a field of the law (dotted keys reach nested parameters: nominal.m=0.5) or, for a "
+                         "scenario, one of its parameters; repeatable")
+    cg.add_argument("--Ts", "--ts", dest="Ts", type=float, metavar="SECONDS",
+                    help="controller period (required for MODULE:Class; default for a scenario: its Ts)")
+    cg.add_argument("--ny", type=int, help="measurement length, for a law that does not declare ny")
+    cg.add_argument("--nr", type=int, help="reference length, for a law that does not declare nr (0: none)")
+    cg.add_argument("--name", dest="c_name", metavar="PREFIX",
+                    help="C prefix of the files and symbols (default: the scenario name, or the class in snake case)")
     cg.add_argument("--out", default="codegen", help="output folder (default: codegen)")
     cg.set_defaults(fn=cmd_codegen)
     ca = sub.add_parser("cache", help="show or clear the compiled-kernel cache",

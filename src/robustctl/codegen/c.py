@@ -35,7 +35,22 @@ import numpy as np
 from ..errors import RobustCtlError
 
 INT, REAL, ARRAY = "int", "real", "array"
-MATH1 = {"sin", "cos", "tan", "tanh", "cosh", "sinh", "exp", "log", "sqrt", "atan", "asin", "acos", "floor", "ceil"}
+MATH1 = {"sin", "cos", "tan", "tanh", "cosh", "sinh", "exp", "log", "sqrt", "atan", "asin", "acos", "floor", "ceil",
+         "fabs", "log10", "log1p", "expm1"}
+MATH2 = {"atan2", "copysign", "hypot", "pow"}
+#: small C helpers the translation calls (each argument evaluated once, Python's semantics):
+#: max/min keep the first argument unless the second is strictly greater / smaller (so NaN and
+#: -0.0 behave as in Python and numba), sign returns the argument itself for 0, -0.0 and NaN (as
+#: numba's np.sign), integer abs needs no <stdlib.h>
+HELPERS = {
+    "rmax": "static {R} rc_rmax({R} a, {R} b) {{ return b > a ? b : a; }}",
+    "rmin": "static {R} rc_rmin({R} a, {R} b) {{ return b < a ? b : a; }}",
+    "imax": "static int rc_imax(int a, int b) { return b > a ? b : a; }",
+    "imin": "static int rc_imin(int a, int b) { return b < a ? b : a; }",
+    "iabs": "static int rc_iabs(int a) { return a < 0 ? -a : a; }",
+    "rsign": "static {R} rc_rsign({R} a) {{ return a > 0 ? ({R})1 : (a < 0 ? ({R})-1 : a); }}",
+    "isign": "static int rc_isign(int a) { return (a > 0) - (a < 0); }",
+}
 
 
 class CodegenError(RobustCtlError):
@@ -67,6 +82,16 @@ def _py(fn):
     return getattr(fn, "py_func", fn)
 
 
+def _int_literal(e):
+    """The value of an integer literal (``3``, ``-3``), else None."""
+    if isinstance(e, ast.UnaryOp) and isinstance(e.op, (ast.USub, ast.UAdd)):
+        v = _int_literal(e.operand)
+        return None if v is None else (-v if isinstance(e.op, ast.USub) else v)
+    if isinstance(e, ast.Constant) and isinstance(e.value, int) and not isinstance(e.value, bool):
+        return e.value
+    return None
+
+
 def _is_enum_class(g) -> bool:
     return isinstance(g, type) and issubclass(g, enum.IntEnum)
 
@@ -92,6 +117,13 @@ class Translator:
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
+    helpers: list = field(default_factory=list)     # names of the HELPERS the translation calls
+
+    def helper(self, name: str) -> str:
+        """C name of helper ``name`` (emitted once, before the functions)."""
+        if name not in self.helpers:
+            self.helpers.append(name)
+        return f"rc_{name}"
 
     @property
     def real(self) -> str:
@@ -142,7 +174,8 @@ class Translator:
         return f
 
     def source(self) -> str:
-        return "\n\n".join(self.funcs[k].text for k in self.order)
+        helpers = [HELPERS[h].format(R=self.real) if "{R}" in HELPERS[h] else HELPERS[h] for h in self.helpers]
+        return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
 @dataclass
@@ -177,12 +210,15 @@ class _FuncBody:
         self.readonly = set()        # local views into the parameter record
         self.nested = set()          # local views that are pointers to the rows of a record matrix
         self.ret = None
+        self.loops = 0                # counters of the translated for loops
+        self._visiting = set()        # names whose sign is being decided (a loop bound naming its own index)
         self._infer()
 
     def fail(self, node, what):
         line = getattr(node, "lineno", None)
         where = "?" if line is None else line + self.py.__code__.co_firstlineno - 1    # line in the source file
-        raise CodegenError(f"{self.py.__module__}.{self.py.__name__}, line {where}: cannot translate {what}")
+        raise CodegenError(f"{self.py.__module__}.{self.py.__name__}, line {where} of {self.py.__code__.co_filename}: "
+                           f"cannot translate {what}")
 
     # ------------------------------------------------------------------ types
     def _pairs(self, tgt, value):
@@ -293,6 +329,8 @@ class _FuncBody:
                 return REAL
             if a is None or b is None:
                 return None
+            if isinstance(e.op, ast.Pow) and (a, b) == (INT, INT) and _int_literal(e.right) is None:
+                return REAL                     # int ** int is a float in Python for a negative exponent
             return INT if (a, b) == (INT, INT) else REAL
         if isinstance(e, ast.UnaryOp):
             return INT if isinstance(e.op, ast.Not) else self.kind(e.operand, soft)
@@ -313,9 +351,9 @@ class _FuncBody:
             fn = self.callee(e)
             if fn in ("int",):
                 return INT
-            if fn == "float" or fn in MATH1:
+            if fn == "float" or fn in MATH1 or fn in MATH2:
                 return REAL
-            if fn in ("abs", "min", "max"):
+            if fn in ("abs", "min", "max", "np.sign"):
                 ks = [self.kind(a, soft) for a in e.args]
                 return None if None in ks else (INT if all(k == INT for k in ks) else REAL)
             if fn in ("np.empty", "np.zeros", "reshape"):
@@ -347,13 +385,70 @@ class _FuncBody:
                 self.fail(call, f"call of the class {f.id!r}")
             return g
         if isinstance(f, ast.Attribute):
-            if isinstance(f.value, ast.Name) and f.value.id == "math" and f.attr in MATH1:
+            if isinstance(f.value, ast.Name) and f.value.id == "math" and (f.attr in MATH1 or f.attr in MATH2):
                 return f.attr
-            if isinstance(f.value, ast.Name) and f.value.id == "np" and f.attr in ("empty", "zeros"):
+            if isinstance(f.value, ast.Name) and f.value.id == "np" and f.attr in ("empty", "zeros", "sign"):
                 return f"np.{f.attr}"
             if f.attr == "reshape":
                 return "reshape"
         self.fail(call, "call")
+
+    # ------------------------------------------------------------------ signs (for // and %)
+    def nonneg(self, e) -> bool:
+        """Whether integer expression ``e`` is provably >= 0: a non-negative literal or global, a shape, a
+        range index from a non-negative start never assigned otherwise, or +, *, //, %, max, abs of such."""
+        n = _int_literal(e)
+        if n is not None:
+            return n >= 0
+        if isinstance(e, ast.Name):
+            g = self._global(e.id) if e.id not in self.kinds else None
+            if isinstance(g, int) and not isinstance(g, bool):
+                return g >= 0
+            return self._index(e.id)
+        if isinstance(e, ast.Subscript) and isinstance(e.value, ast.Attribute) and e.value.attr == "shape":
+            return True
+        if isinstance(e, ast.BinOp) and isinstance(e.op, (ast.Add, ast.Mult, ast.FloorDiv, ast.Mod)):
+            return self.nonneg(e.left) and self.nonneg(e.right)
+        if isinstance(e, ast.Call) and isinstance(e.func, ast.Name) and e.func.id in ("max", "min") and \
+                e.func.id not in self.kinds:
+            ok = [self.nonneg(a) for a in e.args]
+            return any(ok) if e.func.id == "max" else all(ok)
+        return False
+
+    def positive(self, e) -> bool:
+        """Whether integer expression ``e`` is a positive literal or global constant."""
+        n = _int_literal(e)
+        if n is None and isinstance(e, ast.Name) and e.id not in self.kinds:
+            g = self._global(e.id)
+            n = g if isinstance(g, int) and not isinstance(g, bool) else None
+        return n is not None and n > 0
+
+    def _index(self, name) -> bool:
+        """``name`` is only ever the target of ``for name in range(...)`` loops starting at a non-negative value."""
+        if name in self._visiting:
+            return False
+        loops = []
+        for node in ast.walk(self.tree):
+            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == name:
+                loops.append(node)
+            elif isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
+                tgts = node.targets if isinstance(node, ast.Assign) else [node.target]
+                flat = [t for tt in tgts for t in (tt.elts if isinstance(tt, ast.Tuple) else [tt])]
+                if any(isinstance(t, ast.Name) and t.id == name for t in flat):
+                    return False
+        if not loops or name in self.params:
+            return False
+        self._visiting.add(name)
+        try:
+            for f in loops:
+                it = f.iter
+                if not (isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and it.func.id == "range"):
+                    return False
+                if len(it.args) > 1 and not self.nonneg(it.args[0]):
+                    return False
+            return True
+        finally:
+            self._visiting.discard(name)
 
     # ------------------------------------------------------------------ records
     def rec_ptr(self, e) -> str:
@@ -406,6 +501,12 @@ class _FuncBody:
             a, b = self.expr(e.left), self.expr(e.right)
             ka, kb = self.kind(e.left), self.kind(e.right)
             if isinstance(e.op, ast.Pow):
+                if (ka, kb) == (INT, INT):
+                    n = _int_literal(e.right)
+                    if n is None or n < 0:
+                        self.fail(e, "int ** int with an exponent other than a non-negative literal (Python "
+                                     "returns a float for a negative one); write float(a) ** b")
+                    return "(" + " * ".join([f"({a})"] * n) + ")" if n else "1"
                 if isinstance(e.right, ast.Constant) and e.right.value == 2:
                     return f"(({a}) * ({a}))"
                 return f"{tr.mathf('pow')}({a}, {b})"
@@ -413,14 +514,15 @@ class _FuncBody:
                 if (ka, kb) == (INT, INT):
                     a = f"({tr.real})({a})"
                 return f"({a} / {b})"
-            if isinstance(e.op, ast.FloorDiv):
+            if isinstance(e.op, (ast.FloorDiv, ast.Mod)):
+                sym = "//" if isinstance(e.op, ast.FloorDiv) else "%"
                 if (ka, kb) != (INT, INT):
-                    self.fail(e, "// on reals")
-                return f"({a} / {b})"
-            if isinstance(e.op, ast.Mod):
-                if (ka, kb) != (INT, INT):
-                    self.fail(e, "% on reals")
-                return f"({a} % {b})"
+                    self.fail(e, f"{sym} on reals")
+                if not (self.nonneg(e.left) and self.positive(e.right)):
+                    self.fail(e, f"{sym} on operands that may be negative (Python floors, C truncates toward zero): "
+                                 "make the left operand provably non-negative (a non-negative literal, a shape, "
+                                 "a range index from a non-negative start) and the right one a positive literal")
+                return f"({a} / {b})" if sym == "//" else f"({a} % {b})"
             op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}.get(type(e.op))
             if op is None:
                 self.fail(e, type(e.op).__name__)
@@ -474,8 +576,8 @@ class _FuncBody:
                 self.fail(e, "a slice of a matrix")
             if e.slice.step is not None:
                 self.fail(e, "a slice with a step")
-            lo = self.expr(e.slice.lower) if e.slice.lower is not None else "0"
-            hi = self.expr(e.slice.upper) if e.slice.upper is not None else v.length
+            lo = self.index(e.slice.lower, v.length) if e.slice.lower is not None else "0"
+            hi = self.index(e.slice.upper, v.length) if e.slice.upper is not None else v.length
             return _ArrayView(f"({v.ptr} + {lo})", (f"(({hi}) - ({lo}))",))
         if isinstance(e, ast.Subscript) and not isinstance(e.slice, ast.Tuple) and self._ndim(e.value) == 2:
             v = self.view(e.value)                  # row i of a matrix
@@ -509,13 +611,23 @@ class _FuncBody:
         if isinstance(e.slice, ast.Tuple):
             if len(e.slice.elts) != 2 or len(a.shape) != 2:
                 self.fail(e, "multi-dimensional index")
-            i, j = (self.expr(x) for x in e.slice.elts)
+            i, j = (self.index(x, n) for x, n in zip(e.slice.elts, a.shape))
             if a.nested:
                 return f"{a.ptr}[{i}][{j}]"
             return f"{a.ptr}[({i}) * ({a.shape[1]}) + ({j})]"
         if len(a.shape) == 2:
             self.fail(e, "a matrix row as a number")
-        return f"{a.ptr}[{self.expr(e.slice)}]"
+        return f"{a.ptr}[{self.index(e.slice, a.shape[0])}]"
+
+    def index(self, e, length: str) -> str:
+        """C index of Python index ``e`` along an axis of ``length``: a negative literal counts from the end
+        (``y[-1]`` -> ``y[n - 1]``), as in Python."""
+        n = _int_literal(e)
+        if n is not None and n < 0:
+            return f"(({length}) - {-n})"
+        if self.kind(e) != INT:
+            self.fail(e, "an index that is not an integer")
+        return self.expr(e)           # a computed index is taken as in range (C does not wrap a negative one)
 
     def shape_dim(self, shape_attr, k) -> str:
         """``a.shape[k]``: the known length of a record array or alias, ``a_len`` for an array parameter."""
@@ -540,18 +652,28 @@ class _FuncBody:
             return f"((int)({self.expr(args[0])}))"
         if fn == "float":
             return f"(({tr.real})({self.expr(args[0])}))"
-        if fn == "abs":
-            return (f"abs({self.expr(args[0])})" if self.kind(args[0]) == INT
-                    else f"{tr.mathf('fabs')}({self.expr(args[0])})")
+        if fn in ("abs", "np.sign") or (isinstance(fn, str) and fn in MATH1):
+            if len(args) != 1:
+                self.fail(e, f"{fn} of {len(args)} arguments")
+            integer = self.kind(args[0]) == INT
+            if fn == "abs":
+                return (f"{tr.helper('iabs')}({self.expr(args[0])})" if integer
+                        else f"{tr.mathf('fabs')}({self.expr(args[0])})")
+            if fn == "np.sign":
+                return f"{tr.helper('isign' if integer else 'rsign')}({self.expr(args[0])})"
+            if fn in ("floor", "ceil"):           # Python's are integers: no -0.0 (floor(-0.0), ceil(-0.5))
+                return f"({tr.mathf(fn)}({self.expr(args[0])}) + {tr.const(0.0)})"
+            return f"{tr.mathf(fn)}({self.expr(args[0])})"
         if fn in ("min", "max"):
             if len(args) != 2:
                 self.fail(e, f"{fn} of {len(args)} arguments")
             a, b = (self.expr(x) for x in args)
-            if all(self.kind(x) == INT for x in args):
-                return f"(({a}) {'<' if fn == 'min' else '>'} ({b}) ? ({a}) : ({b}))"
-            return f"{tr.mathf('fmin' if fn == 'min' else 'fmax')}({a}, {b})"
-        if isinstance(fn, str) and fn in MATH1:
-            return f"{tr.mathf(fn)}({self.expr(args[0])})"
+            integer = all(self.kind(x) == INT for x in args)
+            return f"{tr.helper(('i' if integer else 'r') + fn)}({a}, {b})"
+        if isinstance(fn, str) and fn in MATH2:
+            if len(args) != 2:
+                self.fail(e, f"math.{fn} of {len(args)} arguments")
+            return f"{tr.mathf(fn)}({self.expr(args[0])}, {self.expr(args[1])})"
         if callable(fn):
             sig, cargs = [], []
             for a in args:
@@ -609,6 +731,15 @@ class _FuncBody:
             self.ret = REAL if REAL in (self.ret, k) else k
             return [ind + f"return {self.expr(s.value)};"]
         if isinstance(s, ast.Assign):
+            if len(s.targets) > 1:
+                self.fail(s, "a chained assignment a = b = ... (write one assignment per name)")
+            if isinstance(s.targets[0], ast.Tuple) and isinstance(s.value, ast.Tuple) and \
+                    len(s.targets[0].elts) == len(s.value.elts) and len(s.value.elts) > 1:
+                if all(self.kind(v, soft=True) in (INT, REAL) for v in s.value.elts):
+                    return self.tuple_assign(s.targets[0].elts, s.value.elts, ind)
+                names = {t.id for t in s.targets[0].elts if isinstance(t, ast.Name)}
+                if any(isinstance(n, ast.Name) and n.id in names for v in s.value.elts for n in ast.walk(v)):
+                    self.fail(s, "a tuple assignment of arrays whose values read its own targets")
             out = []
             for tgt in s.targets:
                 for t, v in self._pairs(tgt, s.value):
@@ -636,17 +767,52 @@ class _FuncBody:
             if not (isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and it.func.id == "range"
                     and isinstance(s.target, ast.Name)) or s.orelse:
                 self.fail(s, "a loop other than for i in range(...)")
+            if it.keywords or not 1 <= len(it.args) <= 3:
+                self.fail(s, "range() other than range(stop), range(start, stop) or range(start, stop, step)")
+            for x in it.args:
+                if self.kind(x) != INT:
+                    self.fail(x, "a range bound that is not an integer")
+            if len(it.args) == 3 and (_int_literal(it.args[2]) is None or _int_literal(it.args[2]) <= 0):
+                self.fail(it.args[2], "a range step other than a positive integer literal (a negative or computed "
+                                      "step would need a different loop test)")
             a = [self.expr(x) for x in it.args]
             lo, hi, st = ("0", a[0], "1") if len(a) == 1 else (a[0], a[1], a[2] if len(a) == 3 else "1")
             v = s.target.id
+            self.loops += 1
+            k, n = f"_k{self.loops}", f"_n{self.loops}"       # bounds read once; the body may rebind v, as in Python
             body = [x for b in s.body for x in self.stmt(b, d + 1)]
-            return [ind + f"for ({v} = {lo}; {v} < {hi}; {v} += {st}) {{"] + body + [ind + "}"]
+            return ([ind + f"for (int {k} = {lo}, {n} = {hi}; {k} < {n}; {k} += {st}) {{", ind + f"    {v} = {k}; (void){v};"]
+                    + body + [ind + "}"])
+        if isinstance(s, (ast.Break, ast.Continue)):
+            return [ind + ("break;" if isinstance(s, ast.Break) else "continue;")]
         if isinstance(s, ast.If):
             out = [ind + f"if ({self.expr(s.test)}) {{"] + [x for b in s.body for x in self.stmt(b, d + 1)]
             if s.orelse:
                 out += [ind + "} else {"] + [x for b in s.orelse for x in self.stmt(b, d + 1)]
             return out + [ind + "}"]
         self.fail(s, type(s).__name__)
+
+    def tuple_assign(self, targets, values, ind):
+        """``a, b = x, y``: every value first (into temporaries), then the targets left to right, as in Python
+        (so ``a, b = b, a`` swaps)."""
+        self.loops += 1
+        lines = [ind + "{"]
+        for i, v in enumerate(values):
+            k = self.kind(v)
+            if k not in (INT, REAL):
+                self.fail(v, "a tuple assignment of arrays or records")
+            lines.append(ind + f"    {self.tr.ctype(k)} _t{self.loops}_{i} = {self.expr(v)};")
+        for i, t in enumerate(targets):
+            if isinstance(t, ast.Name):
+                if self.kinds.get(t.id) not in (INT, REAL):
+                    self.fail(t, f"rebinding array {t.id!r}")
+                lines.append(ind + f"    {t.id} = _t{self.loops}_{i};")
+            elif isinstance(t, ast.Subscript):
+                self._writable(t)
+                lines.append(ind + f"    {self.subscript(t)} = _t{self.loops}_{i};")
+            else:
+                self.fail(t, "assignment target")
+        return lines + [ind + "}"]
 
     def _writable(self, t):
         """Refuse writes into the parameter record (``c.k1[j] = ...``, ``ks = c.ks; ks[0] = ...``)."""

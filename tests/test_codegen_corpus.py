@@ -1,0 +1,318 @@
+"""Construct-level corpus of the C translator: every construct it accepts, compiled with gcc
+(-Wall -Wextra -Werror) and compared with numba (what the engine runs) and with plain Python on
+negative and edge inputs (signed zeros, infinities, NaN, huge and tiny numbers); and every
+construct it must refuse, refused with the file and line of the Python source."""
+import ctypes
+import itertools
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from numba import njit
+
+from robustctl.codegen.c import ARRAY, CodegenError, Translator
+
+pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
+
+EDGE = [-2.5, -1.0, -0.0, 0.0, 0.5, 3.0, 1e300, -1e-300, math.inf, -math.inf, math.nan]
+INTS = [-7.9, -7.0, -2.0, -1.0, 0.0, 1.0, 2.5, 7.0]
+
+
+# ---------------------------------------------------------------------- the constructs (x in, out out)
+def arith(x, out):
+    out[0] = x[0] + x[1]
+    out[1] = x[0] - x[1]
+    out[2] = x[0] * x[1]
+    out[3] = -x[0]
+    out[4] = +x[1]
+    out[5] = x[0] ** 2
+    out[6] = x[0] / x[1]
+
+
+def power(x, out):
+    out[0] = x[0] ** 3
+    out[1] = x[0] ** x[1]
+    out[2] = math.pow(x[0], 0.5)
+
+
+def compare(x, out):
+    out[0] = 1.0 if x[0] < x[1] <= x[2] else 0.0
+    out[1] = 1.0 if x[0] == x[1] or x[1] != x[2] else 0.0
+    out[2] = 1.0 if not (x[0] >= x[1]) and x[2] > x[0] else 0.0
+
+
+def minmax(x, out):
+    out[0] = max(x[0], x[1])
+    out[1] = min(x[0], x[1])
+    out[2] = abs(x[0])
+    out[3] = max(x[1], x[0])
+
+
+def sign(x, out):
+    out[0] = np.sign(x[0])
+    out[1] = np.sign(int(x[1]))
+
+
+def math1(x, out):
+    out[0] = math.sin(x[0]) + math.cos(x[0])
+    out[1] = math.tanh(x[0])
+    out[2] = math.atan(x[0])
+    out[3] = 0.0
+    out[4] = math.sqrt(x[0])
+    out[5] = math.exp(x[0])
+    out[6] = math.log(x[0])
+    out[7] = math.fabs(x[0]) + math.cosh(x[0]) * 0.0 + math.sinh(0.0)
+    out[8] = math.expm1(x[0]) + math.log1p(abs(x[0]))
+
+
+def rounding(x, out):
+    out[0] = math.floor(x[0]) - math.ceil(x[0])
+    out[1] = math.floor(x[0]) * 0.5
+
+
+def math2(x, out):
+    out[0] = math.atan2(x[0], x[1])
+    out[1] = math.copysign(x[0], x[1])
+    out[2] = math.hypot(x[0], x[1])
+
+
+def ints(x, out):
+    a = int(x[0])
+    b = int(x[1])
+    out[0] = a + b
+    out[1] = a - b
+    out[2] = a * b
+    out[3] = abs(a)
+    out[4] = max(a, b)
+    out[5] = min(a, b)
+    out[6] = a ** 3
+    out[7] = float(a) + a / 2
+    out[8] = a ** 0
+
+
+def floordiv(x, out):
+    for i in range(x.shape[0]):
+        out[i] = (i * 5 + 3) // 4 + (i % 3) + x.shape[0] // 2
+
+
+def loops(x, out):
+    s = 0.0
+    i = -1
+    for i in range(x.shape[0]):
+        if x[i] < -2.0:
+            break
+        if x[i] == 0.0:
+            continue
+        s += x[i]
+    out[0] = s
+    out[1] = i                     # the last index the loop reached, as in Python
+    c = 0
+    for j in range(1, x.shape[0], 2):
+        c += j
+    out[2] = c
+    for k in range(3):
+        k = k * 10                 # rebinding the index does not change the iteration (Python)
+        out[3] += k
+    for q in range(0):
+        out[4] = 99.0
+    t = 0
+    for m in range(2, 5):
+        for n in range(m):
+            t += m * n
+    out[5] = t
+
+
+@njit
+def total(a):
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i]
+    return s
+
+
+@njit
+def fill(a, v):
+    for i in range(a.shape[0]):
+        a[i] = v * i
+
+
+def arrays(x, out):
+    w = np.zeros(3)
+    e = np.empty(2)
+    fill(e, x[0])
+    w[1] = x[1]
+    out[0] = w[0] + w[1] + w[2] + e[0] + e[1]
+    out[1] = total(x[1:3]) + total(x[:2])
+    m = x.reshape((2, 2))
+    out[2] = m[1, 0] - m[0, 1]
+    out[3] = x[-1] + x[-2]
+    out[4] = total(x[-2:]) + x.shape[0]
+    r = m[1]
+    out[5] = r[0] * r[1]
+
+
+def augmented(x, out):
+    s = x[0]
+    s += x[1]
+    s -= 1.0
+    s *= x[1]
+    s /= 4.0
+    out[0] = s
+    out[1] = 1.0
+    out[1] *= x[0]
+    out[2] = 2.0
+    out[2] -= x[1]
+    n = 3
+    n += 2
+    n *= -2
+    out[3] = n
+
+
+def swap(x, out):
+    a, b = x[0], x[1]
+    a, b = b, a + b
+    out[0] = a
+    out[1] = b
+    out[1], out[0] = out[0], out[1]
+
+
+def branches(x, out):
+    if x[0] > 0.0:
+        out[0] = 1.0
+    elif x[0] < 0.0:
+        out[0] = -1.0
+    else:
+        if x[1] > 0.0:
+            out[0] = 0.5
+        else:
+            out[0] = -0.5
+    out[1] = x[0] if x[0] > x[1] else x[1]
+
+
+#: (function, input length, output length, inputs, compare with plain Python too)
+CASES = [
+    (arith, 2, 7, EDGE, True),
+    (power, 2, 3, [v for v in EDGE if not v < 0 and not (v == 0 and math.copysign(1, v) < 0)], True),
+    (compare, 3, 3, EDGE[::2], True),
+    (minmax, 2, 4, EDGE, True),
+    (sign, 2, 2, EDGE[:9], False),           # numba's np.sign(-0.0) is -0.0, NumPy's 0.0: C follows numba
+    (math1, 1, 9, EDGE, True),
+    (rounding, 1, 2, [-2.5, -1.0, -0.0, 0.0, 0.5, 3.0, -1e-300, 1e15], True),   # numba: int64 (no inf, NaN, 1e300)
+    (math2, 2, 3, EDGE, True),
+    (ints, 2, 9, INTS, True),
+    (floordiv, 8, 8, [0.0], True),
+    (loops, 6, 6, [-3.0, -1.0, 0.0, 2.0], True),
+    (arrays, 4, 6, [-2.0, -0.0, 1.5, math.inf], True),
+    (augmented, 2, 4, EDGE, True),
+    (swap, 2, 2, EDGE, True),
+    (branches, 2, 2, EDGE, True),
+]
+
+
+def _inputs(n_in, values):
+    if n_in <= 3:
+        return [np.array(v) for v in itertools.product(values, repeat=n_in)]
+    rng = np.random.default_rng(15)                       # longer inputs: every value in every slot, then random
+    rows = [np.full(n_in, v) for v in values] + [rng.choice(values, n_in) for _ in range(40)]
+    return [np.array(r, dtype=float) for r in rows]
+
+
+def _same(a, b):
+    """Equal as float64 bit patterns up to NaN payloads (signed zeros must agree)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a[a == 0]), np.signbit(b[b == 0]))
+
+
+@pytest.fixture(scope="module")
+def lib(tmp_path_factory):
+    tr = Translator()
+    names = {fn.__name__: tr.function(fn, (ARRAY, ARRAY), top=True).name for fn, *_ in CASES}
+    wrappers = "\n".join(f"void w_{py}(double *x, int n, double *out, int m) {{ {c}(x, n, out, m); }}"
+                         for py, c in names.items())
+    folder = tmp_path_factory.mktemp("corpus")
+    (folder / "corpus.c").write_text("#include <math.h>\n\n" + tr.source() + "\n\n" + wrappers + "\n")
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared",
+                        str(folder / "corpus.c"), "-lm", "-o", str(folder / "corpus.so")], capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr + (folder / "corpus.c").read_text()
+    return ctypes.CDLL(str(folder / "corpus.so"))
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c[0].__name__ for c in CASES])
+def test_construct_matches_python(case, lib):
+    fn, n_in, n_out, values, python_too = case
+    jit = njit(fn)
+    cfn = getattr(lib, f"w_{fn.__name__}")
+    dp = ctypes.POINTER(ctypes.c_double)
+    cfn.argtypes = [dp, ctypes.c_int, dp, ctypes.c_int]
+    compared = 0
+    for x in _inputs(n_in, values):
+        x = np.ascontiguousarray(x, dtype=float)
+        want = np.zeros(n_out)
+        try:
+            with np.errstate(all="ignore"):
+                jit(x.copy(), want)
+        except (ZeroDivisionError, ValueError, OverflowError):
+            continue                    # numba raises (Python semantics); C has no exceptions: not compared
+        got = np.zeros(n_out)
+        cfn(x.ctypes.data_as(dp), n_in, got.ctypes.data_as(dp), n_out)
+        assert _same(got, want), (fn.__name__, x, got, want)
+        if python_too:
+            py = np.zeros(n_out)
+            try:
+                with np.errstate(all="ignore"):
+                    fn(x.copy(), py)
+            except (ZeroDivisionError, ValueError, OverflowError):
+                pass                    # Python raises where numba returns inf/nan (math.exp(1e300), sqrt(-1))
+            else:
+                assert _same(got, py), (fn.__name__, x, got, py)
+        compared += 1
+    assert compared >= 1
+
+
+# ---------------------------------------------------------------------- what must be refused
+def floor_neg(x, out):
+    a = int(x[0])
+    out[0] = a // 2                                   # refused: a may be negative
+
+
+def mod_neg(x, out):
+    out[0] = x.shape[0] % int(x[0])                   # refused: the divisor may be negative or zero
+
+
+def step_negative(x, out):
+    for i in range(3, 0, -1):                         # refused: a negative step
+        out[i] = 1.0
+
+
+def step_computed(x, out):
+    s = x.shape[0]
+    for i in range(0, 4, s):                          # refused: a computed step
+        out[i] = 1.0
+
+
+def int_pow_var(x, out):
+    a = int(x[0])
+    out[0] = 2 ** a                                   # refused: a negative a gives a float in Python
+
+
+def chained(x, out):
+    a = b = x[0]                                      # refused: a chained assignment
+    out[0] = a + b
+
+
+@pytest.mark.parametrize("fn, what", [(floor_neg, "// on operands that may be negative"),
+                                      (mod_neg, "% on operands that may be negative"),
+                                      (step_negative, "range step other than a positive integer literal"),
+                                      (step_computed, "range step other than a positive integer literal"),
+                                      (int_pow_var, "int \\*\\* int"),
+                                      (chained, "chained assignment")])
+def test_untranslatable_is_refused_with_file_and_line(fn, what):
+    import inspect
+    lines, first = inspect.getsourcelines(fn)
+    line = first + next(i for i, s in enumerate(lines) if "# refused" in s)
+    with pytest.raises(CodegenError, match=what) as e:
+        Translator().function(fn, (ARRAY, ARRAY), top=True)
+    assert f"{fn.__name__}, line {line} of {__file__}" in str(e.value)
