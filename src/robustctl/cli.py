@@ -280,6 +280,8 @@ def main(argv: list[str] | None = None) -> int:
         except (AttributeError, ValueError, OSError):
             pass
     args = build_parser().parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")                # the command line alone picks a backend: figures are written, never shown
     try:
         return args.fn(args)
     except RobustCtlError as e:          # bad input: a clear message and exit status 2

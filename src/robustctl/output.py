@@ -103,7 +103,6 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
     temporaries left by a killed run are removed (with a note) by the next one."""
     from . import __version__
     from ._validate import seed as check_seed
-    import matplotlib.pyplot as plt
 
     seed = check_seed("--seed", seed)
     params = scenario.resolve(overrides)           # errors here happen before anything is created
@@ -125,7 +124,6 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
             for ext in ("png", "svg"):
                 fig.savefig(tmp / f"{name}.{ext}", dpi=110)
                 files.append(f"{name}.{ext}")
-            plt.close(fig)
         for name, df in result.tables.items():
             write_table(tmp / f"{name}.parquet", df, result.units.get(name, {}),
                         rerun=f"robustctl run {scenario.name} --seed {seed} (then ScenarioOutput.tables[{name!r}])")
@@ -147,7 +145,6 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
     except BaseException:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
-        plt.close("all")
         lock.release()
         for d in created:                          # only the folders this call made, and only if empty
             try:

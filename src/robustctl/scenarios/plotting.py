@@ -1,10 +1,20 @@
-"""Figure helpers shared by scenarios (matplotlib, headless)."""
+"""Figure helpers shared by scenarios (matplotlib's object API: no backend is chosen here)."""
 from __future__ import annotations
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+
+class _Figures:
+    """``plt.subplots`` without pyplot: a :class:`~matplotlib.figure.Figure` of its own, never registered
+    with pyplot, so importing a scenario leaves a notebook's backend alone (``fig.savefig`` writes it)."""
+
+    @staticmethod
+    def subplots(nrows=1, ncols=1, *, figsize=None, **kw):
+        fig = Figure(figsize=figsize)
+        return fig, fig.subplots(nrows, ncols, **kw)
+
+
+plt = _Figures()
 
 
 #: a line with more points than this is drawn as its min/max envelope over as many buckets
