@@ -8,6 +8,7 @@ from .component import Mat, Params, Vec, derived
 from .controllers.base import Controller
 from .disturbances.base import Disturbance
 from .plants.base import Plant
+from .plants.statespace import StateSpace
 from .references.base import Reference
 from .disturbances import GaussianNoise
 from .engine import SimResult, Status, simulate
@@ -17,5 +18,5 @@ from .sensor import Sensor
 __version__ = "0.1.0"
 
 __all__ = ["simulate", "SimResult", "Status", "GaussianNoise", "Sensor", "Limits", "ParameterError",
-           "RobustCtlError", "UnknownNameError", "Plant", "Controller", "Reference", "Disturbance", "Actuator",
+           "RobustCtlError", "UnknownNameError", "Plant", "StateSpace", "Controller", "Reference", "Disturbance", "Actuator",
            "Params", "Vec", "Mat", "derived", "__version__"]

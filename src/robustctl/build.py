@@ -23,10 +23,12 @@ from .errors import ParameterError
 __all__ = ["load", "configure", "nest"]
 
 
-def load(path: str, *, kind: type | None = None, what: str = "component"):
+def load(path: str, *, kind: type | None = None, what: str = "component", search=()):
     """The object ``path`` = ``"package.module:Name"`` names (``Name`` may be dotted: ``Outer.Inner``).
 
-    ``kind``: a class the object must be a subclass of (``rc.Plant``, ``rc.Controller``...).
+    ``kind``: a class the object must be a subclass of (``rc.Plant``, ``rc.Controller``...). A module
+    that is not importable is also looked for in the current folder and in the folders ``search``
+    (e.g. the folder of the sweep file that names it), as ``python -m`` would.
     """
     if not isinstance(path, str) or ":" not in path or not all(path.split(":", 1)):
         raise ParameterError(f"`{what}` = {path!r}: not an import path. Fix: write MODULE:CLASS, "
@@ -34,7 +36,7 @@ def load(path: str, *, kind: type | None = None, what: str = "component"):
                              f"PYTHONPATH)")
     mod_name, attr = path.split(":", 1)
     try:
-        obj = _import(mod_name)
+        obj = _import(mod_name, search)
     except ModuleNotFoundError as e:
         raise ParameterError(f"`{what}` = {path!r}: module {e.name!r} is not found. Fix: check the spelling, or put "
                              f"the folder holding {mod_name.split('.')[0]!r} on PYTHONPATH (or run from it)") from None
@@ -49,16 +51,22 @@ def load(path: str, *, kind: type | None = None, what: str = "component"):
     return obj
 
 
-def _import(mod_name: str):
-    """Import ``mod_name``; a package in the current folder is found as ``python -m`` would find it."""
+def _import(mod_name: str, search=()):
+    """Import ``mod_name``; a package in the current folder (or one of ``search``) is found as ``python -m``
+    would find it."""
     try:
         return importlib.import_module(mod_name)
     except ModuleNotFoundError as e:
-        cwd = os.getcwd()
-        if e.name != mod_name.split(".")[0] or cwd in sys.path or "" in sys.path:
+        top = mod_name.split(".")[0]
+        if e.name != top:
             raise
-        sys.path.append(cwd)
-        return importlib.import_module(mod_name)
+        for folder in (os.getcwd(), *search):
+            folder = os.path.abspath(folder)
+            if folder not in sys.path and (os.path.isdir(os.path.join(folder, top))
+                                           or os.path.isfile(os.path.join(folder, top + ".py"))):
+                sys.path.append(folder)
+                return importlib.import_module(mod_name)
+        raise
 
 
 def nest(values: dict | None) -> dict:

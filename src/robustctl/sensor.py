@@ -10,7 +10,8 @@ from ._validate import positive_int, std_vector
 
 @dataclass(frozen=True)
 class Sensor:
-    """Full-state measurement with seeded Gaussian noise (std per state) and a delay in samples."""
+    """Measurement noise (seeded Gaussian, std per measured channel: per state, or per output of a plant that
+    declares outputs) and a delay in samples."""
 
     noise_std: tuple | float = 0.0
     delay: int = 0

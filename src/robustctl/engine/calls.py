@@ -4,16 +4,20 @@ Compiled by :mod:`robustctl.engine.kernels` like :mod:`.loop`, with the slots bo
 component's functions; parameters arrive as the one-element record array of
 :meth:`robustctl.component.Declared.pack`.
 """
-SLOTS = ("plant_deriv", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
-JIT = {"call_deriv": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}}
+SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+JIT = {"call_deriv": {}, "call_output": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}}
 
 # <slots> the builder replaces this block with the component functions
-plant_deriv = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
+plant_deriv = plant_output = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
 # </slots>
 
 
 def call_deriv(t, x, u, d, P, dx):
     plant_deriv(t, x, u, d, P[0], dx)
+
+
+def call_output(t, x, u, P, y):
+    plant_output(t, x, u, P[0], y)
 
 
 def call_init(t, y, r, C, z):

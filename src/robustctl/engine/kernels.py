@@ -358,7 +358,7 @@ def clear_cache() -> int:
 
 
 # ------------------------------------------------------------------ components called from Python
-_SLOT_OF = {"deriv": "plant_deriv", "init": "ctrl_init", "step": "ctrl_step", "ref": "ref_eval",
+_SLOT_OF = {"deriv": "plant_deriv", "output": "plant_output", "init": "ctrl_init", "step": "ctrl_step", "ref": "ref_eval",
             "dist": "dist_eval", "act": "act_eval"}
 
 
@@ -390,10 +390,12 @@ def _slot_signatures(kernel: Kernel, fn: str, args) -> dict:
 
     if fn == "run_batch":
         P, C, R, Q, AP = args[:5]
-        return {"plant_deriv": (f8, arr, arr, arr, rec(P), arr), "ctrl_init": (f8, arr, arr, rec(C), arr),
+        return {"plant_deriv": (f8, arr, arr, arr, rec(P), arr), "plant_output": (f8, arr, arr, rec(P), arr),
+                "ctrl_init": (f8, arr, arr, rec(C), arr),
                 "ctrl_step": (f8, f8, arr, arr, rec(C), arr, arr, arr), "ref_eval": (f8, rec(R), arr),
                 "dist_eval": (f8, arr, rec(Q), arr), "act_eval": (arr, rec(AP), arr)}
     one = {"call_deriv": ("plant_deriv", lambda a: (f8, arr, arr, arr, rec(a[4]), arr)),
+           "call_output": ("plant_output", lambda a: (f8, arr, arr, rec(a[3]), arr)),
            "call_init": ("ctrl_init", lambda a: (f8, arr, arr, rec(a[3]), arr)),
            "call_step": ("ctrl_step", lambda a: (f8, f8, arr, arr, rec(a[4]), arr, arr, arr)),
            "call_ref": ("ref_eval", lambda a: (f8, rec(a[1]), arr)),

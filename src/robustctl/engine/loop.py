@@ -6,7 +6,9 @@ with the slot block replaced, so numba can cache the machine code on disk, or bu
 memory for functions with no file of their own). Imported as it is, the slots are unbound.
 
 Per sample ``i`` (``prange`` over samples; no state is shared between samples):
-for period k = 0..nsteps: measure (with noise and delay), read the reference, run the
+for period k = 0..nsteps: measure y_k = h(t_k, x_k, v_{k-1}) (the plant's ``output``: the full state
+x_k unless the plant declares outputs; v_{k-1} the plant input held over the last period, zero at
+k = 0) with noise and delay, read the reference, run the
 controller, apply limits and the actuator, record every ``rec_every`` periods, then hold
 the plant input and advance the plant ``nsub`` explicit Runge-Kutta substeps. The status
 of a sample becomes DIVERGED or NONFINITE at the first period whose state leaves the
@@ -23,7 +25,7 @@ from robustctl.engine.result import Status
 from robustctl.engine.rng import normals
 
 #: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`)
-SLOTS = ("plant_deriv", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
 #: numba options of the functions the builder compiles
 JIT = {"any_positive": {}, "run_sample": {}, "run_batch": {"parallel": True}}
 
@@ -34,11 +36,12 @@ Config = namedtuple("Config", [
     "umin", "umax", "rate", "div_lim",                       # command limits (nu,), divergence bound
     "TA", "TB", "TC",                                        # Butcher tableau
     "nu", "nz", "nr", "nd"])
-#: Per-sample outputs, written in place: records (N, nt, n) NaN-filled, status (N,) int8, t_fail (N,), u_peak (N, nu)
-Outputs = namedtuple("Outputs", ["x", "u", "v", "r", "z", "status", "t_fail", "u_peak"])
+#: Per-sample outputs, written in place: records (N, nt, n) NaN-filled (``y``: the plant output, (N, nt, 0) for a
+#: full-state plant), status (N,) int8, t_fail (N,), u_peak (N, nu)
+Outputs = namedtuple("Outputs", ["x", "u", "v", "r", "z", "status", "t_fail", "u_peak", "y"])
 
 # <slots> the builder replaces this block with the component functions
-plant_deriv = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
+plant_deriv = plant_output = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
 # </slots>
 
 
@@ -64,14 +67,16 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim
     TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
     noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
-    out_x, out_u, out_v, out_r, out_z = out.x, out.u, out.v, out.r, out.z
+    out_x, out_u, out_v, out_r, out_z, out_y = out.x, out.u, out.v, out.r, out.z, out.y
+    ny, nyrec = meas_std.shape[0], out_y.shape[2]
     status, t_fail, u_peak = out.status, out.t_fail, out.u_peak
     ns = TB.shape[0]
     x = X0[i].copy()
     xs = np.empty(nx)
     K = np.empty((ns, nx))
-    ybuf = np.empty((delay + 1, nx))
-    y = np.empty(nx)
+    ybuf = np.empty((delay + 1, ny))
+    y = np.empty(ny)
+    yo = np.empty(ny)
     r = np.zeros(nr)
     z = np.zeros(nz)
     znew = np.zeros(nz)
@@ -82,7 +87,7 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     dn = np.zeros(nd)
     dd = np.zeros(nd)
     d = np.zeros(nd)
-    mnoise = np.zeros(nx)
+    mnoise = np.zeros(ny)
     any_dnoise = any_positive(noise_std)
     any_mnoise = any_positive(meas_std)
     any_rate = False
@@ -93,14 +98,15 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     rec = 0
     for k in range(nsteps + 1):
         t = t0 + k * Ts
-        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
+        # ---- measurement: y_k = h(t_k, x_k, v_{k-1}) + noise, seen after `delay` periods ----
         if any_mnoise:
             normals(seed ^ np.uint64(0x5DEECE66D), k, mnoise)
         slot = k % (delay + 1)
-        for j in range(nx):
-            ybuf[slot, j] = x[j] + meas_std[j] * mnoise[j]
+        plant_output(t, x, v, p, yo)
+        for j in range(ny):
+            ybuf[slot, j] = yo[j] + meas_std[j] * mnoise[j]
         src = (k - delay) % (delay + 1) if k >= delay else 0
-        for j in range(nx):
+        for j in range(ny):
             y[j] = ybuf[src, j]
         for j in range(nr):
             r[j] = rtab[k, j]
@@ -132,6 +138,8 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
                 out_r[i, rec, j] = r[j]
             for j in range(nz):
                 out_z[i, rec, j] = z[j]
+            for j in range(nyrec):
+                out_y[i, rec, j] = yo[j]
             rec += 1
         bad = False
         for j in range(nu):

@@ -60,7 +60,11 @@ def _check_sizes(plant, ctrl, ref, dist, act) -> None:
         fail("controller", cn, f"outputs {ctrl.nu} controls but the plant {pn} takes nu = {nu}",
              "build the controller for this plant's inputs")
     ny = ctrl.ny
-    if ny is not None and ny != nx:
+    if ny is not None and ny != plant.ny:
+        if plant.has_output:
+            fail("controller", cn, f"reads a measurement of ny = {ny} values but the plant {pn} has "
+                 f"ny = {plant.ny} outputs ({', '.join(plant.output_names)})",
+                 f"give the law gains/matrices for {plant.ny} measured outputs")
         fail("controller", cn, f"reads a measurement of ny = {ny} values but the plant {pn} has nx = {nx} states",
              f"give the law gains/matrices for {nx} states (e.g. K of shape ({nu}, {nx}))")
     accepted = ctrl.accepts_reference
@@ -187,13 +191,16 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
 
     nt = nsteps // record_every + 1
     nr, nz = ref.nr, c0.nz
-    nbytes = N * nt * (nx + 2 * nu + nr + nz) * 8
+    ny = p0.ny
+    nyrec = ny if p0.has_output else 0              # a full-state plant's y is x: not recorded twice
+    nbytes = N * nt * (nx + 2 * nu + nr + nz + nyrec) * 8
     if nbytes > MAX_RECORD_BYTES:
         fail("record_every", record_every, f"would record {nbytes / 2**30:.1f} GiB of trajectories",
              f"raise record_every (e.g. {int(np.ceil(nbytes / MAX_RECORD_BYTES * record_every))}) or use fewer samples")
     fits_in_memory("record_every", record_every, nbytes,
                    "raise record_every (record fewer periods) or simulate fewer samples per call")
-    out = {k: np.full((N, nt, n), np.nan) for k, n in (("x", nx), ("u", nu), ("v", nu), ("r", nr), ("z", nz))}
+    out = {k: np.full((N, nt, n), np.nan) for k, n in (("x", nx), ("u", nu), ("v", nu), ("r", nr), ("z", nz),
+                                                       ("y", nyrec))}
     status = np.zeros(N, dtype=np.int8)
     t_fail = np.full(N, np.nan)
     u_peak = np.zeros((N, nu))
@@ -201,10 +208,10 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     kern = _closed_loop_kernel(type(p0), type(c0), type(ref), type(dists[0]), type(acts[0]))
     cfg = Config(t0=float(t0), Ts=float(Ts), nsteps=nsteps, nsub=substeps, rec_every=record_every,
                  delay=int(sensor.delay), noise_std=noise.vector(nd), noise_every=int(noise.every),
-                 meas_std=sensor.std_vector(nx), umin=umin, umax=umax, rate=rate, div_lim=float(divergence_limit),
+                 meas_std=sensor.std_vector(ny), umin=umin, umax=umax, rate=rate, div_lim=float(divergence_limit),
                  TA=TA, TB=TB, TC=TC, nu=nu, nz=nz, nr=nr, nd=nd)
     outs = Outputs(x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status, t_fail=t_fail,
-                   u_peak=u_peak)
+                   u_peak=u_peak, y=out["y"])
     args = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
             _stack("disturbance", dists), _stack("actuator", acts), X0, seed_arr, cfg, outs)
     kern.prepare("run_batch", *args)(*args)
@@ -214,8 +221,10 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                      method=tab.name, state_names=tuple(p0.state_names), input_names=tuple(p0.input_names),
                      controller_state_names=tuple(c0.state_names),
                      info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
-                           "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(nx).tolist(),
-                           "delay": sensor.delay})
+                           "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(ny).tolist(),
+                           "delay": sensor.delay},
+                     y=out["y"] if p0.has_output else None,
+                     output_names=tuple(p0.output_names) if p0.has_output else ())
 
 
 def _closed_loop_kernel(*classes):

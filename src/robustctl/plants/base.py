@@ -9,7 +9,11 @@ A plant is the *true* system: ``xdot = f(t, x, u, d; p)``. Implement, in the pla
    (``x``: state, ``u``: plant input held by the engine, ``d``: disturbance vector of length
    ``nd``, ``p``: the parameter record, read by name: ``p.m``, ``p.b[j]``), as a class attribute
    (``deriv = staticmethod(deriv)``, or a ``@staticmethod`` in the class body; plain Python or numba);
-3. the names of states and inputs (``nx``, ``nu`` follow) and ``nd`` if it is not ``nx``.
+3. the names of states and inputs (``nx``, ``nu`` follow) and ``nd`` if it is not ``nx``;
+4. optionally, what the controller measures: ``output(t, x, u, p, y)`` writing y = h(t, x, u) and
+   ``output_names`` (``ny`` follows). Without them the controller sees the full state (y = x). The
+   engine evaluates ``output`` at each control tick with the plant input held over the previous
+   period (zero at the first tick), before the law computes the new command.
 
 The engine alone integrates ``deriv``; a plant never advances time itself.
 """
@@ -23,11 +27,36 @@ import numpy as np
 from ..component import Component
 
 
+def full_state(t, x, u, p, y):
+    """The default measurement of a plant: its full state (y = x)."""
+    for j in range(x.shape[0]):
+        y[j] = x[j]
+
+
 @dataclass(frozen=True)
 class Plant(Component):
-    slots: ClassVar[tuple[str, ...]] = ("deriv",)
+    slots: ClassVar[tuple[str, ...]] = ("deriv", "output")
     state_names: ClassVar[tuple[str, ...]] = ()
     input_names: ClassVar[tuple[str, ...]] = ()
+    #: names of the measured outputs (``None``: the full state is measured)
+    output_names: ClassVar[tuple[str, ...] | None] = None
+    output = staticmethod(full_state)
+
+    @property
+    def has_output(self) -> bool:
+        """Whether the plant declares outputs y = h(t, x, u) (else the controller measures x)."""
+        return type(self).slot_function("output") is not full_state
+
+    @property
+    def ny(self) -> int:
+        """Length of the measurement y the controller reads (``nx`` for a full-state plant)."""
+        if not self.has_output:
+            return self.nx
+        if self.output_names is None:
+            from .._validate import fail
+            fail("output_names", None, f"{type(self).__name__} defines `output` but not the names of its outputs",
+                 "declare output_names = (\"y1\", ...) (ny follows)")
+        return len(self.output_names)
 
     @property
     def nx(self) -> int:
@@ -54,3 +83,15 @@ class Plant(Component):
                  f"give x ({self.nx},), u ({self.nu},), d ({self.nd},)")
         self._call("call_deriv", float(t), x, u, d, self.pack(), dx)
         return dx
+
+    def measure(self, t: float, x, u=None) -> np.ndarray:
+        """Evaluate the measurement y = h(t, x, u) from Python (``x`` itself for a full-state plant)."""
+        x = np.ascontiguousarray(x, dtype=float)
+        u = np.zeros(self.nu) if u is None else np.ascontiguousarray(np.atleast_1d(u), dtype=float)
+        if x.shape != (self.nx,) or u.shape != (self.nu,):
+            from .._validate import fail
+            fail("x, u", (x.shape, u.shape), f"have the wrong lengths for {type(self).__name__}",
+                 f"give x ({self.nx},), u ({self.nu},)")
+        y = np.empty(self.ny)
+        self._call("call_output", float(t), x, u, self.pack(), y)
+        return y

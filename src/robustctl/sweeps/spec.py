@@ -24,6 +24,11 @@
     every = 1000              # samples 0, 1000, 2000, ...
     dt = 0.1                  # s between kept records
 
+Instead of ``scenario``, a sweep file may name a system of your own by import path (``plant =
+"mypkg.motor:DCMotor"``, ``controller = "mypkg.laws:SuperTwisting"``, with x0, t_final, Ts and
+a named metric set; see :mod:`robustctl.sweeps.system`): every field of the plant and the law is
+then a per-sample variable (``plant.J``, ``controller.k1``).
+
 A variable is either one the scenario's :class:`~robustctl.scenarios.base.SweepTarget` names
 (plant parameters such as ``b1``, which vary within one kernel call) or any scenario
 parameter by its dotted key (``rise.beta``, ``Ts``), constant within a call. Draw ``d`` of
@@ -70,6 +75,7 @@ class SweepSpec:
     trajectories: dict | None        # {"every": int, "dt": float} or None
     text: str = ""                   # the TOML it came from (recorded in the manifest)
     source: str = ""
+    system: dict | None = None       # a system of your own (robustctl.sweeps.system), instead of a scenario
 
     # -- derived ---------------------------------------------------------------------------
     @property
@@ -90,7 +96,8 @@ class SweepSpec:
 
     def as_dict(self) -> dict:
         """The canonical content (what the hash covers): everything that changes a row."""
-        return {"scenario": self.scenario, "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
+        head = dict(self.system) if self.system is not None else {"scenario": self.scenario}
+        return {**head, "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
                 "metrics": list(self.metrics), "set": self.set, "grid": self.grid, "random": self.random,
                 "trajectories": self.trajectories}
 
@@ -99,6 +106,9 @@ class SweepSpec:
         return hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     def target(self):
+        if self.system is not None:
+            from .system import System
+            return System(self.system)
         from ..scenarios import registry
         return registry.get(self.scenario)
 
@@ -165,14 +175,25 @@ def load_sweep(path) -> SweepSpec:
 
 
 def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
+    from .system import SYSTEM_KEYS, System, is_system
+    own = is_system(data)
     for k in data:
-        choice("sweep key", k, KEYS)
-    for k in ("scenario", "samples"):
+        choice("sweep key", k, KEYS[1:] + SYSTEM_KEYS if own else KEYS + SYSTEM_KEYS)
+    if not own and any(k in data for k in SYSTEM_KEYS):
+        extra = [k for k in data if k in SYSTEM_KEYS]
+        raise ParameterError(f"sweep: {', '.join(extra)} describe a system of your own, which a scenario sweep does "
+                             f"not take. Fix: drop `scenario` (and name plant and controller) or drop {extra[0]}")
+    for k in ("scenario", "samples")[own:]:
         if k not in data:
             raise ParameterError(f"sweep: `{k}` is missing. Fix: add e.g. "
-                                 + ('scenario = "quadrotor-montecarlo"' if k == "scenario" else "samples = 1000"))
-    from ..scenarios import registry
-    sc = registry.get(data["scenario"])
+                                 + ('scenario = "quadrotor-montecarlo" (or plant = "mypkg.motor:DCMotor" and '
+                                    'controller = "mypkg.laws:SuperTwisting")' if k == "scenario"
+                                    else "samples = 1000"))
+    if own:
+        sc = System(data, where=f"sweep {source}".strip(), folder=str(Path(source).parent) if source else None)
+    else:
+        from ..scenarios import registry
+        sc = registry.get(data["scenario"])
     target = sc.sweep
     if target is None:
         sweepable = [s.name for s in registry.all_scenarios() if s.sweep is not None]
@@ -188,9 +209,10 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
         choice("metric", m, target.metrics)
     fixed = _table(data, "set")
     params = sc.resolve(fixed)                     # unknown keys, types and the scenario's schema fail here
+    keys = sc.keys() if own else None
     grid = _table(data, "grid")
     for name, vals in grid.items():
-        _variable(name, target, params, f"grid.{name}")
+        _variable(name, target, params, f"grid.{name}", keys)
         if not isinstance(vals, list) or not vals:
             fail(f"grid.{name}", vals, "is not a non-empty list", f"give the values, e.g. {name} = [1.0, 2.0]")
         for i, v in enumerate(vals):               # each distinct value once: cost ~ sum, not product, of sizes
@@ -203,7 +225,7 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
     random = {}
     for name, r in _table(data, "random").items():
         where = f"random.{name}"
-        _variable(name, target, params, where)
+        _variable(name, target, params, where, keys)
         if name in grid:
             raise ParameterError(f"`{where}`: {name!r} is also in [grid]. Fix: vary it one way only")
         if not isinstance(r, dict):
@@ -243,7 +265,8 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "") -> SweepSpec:
             choice("trajectories key", k, ("every", "dt"))
         traj = {"every": count("trajectories.every", traj.get("every", 1)),
                 "dt": float(positive("trajectories.dt", _number("trajectories.dt", traj.get("dt", 0.1))))}
-    spec = SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source)
+    spec = SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source,
+                     sc.canonical() if own else None)
     _check_size(spec, sc, params)
     return spec
 
@@ -254,10 +277,14 @@ MAX_CHECKED_POINTS = 1000
 
 def _check_size(spec, sc, params) -> None:
     """The design table and one chunk's records fit in this machine's memory (before anything is written)."""
-    from ..scenarios import schema
     ncols = 4 + len(spec.grid) + len(spec.random) + len(spec.metrics) + 2
     fits_in_memory("samples", spec.samples, 3.0 * spec.n_rows * ncols * 8,
                    f"use fewer samples or grid values ({spec.n_rows} rows), or split the sweep into several files")
+    if spec.system is not None:
+        fits_in_memory("chunk", spec.chunk, sc.chunk_bytes(params, spec.chunk),
+                       "lower chunk (samples per kernel call; it never changes a result)")
+        return
+    from ..scenarios import schema
     sch = schema.schema(sc.name)
     if sch.size is not None:
         fits_in_memory("chunk", spec.chunk, float(sch.size({**params, "n_samples": spec.chunk, "chunk": spec.chunk})),
@@ -279,9 +306,15 @@ def _number(where, v):
     return v
 
 
-def _variable(name, target, params, where):
-    """``name`` is a target variable or an existing scenario parameter (dotted key)."""
+def _variable(name, target, params, where, keys=None):
+    """``name`` is a target variable or an existing scenario parameter (dotted key; ``keys``: the valid
+    ones of a system of your own)."""
     if name in target.variables:
+        return
+    if keys is not None:
+        if name not in keys:
+            raise ParameterError(f"`{where}`: {name!r} is neither a field of the plant or law nor a setting of the "
+                                 f"system. Fix: use one of {', '.join(keys)}")
         return
     node = params
     for part in name.split("."):
