@@ -53,19 +53,14 @@ dt = 0.05
 """
 
 
-def write(folder, text, name="sweep.toml"):
-    p = Path(folder) / name
-    p.write_text(text)
-    return p
-
-
 @pytest.fixture(scope="module")
 def local(tmp_path_factory):
     import sys
     tmp = tmp_path_factory.mktemp("own")
     if str(EXAMPLES) not in sys.path:
         sys.path.append(str(EXAMPLES))              # mymotor importable (a package outside src/)
-    spec = load_sweep(write(tmp, SMALL))
+    (tmp / "sweep.toml").write_text(SMALL)
+    spec = load_sweep(tmp / "sweep.toml")
     o = run_sweep(spec, tmp / "out", progress=False)
     return spec, o.table, tmp
 
@@ -150,6 +145,7 @@ def test_bad_names_are_errors_before_anything_runs(changes, match):
 def test_cli_dry_run_and_the_example_file(tmp_path, capsys):
     assert main(["sweep", str(EXAMPLES / "mymotor_sweep.toml"), "--out", str(tmp_path / "o"), "--dry-run"]) == 0
     assert "DCMotor + SuperTwisting, 400 samples in 4 chunks" in capsys.readouterr().out
-    bad = write(tmp_path, SMALL.replace('"mymotor.laws:SuperTwisting"', '"mymotor.laws:Nope"'))
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SMALL.replace('"mymotor.laws:SuperTwisting"', '"mymotor.laws:Nope"'))
     assert main(["sweep", str(bad), "--out", str(tmp_path / "o2")]) == 2
     assert not (tmp_path / "o2").exists()

@@ -20,7 +20,7 @@ import sys
 from ._validate import choice
 from .errors import ParameterError
 
-__all__ = ["load", "configure", "nest"]
+__all__ = ["load", "configure", "nest", "flatten"]
 
 
 def load(path: str, *, kind: type | None = None, what: str = "component", search=()):
@@ -87,6 +87,17 @@ def nest(values: dict | None) -> dict:
         if parts[-1] in node:
             raise ParameterError(f"`{key}` is given twice. Fix: give it once")
         node[parts[-1]] = v
+    return out
+
+
+def flatten(table: dict, prefix: str = "") -> dict:
+    """Nested tables as dotted keys (``{"nominal": {"m": 1}}`` -> ``{"nominal.m": 1}``): the inverse of :func:`nest`."""
+    out = {}
+    for k, v in table.items():
+        if isinstance(v, dict):
+            out.update(flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
     return out
 
 

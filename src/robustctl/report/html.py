@@ -18,6 +18,7 @@ from pathlib import Path
 
 import tomli_w
 
+from ..build import flatten as _flat
 from .notes import for_scenario
 
 CHAPTERS = {
@@ -156,14 +157,6 @@ def rerun_command(s: dict) -> str:
     return cmd
 
 
-def _flat(d, pre=""):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{pre}{k}."))
-        else:
-            out[f"{pre}{k}"] = v
-    return out
 
 
 def _toml(v):

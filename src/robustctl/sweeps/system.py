@@ -48,6 +48,7 @@ import math
 import numpy as np
 
 from .._validate import choice, fail
+from ..build import flatten as _flat
 from ..errors import ParameterError
 
 #: the keys that describe a system (a sweep file with ``plant`` instead of ``scenario``)
@@ -243,17 +244,6 @@ class System:
                           substeps=int(s["substeps"]), method=s["method"], record_every=int(s["record_every"]),
                           divergence_limit=float(s["divergence_limit"]), seeds=seeds)
         return metrics_of(res, p["metric_set"], p["metric_params"]), res
-
-
-def _flat(table: dict, prefix: str = "") -> dict:
-    """Nested tables as dotted keys (``{"nominal": {"m": 1}}`` -> ``{"nominal.m": 1}``)."""
-    out = {}
-    for k, v in table.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 def _field(obj, dotted: str):
