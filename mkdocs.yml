@@ -1,0 +1,46 @@
+site_name: robustctl
+site_description: Design, simulate and stress-test robust nonlinear controllers (sliding mode, RISE, SR-SMC)
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Getting started: index.md
+  - Your own plant and law: components.md
+  - Batches and Monte Carlo: batches.md
+  - Sweeps (local and Dask): sweeps.md
+  - Step API and C code: hardware.md
+  - python-control interop: interop.md
+  - The reproduction:
+      - Chapter by chapter: reproduction.md
+      - Sources and stand-ins: sources.md
+  - API reference: api.md
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            heading_level: 2
+            members_order: source
+            merge_init_into_class: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
