@@ -33,7 +33,7 @@ def test_discrete_nonlinear_and_static_models_are_refused():
     with pytest.raises(ParameterError, match="`sys.dt` = 0.1: is a discrete-time model"):
         rc.StateSpace.from_control(control.ss(A, B, C, D, 0.1))
     nl = control.nlsys(lambda t, x, u, params: -x + u, lambda t, x, u, params: x, states=1, inputs=1, outputs=1)
-    with pytest.raises(ParameterError, match="not a linear python-control model.*robustctl Plant"):
+    with pytest.raises(ParameterError, match="not a linear python-control model.*from_nlsys"):
         rc.StateSpace.from_control(nl)
     with pytest.raises(ParameterError, match="no states"):
         rc.StateSpace.from_control(control.tf([2.0], [1.0]))
@@ -139,3 +139,37 @@ def test_plot_and_notebook_repr():
     text = repr(res)
     assert "samples: 3" in text and "ok 2, diverged 1" in text and "x (3, 41, 2)" in text and "ny 1" in text
     assert "<table>" in res._repr_html_() and "diverged 1" in res._repr_html_()
+
+
+def _upd(t, x, u, params):
+    return np.array([x[1], -np.sin(x[0]) - 0.2 * x[1] + u[0]])
+
+
+def _out(t, x, u, params):
+    return np.array([x[0]])
+
+
+def _upd_params(t, x, u, params):
+    return np.array([x[1], -params.get("g", 9.81) * np.sin(x[0]) + u[0]])
+
+
+def test_nlsys_update_functions_run_compiled():
+    """control.nlsys with numba-compilable update/output functions: the law measures the output; the sampled
+    loop approaches the continuous closed loop (solved by scipy) as Ts shrinks."""
+    from scipy.integrate import solve_ivp
+    from robustctl.plants.nlsys import from_nlsys
+    sys = control.nlsys(_upd, _out, states=["th", "om"], inputs=["tau"], outputs=["th_m"], name="pend")
+    P = from_nlsys(sys)
+    assert from_nlsys(sys) is P and P().has_output and P().output_names == ("th_m",)
+    law = StateFeedback(K=[[3.0]])
+    res = rc.simulate(P(), law, [0.5, 0.0], t_final=3.0, Ts=1e-3, substeps=2)
+    exact = solve_ivp(lambda t, x: _upd(t, x, [-3.0 * x[0]], None), (0.0, 3.0), [0.5, 0.0], t_eval=res.t,
+                      rtol=1e-10, atol=1e-12)
+    assert np.max(np.abs(res.x[0] - exact.y.T)) < 5e-3
+    np.testing.assert_array_equal(res.y[0, :, 0], res.x[0, :, 0])
+    full = from_nlsys(control.nlsys(_upd, None, states=2, inputs=1, name="full"))
+    assert not full().has_output
+    with pytest.raises(ParameterError, match="sys.updfcn.*cannot be compiled by numba"):
+        from_nlsys(control.nlsys(_upd_params, None, states=2, inputs=1, params={"g": 9.81}))
+    with pytest.raises(ParameterError, match="not a control.nlsys"):
+        from_nlsys(control.ss(A, B, C, D))

@@ -17,8 +17,18 @@ record is read by name: ``c.k1[j]`` -> ``c->k1[j]``, ``c.nominal.m`` -> ``c->nom
 row ``c.K[i]``) passed to a helper is an array with its known length, a nested record a pointer;
 members of the enumerations of the record (``Switching.SAT``) are ``enum`` constants of the
 header. The state is a struct; there is no dynamic memory and nothing beyond ``math.h``. What
-the translator does not know (a construct outside that subset) is an error naming the function
-and line, never silently wrong code.
+the translator does not know (a construct outside that subset) is an error naming the function,
+its line and its file, never silently wrong code.
+
+Python's (numba's) meaning is kept: ``max``/``min`` keep the first argument unless the second is
+strictly greater/smaller, ``np.sign`` returns its argument for 0, -0.0 and NaN, integer ``abs``
+is inlined, ``math.floor``/``ceil`` give no -0.0, ``a, b = b, a`` reads every value first, a
+negative literal index counts from the end, a ``range`` reads its bounds once. Refused: ``//``
+and ``%`` unless the left operand is provably non-negative and the right one a positive literal
+(Python floors, C truncates), a ``range`` step other than a positive integer literal, ``int **
+int`` with an exponent other than a non-negative literal, chained assignment.
+``tests/test_codegen_corpus.py`` compiles each construct with gcc and compares it with numba and
+Python on edge inputs.
 """
 from __future__ import annotations
 
@@ -164,7 +174,9 @@ class Translator:
         try:
             src = textwrap.dedent(inspect.getsource(py))
         except (OSError, TypeError) as exc:
-            raise CodegenError(f"{getattr(py, '__qualname__', py)}: no Python source to translate ({exc})") from None
+            where = getattr(getattr(py, "__code__", None), "co_filename", "?")
+            raise CodegenError(f"{getattr(py, '__qualname__', py)} (in {where}): no Python source to translate "
+                               f"({exc})") from None
         f = _Func(name, sig)
         self.funcs[key] = f
         tree = ast.parse(src).body[0]
@@ -202,7 +214,8 @@ class _FuncBody:
         if tree.args.vararg or tree.args.kwarg or tree.args.kwonlyargs or tree.args.defaults:
             self.fail(tree, "default, keyword or variable arguments")
         if len(self.params) != len(sig):
-            raise CodegenError(f"{py.__name__}: {len(self.params)} parameters, called with {len(sig)}")
+            raise CodegenError(f"{py.__module__}.{py.__name__}, line {py.__code__.co_firstlineno} of "
+                               f"{py.__code__.co_filename}: {len(self.params)} parameters, called with {len(sig)}")
         self.kinds = dict(zip(self.params, sig))
         self.strides = {}            # name -> column count of a reshaped 2-D view
         self.arrays = {}             # local array name -> length expression (C)

@@ -95,8 +95,8 @@ class StateSpace(Plant):
             sys = control.tf2ss(sys)
         if not isinstance(sys, control.StateSpace):
             kind = type(sys).__name__
-            fix = ("write its update function as a robustctl Plant (deriv(t, x, u, d, p, dx) and, for outputs, "
-                   "output(t, x, u, p, y); see docs/components.md)") if isinstance(sys, control.InputOutputSystem) \
+            fix = ("for a control.nlsys use robustctl.plants.nlsys.from_nlsys(sys) (update functions numba compiles), "
+                   "or write a robustctl Plant (docs/components.md)") if isinstance(sys, control.InputOutputSystem) \
                 else "give a control.ss or control.tf model"
             fail("sys", kind, "is not a linear python-control model (StateSpace or TransferFunction)", fix)
         if sys.nstates == 0:
