@@ -143,8 +143,6 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_codegen(args) -> int:
-    from pathlib import Path
-
     from .codegen import generate
     from .output import atomic_text
     from .codegen.targets import c_name, law_from_path, target
