@@ -1,0 +1,160 @@
+"""Composable sliding-mode control: a surface x a reaching law + the equivalent control of a nominal model.
+
+Plant class: n second-order channels q'' = A_q q + A_v q' + B u + d (the *nominal* model is
+``A_q``, ``A_v``, ``B_nominal``; the true plant may differ). Per channel j, with e = q - q_d,
+ed = q' - qd_d, the surface sigma_j (:mod:`.smc_surfaces`) and the reaching law
+w_j = sigma_j-dot commanded (:mod:`.smc_reaching`), the law asks for the error acceleration
+
+    eddot_j = eddot_eq_j(e, ed, ie) + w_j(sigma_j, v_j)
+
+and inverts the nominal model (the equivalent-control part):
+
+    u = B^-1 ( qdd_d + eddot - A_q q - A_v q' )
+
+(qdd_d = 0 unless the reference has 3n entries [q_d, qd_d, qdd_d]). With the linear surface,
+the constant or saturation reaching law and a zero nominal drift this is, bit for bit, the
+first-order law of Section 2.2.3 (:class:`~robustctl.controllers.smc.SlidingMode`, the test
+``test_composed_smc.py::test_linear_constant_is_the_chapter2_law``).
+
+Every combination is one compiled ``step`` (the surface and the reaching law are enumerations
+read in compiled code), so a batch may vary the gains per sample, and the step API and the C
+generator serve every combination. Controller state z = [ie (n), v (n)]: the integral of the
+error (integral surface) and the super-twisting integral, both advanced by the engine's period.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_matrix, fail, in_range, nonsingular, positive_int, positive_vector
+from ..component import Mat, Vec, derived
+from .base import Controller
+from .smc_reaching import Reaching, reach
+from .smc_surfaces import Surface, sgn, surface_eddot_eq, surface_sigma
+
+
+def step(t, Ts, y, r, c, z, u, znew):
+    n = c.n
+    nr = r.shape[0]
+    mu = np.empty(n)
+    for j in range(n):
+        e = y[j] - (r[j] if nr > j else 0.0)
+        ed = y[n + j] - (r[n + j] if nr > n + j else 0.0)
+        add = r[2 * n + j] if nr > 2 * n + j else 0.0
+        ie = z[j]
+        s = surface_sigma(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j])
+        eq = surface_eddot_eq(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j], c.e_min)
+        w = reach(c.reaching, s, z[n + j], c.k[j], c.kq[j], c.alpha[j], c.phi[j])
+        drift = 0.0
+        for l in range(n):
+            drift += c.A_q[j, l] * y[l] + c.A_v[j, l] * y[n + l]
+        mu[j] = add + (eq + w) - drift
+        znew[j] = ie + Ts * e
+        znew[n + j] = z[n + j] - Ts * c.k2[j] * sgn(s)
+    for j in range(n):
+        acc = c.Binv[j, 0] * mu[0]
+        for l in range(1, n):
+            acc += c.Binv[j, l] * mu[l]
+        u[j] = acc
+
+
+@dataclass(frozen=True)
+class ComposedSMC(Controller):
+    """One sliding-mode law per channel from a surface, a reaching law and a nominal model.
+
+    Parameters (per channel ``Vec["n"]``; a scalar is broadcast)
+    ----------
+    n : int
+        Number of channels; y = [q (n), q' (n)], r = none, [q_d, qd_d] or [q_d, qd_d, qdd_d].
+    surface : Surface
+        ``"linear"``, ``"integral"``, ``"terminal"``, ``"nonsingular-terminal"``, ``"fast-terminal"``.
+    reaching : Reaching
+        ``"constant"``, ``"exponential"``, ``"power"``, ``"saturation"``, ``"super-twisting"``.
+    lam : slope of the linear part [1/s] (linear, integral, fast terminal).
+    ki : integral gain [1/s^2] (integral surface).
+    beta, gamma : gain and exponent of the terminal term (0 < gamma < 1; nonsingular: 1 < gamma < 2).
+    k : switching gain [units of q / s^2] (k1 of super-twisting).
+    kq : proportional rate of the exponential law [1/s].
+    alpha : exponent of the power-rate law, 0 < alpha < 1.
+    phi : boundary-layer width of the saturation law.
+    k2 : gain of the integrated sign term of super-twisting.
+    A_q, A_v : nominal drift matrices (n x n), default 0.
+    B_nominal : nominal input matrix (n x n), default identity.
+    e_min : floor of |e| in the singular terminal rate [units of q].
+    """
+
+    n: int = 1
+    surface: Surface = Surface.LINEAR
+    reaching: Reaching = Reaching.CONSTANT
+    lam: Vec["n"] = 1.0
+    ki: Vec["n"] = 0.0
+    beta: Vec["n"] = 1.0
+    gamma: Vec["n"] = 0.6
+    k: Vec["n"] = 1.0
+    kq: Vec["n"] = 0.0
+    alpha: Vec["n"] = 0.5
+    phi: Vec["n"] = 0.1
+    k2: Vec["n"] = 1.0
+    A_q: Mat["n", "n"] = 0.0
+    A_v: Mat["n", "n"] = 0.0
+    B_nominal: tuple | None = None
+    e_min: float = 1e-6
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        n = positive_int("n", self.n)
+        for f in ("lam", "beta", "k", "phi"):
+            positive_vector(f, getattr(self, f), n)
+        for f in ("ki", "kq", "k2"):
+            positive_vector(f, getattr(self, f), n, strict=False)
+        if self.surface == Surface.INTEGRAL:
+            positive_vector("ki", self.ki, n)
+        g = positive_vector("gamma", self.gamma, n)
+        if self.surface in (Surface.TERMINAL, Surface.FAST_TERMINAL) and np.any((g <= 0) | (g >= 1)):
+            fail("gamma", self.gamma, f"must lie in (0, 1) for the {self.surface.name.lower()} surface",
+                 "give an exponent q/p between 0 and 1, e.g. 0.6")
+        if self.surface == Surface.NONSINGULAR_TERMINAL and np.any((g <= 1) | (g >= 2)):
+            fail("gamma", self.gamma, "must lie in (1, 2) for the nonsingular-terminal surface",
+                 "give an exponent p/q between 1 and 2, e.g. 5/3")
+        a = positive_vector("alpha", self.alpha, n)
+        if np.any(a >= 1):
+            fail("alpha", self.alpha, "must lie in (0, 1) (power-rate exponent)", "give e.g. 0.5")
+        if self.reaching == Reaching.SUPER_TWISTING:
+            positive_vector("k2", self.k2, n)
+        in_range("e_min", self.e_min, 0.0, np.inf, closed=False)
+        nonsingular("B_nominal", self.B)
+
+    nu = property(lambda self: self.n)
+    ny = property(lambda self: 2 * self.n)
+    nr = property(lambda self: 2 * self.n)
+
+    @property
+    def accepts_reference(self) -> tuple[int, ...]:
+        """None (regulation to 0), [q_d, qd_d] or [q_d, qd_d, qdd_d]."""
+        return (0, 2 * self.n, 3 * self.n)
+
+    @property
+    def state_names(self):
+        return tuple([f"ie{j}" for j in range(self.n)] + [f"v{j}" for j in range(self.n)])
+
+    @property
+    def B(self) -> np.ndarray:
+        n = self.n
+        return np.eye(n) if self.B_nominal is None else as_matrix("B_nominal", self.B_nominal, (n, n))
+
+    @derived
+    def Binv(self) -> np.ndarray:
+        return np.linalg.inv(self.B)
+
+    def sigma(self, e, ed, ie=0.0) -> np.ndarray:
+        """The surface on arrays of errors (..., n) (for analysis, outside compiled code)."""
+        from .smc_surfaces import surface_sigma as f
+        e, ed = np.broadcast_arrays(np.asarray(e, float), np.asarray(ed, float))
+        ie = np.broadcast_to(np.asarray(ie, float), e.shape)
+        out = np.empty(e.shape)
+        lam, ki, beta, gam = (np.broadcast_to(np.asarray(getattr(self, f), float), e.shape)
+                              for f in ("lam", "ki", "beta", "gamma"))
+        for idx in np.ndindex(e.shape):
+            out[idx] = f(int(self.surface), e[idx], ed[idx], ie[idx], lam[idx], ki[idx], beta[idx], gam[idx])
+        return out
