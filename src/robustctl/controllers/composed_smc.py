@@ -27,40 +27,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_matrix, fail, in_range, nonsingular, positive_int, positive_vector
-from ..component import Mat, Vec, derived
-from .base import Controller
+from .._validate import fail, in_range, positive_vector
+from ..component import Vec
+from .smc_channels import NominalChannels, invert_nominal, nominal_drift, ref_entry
 from .smc_reaching import Reaching, reach
 from .smc_surfaces import Surface, sgn, surface_eddot_eq, surface_sigma
 
 
 def step(t, Ts, y, r, c, z, u, znew):
     n = c.n
-    nr = r.shape[0]
     mu = np.empty(n)
     for j in range(n):
-        e = y[j] - (r[j] if nr > j else 0.0)
-        ed = y[n + j] - (r[n + j] if nr > n + j else 0.0)
-        add = r[2 * n + j] if nr > 2 * n + j else 0.0
+        e = y[j] - ref_entry(r, j)
+        ed = y[n + j] - ref_entry(r, n + j)
         ie = z[j]
         s = surface_sigma(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j])
         eq = surface_eddot_eq(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j], c.e_min)
-        w = reach(c.reaching, s, z[n + j], c.k[j], c.kq[j], c.alpha[j], c.phi[j])
-        drift = 0.0
-        for l in range(n):
-            drift += c.A_q[j, l] * y[l] + c.A_v[j, l] * y[n + l]
-        mu[j] = add + (eq + w) - drift
+        w = reach(c.reaching, s, z[n + j], c.k[j], c.kq[j], c.alpha[j], c.phi[j], c.pf[j])
+        mu[j] = ref_entry(r, 2 * n + j) + (eq + w) - nominal_drift(c, y, j, n)
         znew[j] = ie + Ts * e
         znew[n + j] = z[n + j] - Ts * c.k2[j] * sgn(s)
-    for j in range(n):
-        acc = c.Binv[j, 0] * mu[0]
-        for l in range(1, n):
-            acc += c.Binv[j, l] * mu[l]
-        u[j] = acc
+    invert_nominal(c, mu, u, n)
 
 
 @dataclass(frozen=True)
-class ComposedSMC(Controller):
+class ComposedSMC(NominalChannels):
     """One sliding-mode law per channel from a surface, a reaching law and a nominal model.
 
     Parameters (per channel ``Vec["n"]``; a scalar is broadcast)
@@ -70,7 +61,8 @@ class ComposedSMC(Controller):
     surface : Surface
         ``"linear"``, ``"integral"``, ``"terminal"``, ``"nonsingular-terminal"``, ``"fast-terminal"``.
     reaching : Reaching
-        ``"constant"``, ``"exponential"``, ``"power"``, ``"saturation"``, ``"super-twisting"``.
+        ``"constant"``, ``"exponential"``, ``"power"``, ``"saturation"``, ``"super-twisting"``,
+        ``"fixed-time"``.
     lam : slope of the linear part [1/s] (linear, integral, fast terminal).
     ki : integral gain [1/s^2] (integral surface).
     beta, gamma : gain and exponent of the terminal term (0 < gamma < 1; nonsingular: 1 < gamma < 2).
@@ -79,12 +71,12 @@ class ComposedSMC(Controller):
     alpha : exponent of the power-rate law, 0 < alpha < 1.
     phi : boundary-layer width of the saturation law.
     k2 : gain of the integrated sign term of super-twisting.
+    pf : exponent > 1 of the fast term of the fixed-time law (its gain is ``kq``).
     A_q, A_v : nominal drift matrices (n x n), default 0.
     B_nominal : nominal input matrix (n x n), default identity.
     e_min : floor of |e| in the singular terminal rate [units of q].
     """
 
-    n: int = 1
     surface: Surface = Surface.LINEAR
     reaching: Reaching = Reaching.CONSTANT
     lam: Vec["n"] = 1.0
@@ -96,14 +88,12 @@ class ComposedSMC(Controller):
     alpha: Vec["n"] = 0.5
     phi: Vec["n"] = 0.1
     k2: Vec["n"] = 1.0
-    A_q: Mat["n", "n"] = 0.0
-    A_v: Mat["n", "n"] = 0.0
-    B_nominal: tuple | None = None
+    pf: Vec["n"] = 2.0
     e_min: float = 1e-6
     step = staticmethod(step)
 
     def __post_init__(self):
-        n = positive_int("n", self.n)
+        n = self.check_channels()
         for f in ("lam", "beta", "k", "phi"):
             positive_vector(f, getattr(self, f), n)
         for f in ("ki", "kq", "k2"):
@@ -122,30 +112,14 @@ class ComposedSMC(Controller):
             fail("alpha", self.alpha, "must lie in (0, 1) (power-rate exponent)", "give e.g. 0.5")
         if self.reaching == Reaching.SUPER_TWISTING:
             positive_vector("k2", self.k2, n)
+        p = positive_vector("pf", self.pf, n)
+        if self.reaching == Reaching.FIXED_TIME and np.any(p <= 1):
+            fail("pf", self.pf, "must be > 1 for the fixed-time reaching law", "give e.g. 2")
         in_range("e_min", self.e_min, 0.0, np.inf, closed=False)
-        nonsingular("B_nominal", self.B)
-
-    nu = property(lambda self: self.n)
-    ny = property(lambda self: 2 * self.n)
-    nr = property(lambda self: 2 * self.n)
-
-    @property
-    def accepts_reference(self) -> tuple[int, ...]:
-        """None (regulation to 0), [q_d, qd_d] or [q_d, qd_d, qdd_d]."""
-        return (0, 2 * self.n, 3 * self.n)
 
     @property
     def state_names(self):
         return tuple([f"ie{j}" for j in range(self.n)] + [f"v{j}" for j in range(self.n)])
-
-    @property
-    def B(self) -> np.ndarray:
-        n = self.n
-        return np.eye(n) if self.B_nominal is None else as_matrix("B_nominal", self.B_nominal, (n, n))
-
-    @derived
-    def Binv(self) -> np.ndarray:
-        return np.linalg.inv(self.B)
 
     def sigma(self, e, ed, ie=0.0) -> np.ndarray:
         """The surface on arrays of errors (..., n) (for analysis, outside compiled code)."""

@@ -1,0 +1,130 @@
+"""Discrete-time sliding mode on the sampled (zero-order-hold) nominal model of each channel.
+
+Per channel j the nominal model is q'' = a_q q + a_v q' + b u (decoupled channels; ``a_q``,
+``a_v``, ``b`` are ``Vec["n"]``). Its exact ZOH discretisation at the engine's period Ts,
+x_{k+1} = Phi x_k + Gamma u_k (Phi = exp(A Ts), Gamma = int_0^Ts exp(A t) dt B, by their power
+series, 30 terms), and the surface s = lam e + ed predict s_{k+1} = s~ + g u_k. The law picks
+u_k so that s_{k+1} equals the target of its discrete reaching law:
+
+==============  ====================================================  =================================
+reaching        s_{k+1}                                               reference
+==============  ====================================================  =================================
+EXPLICIT        s_k - k Ts sgn(s_k)        (explicit Euler of the     numerical chattering of
+                sign law: a 2-cycle of amplitude k Ts)                amplitude ~ k Ts
+GAO             (1 - kq Ts) s_k - k Ts sgn(s_k),  0 < kq Ts < 1       Gao, Wang & Homaifa (1995), (3.1)
+IMPLICIT        s_k - Ts k lambda, lambda in Sgn(s_{k+1})             Acary & Brogliato (2010);
+                 = s_k - clip(s_k, -k Ts, k Ts)  (backward Euler)     Acary, Brogliato & Orlov (2012)
+==============  ====================================================  =================================
+
+Without disturbance and with the exact model the implicit law reaches s = 0 exactly in
+ceil(|s_0| / (k Ts)) steps and then holds it with a continuous command (no chattering), where
+the explicit law switches every sample. The Gao law enters the band |s| <= k Ts and ends in the
+2-cycle of amplitude k Ts / (2 - kq Ts). The reference is predicted over one period from
+[q_d, qd_d] (and qdd_d when given).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+from numba import njit
+
+from .._validate import as_vector, fail, positive_int, positive_vector
+from ..component import Vec
+from .smc_channels import Channels, ref_entry
+from .smc_surfaces import sgn
+
+#: terms of the power series of exp(A Ts) and its integral
+SERIES_TERMS = 30
+
+
+class DiscreteReaching(IntEnum):
+    """``"explicit"`` (Euler sign), ``"gao"`` (Gao-Wang-Homaifa 1995), ``"implicit"`` (backward Euler, Acary-Brogliato)."""
+
+    EXPLICIT = 0
+    GAO = 1
+    IMPLICIT = 2
+
+
+@njit(inline="always")
+def zoh_channel(aq, av, b, Ts, out):
+    """out = [Phi00, Phi01, Phi10, Phi11, Gamma0, Gamma1] of q'' = aq q + av q' + b u at period Ts."""
+    # running term T_k = (A Ts)^k / k!, Phi = sum T_k, Gamma = sum T_k Ts / (k + 1) B
+    t00, t01, t10, t11 = 1.0, 0.0, 0.0, 1.0
+    p00, p01, p10, p11 = 0.0, 0.0, 0.0, 0.0
+    g0, g1 = 0.0, 0.0
+    for k in range(SERIES_TERMS):
+        p00 += t00
+        p01 += t01
+        p10 += t10
+        p11 += t11
+        h = Ts / (k + 1.0)
+        g0 += t01 * b * h
+        g1 += t11 * b * h
+        n00 = (t01 * aq) * h
+        n01 = (t00 + t01 * av) * h
+        n10 = (t11 * aq) * h
+        n11 = (t10 + t11 * av) * h
+        t00, t01, t10, t11 = n00, n01, n10, n11
+    out[0] = p00
+    out[1] = p01
+    out[2] = p10
+    out[3] = p11
+    out[4] = g0
+    out[5] = g1
+
+
+@njit(inline="always")
+def discrete_target(kind, s, k, kq, Ts):
+    if kind == DiscreteReaching.EXPLICIT:
+        return s - k * Ts * sgn(s)
+    if kind == DiscreteReaching.GAO:
+        return (1.0 - kq * Ts) * s - k * Ts * sgn(s)
+    return s - min(k * Ts, max(-k * Ts, s))
+
+
+def step(t, Ts, y, r, c, z, u, znew):
+    n = c.n
+    m = np.empty(6)
+    for j in range(n):
+        qd, vd, ad = ref_entry(r, j), ref_entry(r, n + j), ref_entry(r, 2 * n + j)
+        q, v = y[j], y[n + j]
+        s = c.lam[j] * (q - qd) + (v - vd)
+        zoh_channel(c.a_q[j], c.a_v[j], c.b[j], Ts, m)
+        qd1 = qd + Ts * vd + 0.5 * Ts * Ts * ad
+        vd1 = vd + Ts * ad
+        free = c.lam[j] * (m[0] * q + m[1] * v - qd1) + (m[2] * q + m[3] * v - vd1)
+        g = c.lam[j] * m[4] + m[5]
+        u[j] = (discrete_target(c.reaching, s, c.k[j], c.kq[j], Ts) - free) / g
+
+
+@dataclass(frozen=True)
+class DiscreteSMC(Channels):
+    """Discrete-time SMC per channel (see the module docstring).
+
+    ``lam`` > 0 surface slope [1/s]; ``k`` > 0 switching rate [units of s / s]; ``kq`` >= 0 the
+    Gao law's proportional rate (needs kq Ts < 1); ``a_q``, ``a_v``, ``b`` the nominal channel model.
+    """
+
+    reaching: DiscreteReaching = DiscreteReaching.IMPLICIT
+    lam: Vec["n"] = 1.0
+    k: Vec["n"] = 1.0
+    kq: Vec["n"] = 0.0
+    a_q: Vec["n"] = 0.0
+    a_v: Vec["n"] = 0.0
+    b: Vec["n"] = 1.0
+    step = staticmethod(step)
+
+    def __post_init__(self):
+        n = positive_int("n", self.n)
+        for f in ("lam", "k"):
+            positive_vector(f, getattr(self, f), n)
+        positive_vector("kq", self.kq, n, strict=False)
+        as_vector("a_q", self.a_q, n)
+        as_vector("a_v", self.a_v, n)
+        if np.any(as_vector("b", self.b, n) == 0):
+            fail("b", self.b, "has a zero input gain", "give a non-zero nominal input gain per channel")
+
+    def sigma(self, e, ed) -> np.ndarray:
+        return np.asarray(self.lam) * np.asarray(e, float) + np.asarray(ed, float)
