@@ -1,0 +1,106 @@
+"""A law fed by an estimator: ``observed(estimator, law)`` is one controller whose state is [zeta, z].
+
+Per sample: yhat = estimate(y, zeta); u = law(yhat, r, z); u <- correct(y, zeta, u) (e.g. minus a
+disturbance estimate); zeta <- update(y, u, zeta). The law never sees the measurement, only the
+estimate, so a law written for the full state [q, q'] runs on a position measurement (or on a
+noisy velocity it ignores) unchanged. The result is an ordinary :class:`~.base.Controller`: the
+engine, the step API and the C generator serve it without change; its parameter record nests the
+estimator's and the law's (``c.estimator.w0``, ``c.law.k``).
+
+One class per (estimator class, law class) pair is made on first use; its ``init`` and ``step``
+are the functions below with the pair's slot functions bound, so the kernel cache key covers both.
+"""
+from __future__ import annotations
+
+import types
+from dataclasses import dataclass, make_dataclass
+
+import numpy as np
+
+from .._validate import fail
+from ..component import derived
+from ..estimators.base import Estimator
+from .base import Controller
+
+# the pair's functions, bound per class by :func:`observed` (unbound here)
+est_start = est_estimate = est_correct = est_update = law_init = law_step = None
+
+
+def observed_init(t, y, r, c, z):
+    ne = c.ne
+    est_start(t, y, c.estimator, z[0:ne])
+    yhat = np.empty(c.nyhat)
+    est_estimate(t, y, c.estimator, z[0:ne], yhat)
+    law_init(t, yhat, r, c.law, z[ne:z.shape[0]])
+
+
+def observed_step(t, Ts, y, r, c, z, u, znew):
+    ne = c.ne
+    nz = z.shape[0]
+    yhat = np.empty(c.nyhat)
+    est_estimate(t, y, c.estimator, z[0:ne], yhat)
+    law_step(t, Ts, yhat, r, c.law, z[ne:nz], u, znew[ne:nz])
+    est_correct(t, y, c.estimator, z[0:ne], u)
+    est_update(t, Ts, y, u, c.estimator, z[0:ne], znew[0:ne])
+
+
+@dataclass(frozen=True)
+class Observed(Controller):
+    """Base of the classes :func:`observed` makes (fields ``estimator`` and ``law``)."""
+
+    def __post_init__(self):
+        est, law = self.estimator, self.law
+        if law.ny is not None and law.ny != est.n_out:
+            fail("law", type(law).__name__, f"reads ny = {law.ny} values but {type(est).__name__} estimates "
+                 f"{est.n_out} ([q^, q^'] of n = {est.n} channels)", "give the estimator the law's channel count")
+
+    nu = property(lambda self: self.law.nu)
+    ny = property(lambda self: self.estimator.ny)
+    nr = property(lambda self: self.law.nr)
+    accepts_reference = property(lambda self: self.law.accepts_reference)
+
+    @property
+    def state_names(self):
+        return tuple(self.estimator.state_names) + tuple(self.law.state_names)
+
+    @derived
+    def ne(self) -> int:
+        return int(self.estimator.nz)
+
+    @derived
+    def nyhat(self) -> int:
+        return int(self.estimator.n_out)
+
+    def __reduce__(self):
+        return observed, (self.estimator, self.law)
+
+
+_CLASSES: dict[tuple[type, type], type] = {}
+
+
+def _bind(template, g, name):
+    f = types.FunctionType(template.__code__, g, template.__name__)
+    f.__qualname__ = name
+    return f
+
+
+def observed(estimator: Estimator, law: Controller) -> Observed:
+    """The controller ``law`` fed by ``estimator`` (see the module docstring)."""
+    if not isinstance(estimator, Estimator):
+        fail("estimator", type(estimator).__name__, "is not an Estimator", "pass a robustctl.estimators component")
+    if not isinstance(law, Controller):
+        fail("law", type(law).__name__, "is not a Controller", "pass a robustctl Controller")
+    E, C = type(estimator), type(law)
+    cls = _CLASSES.get((E, C))
+    if cls is None:
+        g = dict(observed_step.__globals__)
+        g.update(est_start=E.slot_function("start"), est_estimate=E.slot_function("estimate"),
+                 est_correct=E.slot_function("correct"), est_update=E.slot_function("update"),
+                 law_init=C.slot_function("init"), law_step=C.slot_function("step"))
+        name = f"Observed_{E.__name__}_{C.__name__}"
+        cls = make_dataclass(name, [("estimator", E), ("law", C)], bases=(Observed,), frozen=True,
+                             namespace={"init": staticmethod(_bind(observed_init, g, f"{name}.init")),
+                                        "step": staticmethod(_bind(observed_step, g, f"{name}.step")),
+                                        "__module__": __name__})
+        _CLASSES[(E, C)] = cls
+    return cls(estimator=estimator, law=law)

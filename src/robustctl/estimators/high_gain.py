@@ -1,0 +1,69 @@
+"""High-gain observer (Esfandiari & Khalil 1992; Khalil & Praly 2014, (2)) on the nominal channel model.
+
+Per channel, q'' = phi0 + d with the nominal phi0 = a_q q + a_v q' + b u, measured q:
+
+    x1^' = x2^ + (alpha1 / eps) (q - x1^),    x2^' = phi0(x1^, x2^, u) + (alpha2 / eps^2) (q - x1^)
+
+(s^2 + alpha1 s + alpha2 Hurwitz), explicit Euler at the engine's period. For a bounded model
+error |d| <= M the estimation error settles at |q - x1^| = O(eps^2 M), |q' - x2^| = O(eps M)
+(Khalil & Praly 2014, Section 2), after a peaking transient of order 1/eps. Needs Ts << eps.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_vector, fail, positive
+from ..component import Vec
+from .base import Estimator
+
+
+def start(t, y, c, zeta):
+    for j in range(c.n):
+        zeta[j] = y[j]
+        zeta[c.n + j] = 0.0
+
+
+def estimate(t, y, c, zeta, yhat):
+    for j in range(2 * c.n):
+        yhat[j] = zeta[j]
+
+
+def update(t, Ts, y, u, c, zeta, znew):
+    n = c.n
+    for j in range(n):
+        x1, x2 = zeta[j], zeta[n + j]
+        e = y[j] - x1
+        phi0 = c.a_q[j] * x1 + c.a_v[j] * x2 + c.b[j] * u[j]
+        znew[j] = x1 + Ts * (x2 + c.alpha1 / c.eps * e)
+        znew[n + j] = x2 + Ts * (phi0 + c.alpha2 / (c.eps * c.eps) * e)
+
+
+@dataclass(frozen=True)
+class HighGainObserver(Estimator):
+    """``eps`` > 0 the small parameter [s]; ``alpha1``, ``alpha2`` > 0; nominal ``a_q``, ``a_v``, ``b`` per channel."""
+
+    eps: float = 0.01
+    alpha1: float = 2.0
+    alpha2: float = 1.0
+    a_q: Vec["n"] = 0.0
+    a_v: Vec["n"] = 0.0
+    b: Vec["n"] = 1.0
+    start = staticmethod(start)
+    estimate = staticmethod(estimate)
+    update = staticmethod(update)
+
+    def __post_init__(self):
+        n = self.check_channels()
+        positive("eps", self.eps)
+        positive("alpha1", self.alpha1)
+        positive("alpha2", self.alpha2)
+        for f in ("a_q", "a_v"):
+            as_vector(f, getattr(self, f), n)
+        if np.any(as_vector("b", self.b, n) == 0):
+            fail("b", self.b, "has a zero input gain", "give the nominal input gain per channel")
+
+    @property
+    def state_names(self):
+        return tuple([f"q_hat{j}" for j in range(self.n)] + [f"qd_hat{j}" for j in range(self.n)])

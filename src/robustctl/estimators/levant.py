@@ -1,0 +1,86 @@
+"""Levant's arbitrary-order robust exact differentiator (Levant 2003, Int. J. Control 76(9/10), (8)).
+
+Per channel, for a signal f = q with |f^(m+1)| <= L and order m (estimates of f, f', ..., f^(m)):
+
+    z_0' = v_0,   v_0 = -lam_m L^(1/(m+1)) |z_0 - f|^(m/(m+1)) sgn(z_0 - f) + z_1
+    z_i' = v_i,   v_i = -lam_(m-i) L^(1/(m-i+1)) |z_i - v_(i-1)|^((m-i)/(m-i+1)) sgn(z_i - v_(i-1)) + z_(i+1)
+    z_m' = -lam_0 L sgn(z_m - v_(m-1))
+
+discretised at the engine's period Ts as Livne & Levant (2014, Automatica 50(8)) propose: explicit
+Euler plus the Taylor terms z_i(k+1) = z_i + Ts v_i + sum_(l=2..m-i) Ts^l / l! z_(i+l), without which
+the intermediate derivatives lose their sampling accuracy (plain Euler leaves a bias Ts f'' / 2 in
+z_1 for m = 2, measured: order 1 instead of 2). Default lam = (1.1, 1.5, 3, 5, 8, 12)
+(Levant 2003, up to m = 5). Accuracy (Levant 2003, Theorems 5-7): with measurement noise of
+magnitude eps, |z_i - f^(i)| = O(eps^((m+1-i)/(m+1))); without noise and sample period Ts,
+|z_i - f^(i)| = O(Ts^(m+1-i)). The law reads yhat = [z_0, z_1].
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .._validate import fail, positive_vector
+from ..component import Vec
+from ..controllers.smc_surfaces import sgn
+from .base import Estimator
+
+#: Levant's (2003) recursive-form coefficients lam_0 ... lam_5
+LEVANT_LAMBDA = (1.1, 1.5, 3.0, 5.0, 8.0, 12.0)
+
+
+def start(t, y, c, zeta):
+    m1 = c.order + 1
+    for j in range(c.n):
+        zeta[j * m1] = y[j]
+        for i in range(1, m1):
+            zeta[j * m1 + i] = 0.0
+
+
+def estimate(t, y, c, zeta, yhat):
+    n, m1 = c.n, c.order + 1
+    for j in range(n):
+        yhat[j] = zeta[j * m1]
+        yhat[n + j] = zeta[j * m1 + 1]
+
+
+def update(t, Ts, y, u, c, zeta, znew):
+    m = c.order
+    for j in range(c.n):
+        b = j * (m + 1)
+        target = y[j]
+        for i in range(m + 1):
+            d = zeta[b + i] - target
+            p = m - i
+            if p > 0:
+                v = -c.lam[p] * c.L[j] ** (1.0 / (p + 1.0)) * abs(d) ** (p / (p + 1.0)) * sgn(d) + zeta[b + i + 1]
+            else:
+                v = -c.lam[0] * c.L[j] * sgn(d)
+            acc = zeta[b + i] + Ts * v
+            h = Ts
+            for l in range(2, m - i + 1):           # Taylor terms (Livne & Levant 2014)
+                h = h * Ts / l
+                acc += h * zeta[b + i + l]
+            znew[b + i] = acc
+            target = v
+
+
+@dataclass(frozen=True)
+class LevantDifferentiator(Estimator):
+    """Order ``order`` (1 ... 5) per channel; ``L`` (``Vec["n"]``) bounds |q^(order+1)|; ``lam`` the coefficients."""
+
+    order: int = 2
+    L: Vec["n"] = 1.0
+    lam: Vec[6] = LEVANT_LAMBDA
+    start = staticmethod(start)
+    estimate = staticmethod(estimate)
+    update = staticmethod(update)
+
+    def __post_init__(self):
+        n = self.check_channels()
+        if self.order not in range(1, 6):
+            fail("order", self.order, "must be 1 ... 5", "give the number of derivatives to estimate (>= 1)")
+        positive_vector("L", self.L, n)
+        positive_vector("lam", self.lam, 6)
+
+    @property
+    def state_names(self):
+        return tuple(f"z{i}_{j}" for j in range(self.n) for i in range(self.order + 1))
