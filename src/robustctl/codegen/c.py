@@ -161,8 +161,31 @@ class _ArrayView:
         return f"(({self.shape[0]}) * ({self.shape[1]}))"
 
 
+#: identifiers a local variable or parameter may not keep in C: the keywords and what math.h declares
+C_RESERVED = frozenset("""auto break case char const continue default do double else enum extern float for goto if
+inline int long register restrict return short signed sizeof static struct switch typedef union unsigned void
+volatile while INFINITY NAN HUGE_VAL fabs fmin fmax pow fmod atan2 hypot exp2 log2 log10 log1p expm1 cbrt round
+trunc copysign nan erf erfc tgamma lgamma remainder""".split()) | MATH1 | {m + "f" for m in MATH1}
+
+
+def _rename_reserved(tree: ast.FunctionDef) -> ast.FunctionDef:
+    """Give parameters and locals named like a C keyword or math.h function a trailing ``_`` (``fmin`` -> ``fmin_``)."""
+    own = {a.arg for a in tree.args.args}
+    own |= {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+    clash = {n for n in own if n in C_RESERVED}
+    if not clash:
+        return tree
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and node.id in clash:
+            node.id += "_"
+        elif isinstance(node, ast.arg) and node.arg in clash:
+            node.arg += "_"
+    return tree
+
+
 class _FuncBody:
     def __init__(self, tr: Translator, py, tree: ast.FunctionDef, sig):
+        tree = _rename_reserved(tree)
         self.tr, self.py, self.tree = tr, py, tree
         self.globals = py.__globals__
         self.params = [a.arg for a in tree.args.args]
