@@ -130,7 +130,7 @@ class ComposedSwitching(_Channels):
         mu = np.empty(n)
         for j in range(n):
             eq = surface_eddot_eq(kind, e[j], ed[j], 0.0, p["lam"][j], p["ki"][j], p["beta"][j], p["gamma"][j],
-                                  law.e_min)
+                                  law.e_min) if law.equivalent else 0.0
             reach = -p["k"][j] * w[j] - (p["kq"][j] * s[j] if law.reaching == Reaching.EXPONENTIAL else 0.0)
             drift = float(self.A_q[j] @ x[:n] + self.A_v[j] @ x[n:2 * n])
             mu[j] = r[2 * n + j] + (eq + reach) - drift

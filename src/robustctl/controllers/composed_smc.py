@@ -42,7 +42,9 @@ def step(t, Ts, y, r, c, z, u, znew):
         ed = y[n + j] - ref_entry(r, n + j)
         ie = z[j]
         s = surface_sigma(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j])
-        eq = surface_eddot_eq(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j], c.e_min)
+        eq = 0.0
+        if c.equivalent:
+            eq = surface_eddot_eq(c.surface, e, ed, ie, c.lam[j], c.ki[j], c.beta[j], c.gamma[j], c.e_min)
         w = reach(c.reaching, s, z[n + j], c.k[j], c.kq[j], c.alpha[j], c.phi[j], c.pf[j])
         mu[j] = ref_entry(r, 2 * n + j) + (eq + w) - nominal_drift(c, y, j, n)
         znew[j] = ie + Ts * e
@@ -74,6 +76,9 @@ class ComposedSMC(NominalChannels):
     pf : exponent > 1 of the fast term of the fixed-time law (its gain is ``kq``).
     A_q, A_v : nominal drift matrices (n x n), default 0.
     B_nominal : nominal input matrix (n x n), default identity.
+    equivalent : include the surface's equivalent term eddot_eq (default); ``False`` leaves only the
+        reaching law (and the nominal drift and qdd_d), as OpenSMC's ClassicalSMC does with a
+        pluggable surface.
     e_min : floor of |e| in the singular terminal rate [units of q].
     """
 
@@ -89,6 +94,7 @@ class ComposedSMC(NominalChannels):
     phi: Vec["n"] = 0.1
     k2: Vec["n"] = 1.0
     pf: Vec["n"] = 2.0
+    equivalent: bool = True
     e_min: float = 1e-6
     step = staticmethod(step)
 

@@ -30,9 +30,9 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from .._validate import as_vector, fail, positive_int, positive_vector
+from .._validate import positive_int, positive_vector
 from ..component import Vec
-from .smc_channels import Channels, ref_entry
+from .smc_channels import Channels, check_channel_model, ref_entry
 from .smc_surfaces import sgn
 
 #: terms of the power series of exp(A Ts) and its integral
@@ -121,10 +121,7 @@ class DiscreteSMC(Channels):
         for f in ("lam", "k"):
             positive_vector(f, getattr(self, f), n)
         positive_vector("kq", self.kq, n, strict=False)
-        as_vector("a_q", self.a_q, n)
-        as_vector("a_v", self.a_v, n)
-        if np.any(as_vector("b", self.b, n) == 0):
-            fail("b", self.b, "has a zero input gain", "give a non-zero nominal input gain per channel")
+        check_channel_model(self, n)
 
     def sigma(self, e, ed) -> np.ndarray:
         return np.asarray(self.lam) * np.asarray(e, float) + np.asarray(ed, float)

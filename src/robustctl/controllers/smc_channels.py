@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .._validate import as_matrix, nonsingular, positive_int
+from .._validate import as_matrix, as_vector, fail, nonsingular, positive_int
 from ..component import Mat, derived
 from .base import Controller
 
@@ -43,6 +43,16 @@ def invert_nominal(c, mu, u, n):
         for l in range(1, n):
             acc += c.Binv[j, l] * mu[l]
         u[j] = acc
+
+
+def check_channel_model(obj, n: int, b: str = "b") -> None:
+    """Validate a decoupled nominal channel model q'' = a_q q + a_v q' + b u on ``obj``: ``a_q``, ``a_v``
+    finite (n,) and the input gain field ``b`` non-zero per channel."""
+    for f in ("a_q", "a_v"):
+        if hasattr(obj, f):
+            as_vector(f, getattr(obj, f), n)
+    if np.any(as_vector(b, getattr(obj, b), n) == 0):
+        fail(b, getattr(obj, b), "has a zero input gain", "give the nominal input gain per channel (non-zero)")
 
 
 @dataclass(frozen=True)

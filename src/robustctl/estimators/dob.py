@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_vector, fail, positive
+from .._validate import positive
 from ..component import Vec
+from ..controllers.smc_channels import check_channel_model
 from .base import Estimator
 
 
@@ -62,10 +63,7 @@ class DisturbanceObserver(Estimator):
     def __post_init__(self):
         n = self.check_channels()
         positive("l", self.l)
-        for f in ("a_q", "a_v"):
-            as_vector(f, getattr(self, f), n)
-        if np.any(as_vector("b", self.b, n) == 0):
-            fail("b", self.b, "has a zero input gain", "give the nominal input gain per channel")
+        check_channel_model(self, n)
 
     @property
     def ny(self) -> int:

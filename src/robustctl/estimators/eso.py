@@ -14,10 +14,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from .._validate import as_vector, fail, positive
+from .._validate import positive
 from ..component import Vec
+from ..controllers.smc_channels import check_channel_model
 from .base import Estimator
 
 
@@ -67,8 +66,7 @@ class ExtendedStateObserver(Estimator):
     def __post_init__(self):
         n = self.check_channels()
         positive("w0", self.w0)
-        if np.any(as_vector("b0", self.b0, n) == 0):
-            fail("b0", self.b0, "has a zero input gain", "give the nominal input gain per channel")
+        check_channel_model(self, n, "b0")
 
     @property
     def state_names(self):

@@ -12,10 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from .._validate import as_vector, fail, positive
+from .._validate import positive
 from ..component import Vec
+from ..controllers.smc_channels import check_channel_model
 from .base import Estimator
 
 
@@ -59,10 +58,7 @@ class HighGainObserver(Estimator):
         positive("eps", self.eps)
         positive("alpha1", self.alpha1)
         positive("alpha2", self.alpha2)
-        for f in ("a_q", "a_v"):
-            as_vector(f, getattr(self, f), n)
-        if np.any(as_vector("b", self.b, n) == 0):
-            fail("b", self.b, "has a zero input gain", "give the nominal input gain per channel")
+        check_channel_model(self, n)
 
     @property
     def state_names(self):
