@@ -183,3 +183,18 @@ def test_bad_gains_are_refused_by_name(kw, match):
 def test_unknown_surface_lists_the_valid_ones():
     with pytest.raises(rc.UnknownNameError, match="nonsingular-terminal"):
         ComposedSMC(surface="terminall")
+
+
+def test_every_combination_in_one_batch_is_one_kernel():
+    """Surface and reaching law are record fields: one batch mixes all 30 combinations, and each sample equals
+    its own run (one compiled kernel serves them all)."""
+    from robustctl.controllers.smc_reaching import Reaching
+    from robustctl.controllers.smc_surfaces import Surface
+    laws = [ComposedSMC(surface=s, reaching=r, lam=2.0, ki=1.0, k=2.0, kq=1.0, k2=2.0,
+                        gamma=5 / 3 if s == Surface.NONSINGULAR_TERMINAL else 0.6)
+            for s in Surface for r in Reaching]
+    batch = rc.simulate(DoubleIntegrator(), laws, [1.0, 0.0], t_final=2.0, Ts=1e-3)
+    for i in (0, 7, 13, 22, 29):
+        alone = rc.simulate(DoubleIntegrator(), laws[i], [1.0, 0.0], t_final=2.0, Ts=1e-3)
+        np.testing.assert_array_equal(alone.x[0], batch.x[i])
+    assert (batch.status == 0).all()
