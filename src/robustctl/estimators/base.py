@@ -29,7 +29,7 @@ def no_correct(t, y, c, zeta, u):
     pass
 
 
-def positions_start(t, y, c, zeta):
+def zero_start(t, y, c, zeta):
     """``start``: zero state (override to initialise from ``y``)."""
     for i in range(zeta.shape[0]):
         zeta[i] = 0.0
@@ -38,7 +38,7 @@ def positions_start(t, y, c, zeta):
 @dataclass(frozen=True)
 class Estimator(Component):
     slots: ClassVar[tuple[str, ...]] = ("start", "estimate", "correct", "update")
-    start = staticmethod(positions_start)
+    start = staticmethod(zero_start)
     correct = staticmethod(no_correct)
     state_names: ClassVar[tuple[str, ...]] = ()
 
