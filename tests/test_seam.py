@@ -341,3 +341,32 @@ def test_a_component_pickles_after_its_functions_ran():
     u, _ = law.step_once(np.zeros(0), 0.0, [1.0, 0.0], None, 0.01)
     back = pickle.loads(pickle.dumps(law))           # e.g. sent to a Dask worker
     assert back == law and back.step_once(np.zeros(0), 0.0, [1.0, 0.0], None, 0.01)[0][0] == u[0]
+
+
+def test_an_inherited_string_annotation_is_resolved_where_it_was_written(tmp_path, monkeypatch):
+    """A field declared (as a string annotation) in one module and inherited by a class in a module that
+    does not import the annotation's name stays a compiled parameter."""
+    (tmp_path / "basemod.py").write_text(textwrap.dedent('''
+        from __future__ import annotations
+        from dataclasses import dataclass
+        import robustctl as rc
+        from robustctl.plants.quadrotor import QuadrotorParams
+
+        @dataclass(frozen=True)
+        class Base(rc.Controller):
+            nominal: QuadrotorParams = QuadrotorParams()
+            gain: float = 2.0
+    '''))
+    (tmp_path / "childmod.py").write_text(textwrap.dedent('''
+        from __future__ import annotations
+        from dataclasses import dataclass
+        from basemod import Base
+
+        @dataclass(frozen=True)
+        class Child(Base):
+            extra: float = 1.0
+    '''))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import childmod
+    names = childmod.Child().record_dtype().names
+    assert names[:3] == ("nominal", "gain", "extra")

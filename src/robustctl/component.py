@@ -110,11 +110,13 @@ def enum_value(enum_cls: type[enum.IntEnum], field: str, value) -> enum.IntEnum:
 def _annotation(cls, f):
     t = f.type
     if isinstance(t, str):
-        mod = sys.modules.get(cls.__module__)
+        # evaluate in the module of the class that declares the field, not of a subclass that inherits it
+        owner = next((k for k in cls.__mro__ if f.name in vars(k).get("__annotations__", {})), cls)
+        mod = sys.modules.get(owner.__module__)
         ns = dict(vars(mod)) if mod is not None else {}
         ns.update({"Vec": Vec, "Mat": Mat})
         try:
-            t = eval(t, ns, dict(vars(cls)))
+            t = eval(t, ns, dict(vars(owner)))
         except Exception:               # an annotation we cannot evaluate is configuration only
             return None
     return t
