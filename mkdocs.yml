@@ -12,6 +12,7 @@ nav:
   - Getting started: index.md
   - Your own plant and law: components.md
   - Batches and Monte Carlo: batches.md
+  - Sliding-mode toolbox: catalogue.md
   - Sweeps (local and Dask): sweeps.md
   - Step API and C code: hardware.md
   - python-control interop: interop.md

@@ -42,7 +42,7 @@ def blocks(page: Path):
             j = i + 1
             while not lines[j].startswith("```"):
                 j += 1
-            out.append((m.group(1) or "text", "\n".join(lines[i + 1:j]), i + 1))
+            out.append((m.group(1) or "(none)", "\n".join(lines[i + 1:j]), i + 1))
             i = j + 1
             continue
         if lines[i].startswith("    ") and (i == 0 or not lines[i - 1].strip()):
@@ -101,6 +101,8 @@ def test_every_code_block_runs(page, scratch):
         elif kind == "shell":
             for cmd in text.splitlines():
                 _shell(cmd, where, scratch)
+        elif kind == "text":
+            pass                                                       # equations and printed output, not code
         else:
             raise AssertionError(f"{where}: a ```{kind} block: give it a language the test runs (python, toml, c)")
 
@@ -145,7 +147,7 @@ def _shell(cmd, where, folder):
     while words and re.match(r"^[A-Z_]+=", words[0]):
         words = words[1:]                                            # PYTHONPATH=examples: examples/ is importable
     if not words or words[0] != "robustctl":
-        assert words[0] in ("python3", "python", "dask"), f"{where}: {cmd!r}: not a command the test knows"
+        assert words[0] in ("python3", "python", "dask", "pip"), f"{where}: {cmd!r}: not a command the test knows"
         return
     args = words[1:]
     build_parser().parse_args(args)                                  # every option and name is the CLI's own
