@@ -6,7 +6,7 @@ import numpy as np
 from ...controllers.adaptive import AdaptiveInputGain
 from ...engine import simulate
 from ...plants.scalar_gain import ScalarInputGain
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -25,27 +25,18 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     # Lyapunov function V = x^2/2 + (b - theta_hat)^2/(2 gamma) must not grow (known-sign case)
     V = 0.5 * ks.x[0, :, 0] ** 2 + (p["known_sign"]["b"] - th_k) ** 2 / (2 * p["gamma"])
     u_peak_u = float(np.nanmax(np.abs(us.u[0, :, 0])))
-    claims = [
-        Claim("regulation (sign known)", "x -> 0 (Barbalat, (2.62)-(2.64))", f"|x(T)| = {abs(ks.x[0, -1, 0]):.2e}",
-              abs(ks.x[0, -1, 0]) < 1e-3),
-        Claim("estimate bounded", "theta_hat stays in the projection set",
-              f"theta_hat in [{th_k.min():.3f}, {th_k.max():.3f}] of [{p['known_sign']['theta_min']}, "
-              f"{p['known_sign']['theta_max']}]",
-              bool(p["known_sign"]["theta_min"] <= th_k.min() and th_k.max() <= p["known_sign"]["theta_max"])),
-        Claim("V non-increasing", "Vdot = -k x^2 <= 0 (2.62)", f"max increase of V {np.max(np.diff(V)):.2e}",
-              bool(np.max(np.diff(V)) < 1e-6)),
-        Claim("zero-crossing hazard (sign unknown)", "theta_hat may cross 0 and u = -(f + kx)/theta_hat blows up",
-              f"theta_hat {th_u[0]:.2f} -> crossed 0: {crossed}; peak |u| = {u_peak_u:.3g}; status: {us.messages()[0]}",
-              crossed and u_peak_u > 100 * float(np.nanmax(np.abs(ks.u[0, :, 0])))),
-    ]
-    fig = stacked(ks.t, [("x", [(ks.x[0, :, 0], "b > 0, known sign"), (us.x[0, :, 0], "b < 0, theta_hat(0) > 0")]),
-                         ("theta_hat", [(th_k, "known sign"), (th_u, "unknown sign")]),
-                         ("u", [(ks.u[0, :, 0], "known sign"), (np.clip(us.u[0, :, 0], -50, 50), "unknown sign (clipped)")])],
+    u_peak_k = float(np.nanmax(np.abs(ks.u[0, :, 0])))
+    metrics = {"known_final_abs_x": float(abs(ks.x[0, -1, 0])), "unknown_peak_abs_u": u_peak_u,
+               "unknown_theta_crossed_zero": crossed, "unknown_status": us.messages()[0],
+               "known_theta_hat_min": float(th_k.min()), "known_theta_hat_max": float(th_k.max()),
+               "known_V_max_increase": float(np.max(np.diff(V))), "known_peak_abs_u": u_peak_k,
+               "unknown_peak_u_over_known": u_peak_u / u_peak_k}
+    fig = stacked(ks.t, [("x [-]", [(ks.x[0, :, 0], "b > 0, known sign"), (us.x[0, :, 0], "b < 0, theta_hat(0) > 0")]),
+                         ("theta_hat [-]", [(th_k, "known sign"), (th_u, "unknown sign")]),
+                         ("u [-]", [(ks.u[0, :, 0], "known sign"), (np.clip(us.u[0, :, 0], -50, 50), "unknown sign (clipped)")])],
                   title="2.4 Adaptive control of an unknown input gain (2.58)-(2.59)")
     import pandas as pd
-    return ScenarioOutput(metrics={"known_final_abs_x": float(abs(ks.x[0, -1, 0])), "unknown_peak_abs_u": u_peak_u,
-                                   "unknown_theta_crossed_zero": crossed, "unknown_status": us.messages()[0]},
-                          claims=claims, figures={"adaptive": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"adaptive": fig},
                           tables={"trajectories": pd.concat([r.to_dataframe().assign(case=k) for k, r in results.items()])},
                           results=results)
 

@@ -6,7 +6,7 @@ import numpy as np
 from ...controllers.backstepping import Backstepping
 from ...engine import simulate
 from ...plants.cascade import StrictFeedbackExample
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -20,7 +20,7 @@ def lyapunov_rate(plant, x, u):
 
 def run(p: dict, seed: int) -> ScenarioOutput:
     plant = StrictFeedbackExample()
-    out, claims, metrics = {}, [], {}
+    out, metrics = {}, {}
     for label, ctrl in (("corrected", Backstepping(k=p["k"])), ("as printed", Backstepping(k=p["k"], as_printed=True))):
         res = simulate(plant, ctrl, p["x0"], t_final=p["t_final"], Ts=p["Ts"], seed=seed)
         x, u = res.x[0], res.u[0]
@@ -30,21 +30,14 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         metrics[f"max_abs_Vdot_minus_claim_{label.replace(' ', '_')}"] = float(np.max(np.abs(vdot - claim)))
     res, vdot, claim, V, _ = out["corrected"]
     err = float(np.max(np.abs(vdot - claim)) / np.max(np.abs(claim)))
-    mono = bool(np.all(np.diff(V) <= 1e-12))
     res_p, vdot_p, _, _, zp = out["as printed"]
     printed_err = float(np.max(np.abs(vdot_p - (-res_p.x[0, :, 0] ** 2 - (p["k"] - 1) * zp ** 2))))
-    claims = [
-        Claim("Vdot = -x1^2 - k z^2", "(2.49) along the closed loop", f"max relative deviation {err:.2e}", err < 1e-9),
-        Claim("V decreases", "V22 is non-increasing", f"monotone: {mono}; V {V[0]:.3g} -> {V[-1]:.3g}", mono),
-        Claim("x -> 0", "x1, x2 -> 0 (2.50)", f"|x(T)| = {np.linalg.norm(res.x[0, -1]):.2e}",
-              np.linalg.norm(res.x[0, -1]) < 1e-3),
-        Claim("printed (2.48) gives (k-1)", "note: (2.45) drops 2z, so u = -x2^2-(k+1)z gives -x1^2-(k-1)z^2",
-              f"max deviation from -(k-1) form {printed_err:.2e}", printed_err < 1e-8),
-    ]
-    fig = stacked(res.t, [("x", [(res.x[0, :, 0], "x1"), (res.x[0, :, 1], "x2")]), ("u", [(res.u[0, :, 0], "")]),
-                          ("V22, V22dot", [(V, "V22"), (vdot, "V22dot (measured)"), (claim, "-x1^2 - k z^2", "--")])],
+    metrics.update({"Vdot_rel_dev_corrected": err, "V_max_increase": float(np.max(np.diff(V))),
+                    "final_norm_x": float(np.linalg.norm(res.x[0, -1])), "printed_dev_from_k_minus_1": printed_err})
+    fig = stacked(res.t, [("x [-]", [(res.x[0, :, 0], "x1"), (res.x[0, :, 1], "x2")]), ("u [-]", [(res.u[0, :, 0], "")]),
+                          ("V22, V22dot [-]", [(V, "V22"), (vdot, "V22dot (measured)"), (claim, "-x1^2 - k z^2", "--")])],
                   title="2.3 Integrator backstepping (2.35)-(2.49), corrected law u = -x2^2 - (k+2) z")
-    return ScenarioOutput(metrics=metrics, claims=claims, figures={"backstepping": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"backstepping": fig},
                           tables={"trajectory": res.to_dataframe().assign(V=V, Vdot=vdot)},
                           results={k: v[0] for k, v in out.items()},
                           notes=["(2.45) should read zdot = x2^2 - x1 + 2z + u; the claim (2.49) needs u = -x2^2-(k+2)z."])

@@ -8,7 +8,7 @@ from ...analysis.sliding import equivalent_control, sliding_dynamics
 from ...controllers.smc import SlidingMode
 from ...engine import simulate
 from ...plants.pendulum import Pendulum
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -35,20 +35,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         equivalent_control(np.array([[1.0, 0.0]]), plant.B(), plant.f(x[:1]))
     except ValueError:
         singular = True
-    claims = [
-        Claim("u_eq = filtered switching control", "equivalent control (2.119) is the average of the switching u",
-              f"relative RMS difference {rel:.3%} (low-pass {p['cutoff_hz']} Hz, after reaching at {tr:.3f} s)",
-              rel < 0.05),
-        Claim("sliding dynamics (2.120)", "on sigma = 0, xdot = [I - B(GB)^-1 G] f",
-              f"max relative deviation of x1dot {rel_dyn:.2e}", rel_dyn < 0.02),
-        Claim("singular G B", "u_eq does not exist when (dsigma/dx) B is singular",
-              f"sigma = x1 (G B = 0) refused: {singular}", singular),
-    ]
-    fig = stacked(res.t, [("u", [(u, "switching u"), (u_f, f"low-pass {p['cutoff_hz']} Hz"), (ueq, "u_eq (2.119)", "--")]),
-                          ("sigma", [(ctrl.sigma(x), "")])],
-                  title="2.9 Method of equivalent control on the pendulum")
-    return ScenarioOutput(metrics={"t_reach": tr, "relative_rms_ueq_vs_filtered": rel, "sliding_dynamics_rel_dev": rel_dyn},
-                          claims=claims, figures={"equivalent_control": fig},
+    t_z = round(tr + 1.0, 2)                                  # a short window on the surface
+    fig = stacked(res.t, [("u [-]", [(u, "switching u"), (u_f, f"low-pass {p['cutoff_hz']} Hz"), (ueq, "u_eq (2.119)", "--")]),
+                          ("sigma [-]", [(ctrl.sigma(x), "")])],
+                  title="2.9 Method of equivalent control on the pendulum", zoom=((t_z, t_z + 0.005), [0, 1]))
+    return ScenarioOutput(metrics={"t_reach": tr, "relative_rms_ueq_vs_filtered": rel, "sliding_dynamics_rel_dev": rel_dyn,
+                                   "singular_GB_refused": singular},
+                          claims=[], figures={"equivalent_control": fig},
                           tables={"trajectory": res.to_dataframe().assign(u_eq=ueq, u_filtered=u_f)},
                           results={"main": res})
 

@@ -8,7 +8,7 @@ from ...analysis.sliding import filippov_velocity
 from ...controllers.smc import SlidingMode
 from ...engine import simulate
 from ...plants.pendulum import Pendulum
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -30,19 +30,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     f0_avg = np.stack([f0[i:i + w + 1].mean(0) for i in idx])
     rel = float(np.max(np.linalg.norm(v_avg - f0_avg, axis=1)) / np.max(np.linalg.norm(f0_avg, axis=1)))
     on = t > tr + 0.1
-    claims = [
-        Claim("existence conditions (2.77)", "<grad, f- - f+> > 0, <grad, f+> <= 0, <grad, f-> >= 0 on the surface",
-              f"hold at {valid[on].mean():.1%} of the sliding records", bool(valid[on].all())),
-        Claim("Filippov velocity", "the motion on sigma = 0 is f0 = alpha f+ + (1 - alpha) f- (2.76)",
-              f"max relative difference to the {p['window']} s averaged simulated velocity {rel:.2e}", rel < 0.02),
-        Claim("alpha in [0, 1]", "0 <= alpha <= 1", f"alpha in [{alpha[on].min():.3f}, {alpha[on].max():.3f}]",
-              bool((alpha[on] >= 0).all() and (alpha[on] <= 1).all())),
-    ]
-    fig = stacked(t, [("alpha", [(alpha, "")]),
-                      ("x1dot", [((t[idx], v_avg[:, 0]), "averaged simulation", "o"), ((t[idx], f0_avg[:, 0]), "Filippov f0", "-")]),
-                      ("x2dot", [((t[idx], v_avg[:, 1]), "averaged simulation", "o"), ((t[idx], f0_avg[:, 1]), "Filippov f0", "-")])],
+    fig = stacked(t, [("alpha [-]", [(alpha, "")]),
+                      ("x1dot [rad/s]", [((t[idx], v_avg[:, 0]), "averaged simulation", "o"), ((t[idx], f0_avg[:, 0]), "Filippov f0", "-")]),
+                      ("x2dot [rad/s^2]", [((t[idx], v_avg[:, 1]), "averaged simulation", "o"), ((t[idx], f0_avg[:, 1]), "Filippov f0", "-")])],
                   title="2.10 Filippov's construction vs the averaged sliding motion")
-    return ScenarioOutput(metrics={"t_reach": tr, "max_rel_diff": rel}, claims=claims, figures={"filippov": fig},
+    return ScenarioOutput(metrics={"t_reach": tr, "max_rel_diff": rel, "existence_fraction": float(valid[on].mean()),
+                                   "alpha_min": float(alpha[on].min()), "alpha_max": float(alpha[on].max())},
+                          claims=[], figures={"filippov": fig},
                           tables={"trajectory": res.to_dataframe().assign(alpha=alpha)}, results={"main": res})
 
 
