@@ -36,7 +36,8 @@ def test_sign_reaching_bound_and_sat_band(outputs):
     out = run("sat-vs-sign", outputs)
     m = out.metrics
     assert m["t_reach"] <= m["t_reach_bound"]
-    bands = [m["sat_band"][k] for k in sorted(m["sat_band"], key=float)]
+    eps = registry.get("sat-vs-sign").resolve()["eps"]
+    bands = [b for _, b in sorted(zip(eps, m["sat_band"]))]     # one band per entry of eps
     assert bands == sorted(bands)          # the band grows with eps
 
 

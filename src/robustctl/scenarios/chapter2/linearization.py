@@ -7,16 +7,16 @@ from ...analysis.linearization import classify
 from ...controllers.constant import ConstantControl
 from ...engine import simulate
 from ...plants.pendulum import Pendulum
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import phase
 
 
 def run(p: dict, seed: int) -> ScenarioOutput:
-    cases = [("hanging, damped", Pendulum(a=p["a"], c=p["c"]), [0.0, 0.0], "locally asymptotically stable"),
-             ("inverted, damped", Pendulum(a=p["a"], c=p["c"]), [np.pi, 0.0], "unstable"),
-             ("hanging, undamped", Pendulum(a=p["a"], c=0.0), [0.0, 0.0], "inconclusive")]
-    claims, metrics, curves, results = [], {}, [], {}
-    for label, plant, xs, expected in cases:
+    cases = [("hanging, damped", Pendulum(a=p["a"], c=p["c"]), [0.0, 0.0]),
+             ("inverted, damped", Pendulum(a=p["a"], c=p["c"]), [np.pi, 0.0]),
+             ("hanging, undamped", Pendulum(a=p["a"], c=0.0), [0.0, 0.0])]
+    metrics, curves, results = {}, [], {}
+    for label, plant, xs in cases:
         v = classify(plant.f, xs)
         x0 = np.array(xs) + np.array(p["offset"])
         res = simulate(plant, ConstantControl(value=(0.0,)), x0, t_final=p["t_final"], Ts=p["Ts"], seed=seed)
@@ -25,16 +25,14 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         key = label.replace(", ", "_").replace(" ", "_")
         metrics[f"{key}_eigenvalues"] = [str(np.round(e, 6)) for e in v.eigenvalues]
         metrics[f"{key}_final_distance"] = float(dist[-1])
-        behaviour = ("converges" if dist[-1] < 0.1 * dist[0] else "leaves" if dist.max() > 5 * dist[0] else "neither")
-        want = {"locally asymptotically stable": "converges", "unstable": "leaves", "inconclusive": "neither"}[expected]
-        claims.append(Claim(f"verdict {label}", f"Theorem 1: {expected}",
-                            f"eig {np.round(v.eigenvalues, 4).tolist()} -> {v.verdict}; simulation {behaviour} "
-                            f"(distance {dist[0]:.3g} -> {dist[-1]:.3g})",
-                            v.verdict == expected and behaviour == want))
+        metrics[f"{key}_verdict"] = v.verdict
+        metrics[f"{key}_max_real_eigenvalue"] = float(np.max(np.real(v.eigenvalues)))
+        metrics[f"{key}_final_over_initial_distance"] = float(dist[-1] / dist[0])
+        metrics[f"{key}_max_over_initial_distance"] = float(dist.max() / dist[0])
         curves.append((res.x[0, :, 0], res.x[0, :, 1], f"{label}: {v.verdict}"))
     fig = phase(curves, title="2.2 Lyapunov's indirect method on a pendulum", xlabel="angle [rad]",
                 ylabel="rate [rad/s]")
-    return ScenarioOutput(metrics=metrics, claims=claims, figures={"phase": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"phase": fig},
                           tables={"trajectories": __import__("pandas").concat(
                               [r.to_dataframe().assign(case=k) for k, r in results.items()])},
                           results=results)

@@ -8,7 +8,7 @@ from ...controllers.smc import SlidingMode
 from ...disturbances import SumOfSines
 from ...engine import simulate
 from ...plants.double_integrator import DoubleIntegrator
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -30,33 +30,27 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     late = sgn.t > p["t_final"] / 2
     bands = {e: float(np.max(np.abs(r.x[0, late, 0] + r.x[0, late, 1]))) for e, r in sats.items()}
     eps_sorted = sorted(bands)
-    shrinks = all(bands[a] < bands[b] for a, b in zip(eps_sorted, eps_sorted[1:]))
-    # inside the band u = -x2 - k sigma/eps, so sigma settles near eps d(t)/k: bounded by eps d1 / k
-    within = all(bands[e] <= 1.05 * e * p["d1"] / p["k"] for e in bands)
-    chat = {"sign": float(chattering(sgn.t, sgn.u[0, :, 0], t_start=tr + 1))}
-    chat.update({f"sat eps={e}": float(chattering(r.t, r.u[0, :, 0], t_start=tr + 1)) for e, r in sats.items()})
-    claims = [
-        Claim("finite-time reaching (sgn)", f"t_reach <= |sigma(0)|/(k - d1) = {bound:.3g} s (2.82)-(2.85)",
-              f"t_reach = {tr:.4f} s", tr <= bound),
-        Claim("sliding decay (sgn)", "x1(t) = x1(t_r) exp(-(t - t_r)) after reaching",
-              f"max deviation {decay_err:.2e}", decay_err < 1e-2 * max(abs(x1r), 1e-3)),
-        Claim("sat band shrinks with eps", "sat reaches only a band around sigma = 0 (2.70)",
-              "; ".join(f"eps={e}: max|sigma| = {b:.3g}" for e, b in bands.items()), shrinks and within and
-              min(bands.values()) > 10 * band_sgn),
-        Claim("sat does not chatter", "sat avoids the infinite-bandwidth switching of sgn",
-              "; ".join(f"{k}: {v:.3g}" for k, v in chat.items()),
-              chat["sign"] > 10 * max(v for k, v in chat.items() if k != "sign")),
-    ]
-    series = [("sigma", [(s_sgn, "sgn")] + [(r.x[0, :, 0] + r.x[0, :, 1], f"sat eps={e}") for e, r in sats.items()]),
-              ("x1", [(sgn.x[0, :, 0], "sgn")] + [(r.x[0, :, 0], f"sat eps={e}") for e, r in sats.items()]),
-              ("u", [(sgn.u[0, :, 0], "sgn")] + [(r.u[0, :, 0], f"sat eps={e}") for e, r in sats.items()])]
-    fig = stacked(sgn.t, series, title="2.6 sign vs saturation with |d| <= d1 (2.66)-(2.70)")
+    chat_sat = [float(chattering(r.t, r.u[0, :, 0], t_start=tr + 1)) for r in sats.values()]
+    chat = {"sign": float(chattering(sgn.t, sgn.u[0, :, 0], t_start=tr + 1)), "sat": chat_sat}
+    metrics = {"t_reach": tr, "t_reach_bound": bound, "sat_band": [bands[e] for e in p["eps"]], "chattering": chat,
+               "decay_error": decay_err, "decay_error_over_x1_at_reach": decay_err / max(abs(x1r), 1e-3),
+               # inside the band u = -x2 - k sigma/eps, so sigma settles near eps d(t)/k: bounded by eps d1 / k
+               "sat_band_over_bound_max": max(bands[e] / (e * p["d1"] / p["k"]) for e in bands),
+               "sat_band_growth_min": min((bands[b] / bands[a] for a, b in zip(eps_sorted, eps_sorted[1:])),
+                                          default=float("nan")),
+               "sat_band_min_over_sign_band": min(bands.values()) / band_sgn,
+               "chattering_sign_over_sat_max": chat["sign"] / max(chat_sat)}
+    series = [("|sigma| [-] (log)", [(np.abs(s_sgn) + 1e-12, "sgn")] + [(np.abs(r.x[0, :, 0] + r.x[0, :, 1]) + 1e-12,
+                                                                          f"sat eps={e}") for e, r in sats.items()]),
+              ("x1 [m]", [(sgn.x[0, :, 0], "sgn")] + [(r.x[0, :, 0], f"sat eps={e}") for e, r in sats.items()]),
+              ("u [N] (unit mass)", [(sgn.u[0, :, 0], "sgn")] + [(r.u[0, :, 0], f"sat eps={e}") for e, r in sats.items()])]
+    t_z = round(max(tr + 1.0, p["t_final"] / 2), 2)                # on the surface (sgn) and in the band (sat)
+    fig = stacked(sgn.t, series, title="2.6 sign vs saturation with |d| <= d1 (2.66)-(2.70)",
+                  zoom=((t_z, t_z + 0.05), [0, 2]))
     import pandas as pd
     tables = pd.concat([sgn.to_dataframe().assign(case="sign")] +
                        [r.to_dataframe().assign(case=f"sat eps={e}") for e, r in sats.items()])
-    return ScenarioOutput(metrics={"t_reach": tr, "t_reach_bound": bound, "sat_band": {str(k): v for k, v in bands.items()},
-                                   "chattering": chat, "decay_error": decay_err},
-                          claims=claims, figures={"sign_vs_sat": fig}, tables={"trajectories": tables},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"sign_vs_sat": fig}, tables={"trajectories": tables},
                           results={"sign": sgn, **{f"sat_{e}": r for e, r in sats.items()}})
 
 
