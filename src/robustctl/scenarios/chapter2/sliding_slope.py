@@ -7,14 +7,14 @@ from ...analysis.metrics import reaching_time
 from ...controllers.smc import SlidingMode
 from ...engine import simulate
 from ...plants.double_integrator import DoubleIntegrator
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import phase
 
 
 def run(p: dict, seed: int) -> ScenarioOutput:
-    claims, metrics, curves, results = [], {}, [], {}
+    curves, results, rates_all, t_reach_all = [], {}, [], []
     for s1 in p["s1"]:
-        rates = []
+        rates, t_reach = [], []
         for b, c in p["plants"]:
             res = simulate(DoubleIntegrator(b=b, c=c), SlidingMode(s1=s1, k=p["k"]), p["x0"], t_final=p["t_final"],
                            Ts=p["Ts"], seed=seed, record_every=10)
@@ -26,14 +26,18 @@ def run(p: dict, seed: int) -> ScenarioOutput:
             rates.append(rate)
             results[f"s1={s1} b={b} c={c}"] = res
             curves.append((x[:, 0], x[:, 1], f"s1={s1}, plant b={b}, c={c}"))
-            metrics[f"decay_rate_s1={s1}_b={b}_c={c}"] = rate
-            metrics[f"t_reach_s1={s1}_b={b}_c={c}"] = tr
-        claims.append(Claim(f"slope s1 = {s1}", f"x1 decays at rate s1 = {s1} on sigma = 0, for every plant",
-                            f"fitted rates {np.round(rates, 4).tolist()}",
-                            all(abs(r - s1) < 0.02 * s1 for r in rates)))
-    fig = phase(curves, title="2.7 Phase planes for small and large s1 (Fig. 2.11)", xlabel="x1", ylabel="x2")
+            t_reach.append(tr)
+        rates_all.append(rates)
+        t_reach_all.append(t_reach)
+    # decay_rate[i][j], t_reach[i][j]: slope s1[i], plant plants[j]
+    rel = [max(abs(r - s1) / s1 for r in rates) for s1, rates in zip(p["s1"], rates_all)]
+    lo, hi = int(np.argmin(p["s1"])), int(np.argmax(p["s1"]))
+    metrics = {"decay_rate": rates_all, "t_reach": t_reach_all, "rate_rel_error_max": rel,
+               "rate_rel_error_smallest_s1": rel[lo], "rate_rel_error_largest_s1": rel[hi]}
+    fig = phase(curves, title="2.7 Phase planes for small and large s1 (Fig. 2.11)", xlabel="x1 [m]",
+                ylabel="x2 [m/s]")
     import pandas as pd
-    return ScenarioOutput(metrics=metrics, claims=claims, figures={"phase_planes": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"fig2_11_phase_planes": fig},
                           tables={"trajectories": pd.concat([r.to_dataframe().assign(case=k) for k, r in results.items()])},
                           results=results)
 

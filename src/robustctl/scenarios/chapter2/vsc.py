@@ -7,7 +7,7 @@ from ...controllers.constant import ConstantControl
 from ...controllers.vsc_switch import VscSwitch
 from ...engine import simulate
 from ...plants.oscillator import ParametricOscillator
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import phase
 
 
@@ -17,25 +17,21 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     runs = {"u = a1^2": simulate(plant, ConstantControl(value=(p["a1_sq"],)), p["x0"], **kw),
             "u = a2^2": simulate(plant, ConstantControl(value=(p["a2_sq"],)), p["x0"], **kw),
             "switched": simulate(plant, VscSwitch(a1_sq=p["a1_sq"], a2_sq=p["a2_sq"]), p["x0"], **kw)}
-    claims, metrics = [], {}
-    for label, a2 in (("u = a1^2", p["a1_sq"]), ("u = a2^2", p["a2_sq"])):
+    metrics = {"energy_drift": {}}
+    for label, key, a2 in (("u = a1^2", "structure_a1", p["a1_sq"]), ("u = a2^2", "structure_a2", p["a2_sq"])):
         x = runs[label].x[0]
         E = a2 * x[:, 0] ** 2 + x[:, 1] ** 2          # conserved: an ellipse, not a spiral
         drift = float(np.max(np.abs(E - E[0])) / E[0])
-        metrics[f"energy_drift_{label}"] = drift
-        claims.append(Claim(f"structure {label} alone", "an ellipse: stable, not asymptotically stable",
-                            f"a^2 x^2 + xdot^2 constant to {drift:.1e} (relative)", drift < 1e-6))
+        metrics["energy_drift"][key] = drift
     xs = runs["switched"].x[0]
     n0, nT = np.linalg.norm(xs[0]), np.linalg.norm(xs[-1])
     ratio = np.sqrt(p["a2_sq"] / p["a1_sq"])
-    metrics.update({"switched_final_norm": float(nT), "amplitude_ratio_per_half_cycle_theory": float(ratio)})
-    claims.append(Claim("switched system", "asymptotically stable (Fig. 2.7(c))",
-                        f"|x| {n0:.3g} -> {nT:.2e} in {p['t_final']} s (theory: amplitude x {ratio:.3g} per half cycle)",
-                        nT < 1e-3 * n0))
+    metrics.update({"switched_final_norm": float(nT), "amplitude_ratio_per_half_cycle_theory": float(ratio),
+                    "switched_final_over_initial_norm": float(nT / n0)})
     fig = phase([(r.x[0, :, 0], r.x[0, :, 1], k) for k, r in runs.items()], title="2.5 VSC of xddot = -u x (Fig. 2.7)",
-                xlabel="x", ylabel="xdot")
+                xlabel="x [-]", ylabel="xdot [1/s]")
     import pandas as pd
-    return ScenarioOutput(metrics=metrics, claims=claims, figures={"phase_plane": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"fig2_7_phase_plane": fig},
                           tables={"trajectories": pd.concat([r.to_dataframe().assign(case=k) for k, r in runs.items()])},
                           results=runs)
 
