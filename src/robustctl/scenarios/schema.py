@@ -399,7 +399,7 @@ SCHEMAS: dict[str, Schema] = {
                        lambda p: records(p, 1, 6)),
     "cartpole-sequential-smc": Schema({**CARTPOLE, "table_every": Count(), "tol": Vec(each=POS)},
                                       (before("t_pendulum", strict=False),), _cart(False)),
-    "cartpole-roa": Schema(CARTPOLE, (_grid("theta_grid"), _grid("z_grid"), before("window")),
+    "cartpole-roa": Schema({**CARTPOLE, "near_upright_n": Count(2), "small_theta_deg": POS, "small_thetadot_deg": POS}, (_grid("theta_grid"), _grid("z_grid"), before("window")),
                            lambda p: records(p, max(p["theta_grid"]["n"], p["z_grid"]["n"]) ** 2, 12),
                            "lower theta_grid.n and z_grid.n, raise record_every, or lower t_final", "theta_grid.n"),
     "cartpole-robustness": Schema({**CARTPOLE, "M1_values": Vec(None, POS), "spread": Num(0.0, 1.0, open_hi=True),

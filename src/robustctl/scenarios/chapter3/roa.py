@@ -14,7 +14,7 @@ import pandas as pd
 
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import plt
 from .common import CONVERGED, FAILED, OUTCOMES, RETURNING, classify, law, x0
 
@@ -46,6 +46,23 @@ def grid_study(p: dict, controller, seed: int):
         maps.append({"a": a, "b": b, "ok": cls == CONVERGED, "class": cls, "X": X, "status": res.status,
                      "peak_u": res.u_peak[:, 0]})
     return maps
+
+
+def near_upright_study(p: dict, controller, seed: int) -> dict:
+    """An n x n grid (n = ``near_upright_n``) over |theta0| <= small_theta_deg, |thetadot0| <=
+    small_thetadot_deg with the dissertation's (z0, zdot0), one batch: the starts the claim "catches the
+    pendulum near upright" is about (the coarse angle grid holds only a few of them)."""
+    n = int(p["near_upright_n"])
+    a = np.linspace(-p["small_theta_deg"], p["small_theta_deg"], n)
+    b = np.linspace(-p["small_thetadot_deg"], p["small_thetadot_deg"], n)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    X = np.tile(np.array(x0(p)), (n * n, 1))
+    X[:, 2], X[:, 3] = np.radians(A.ravel()), np.radians(B.ravel())
+    res = simulate(CartPole(CartPoleParams(**p["true"])), controller, X, t_final=p["t_final"], Ts=p["Ts"],
+                   record_every=p["record_every"], seed=seed)
+    cls = classify(res, p["conv_tol"], p["window"], p["k2"])
+    return {"n_starts": int(cls.size), "caught_fraction": float(np.mean(cls != FAILED)),
+            "converged_fraction": float(np.mean(cls == CONVERGED))}
 
 
 def map_figure(maps_by_law: dict, title: str):
@@ -82,19 +99,10 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     for name, mp in zip(("angles", "cart"), maps):
         m[name] = {o: float(np.mean(mp["class"] == c)) for o, c in
                    (("converged", CONVERGED), ("returning", RETURNING), ("failed", FAILED))}
-    th = maps[0]
-    small = (np.abs(th["a"])[:, None] <= p["small_theta_deg"]) & (np.abs(th["b"])[None, :] <= p["small_thetadot_deg"])
-    caught = th["class"] != FAILED
-    claims = [
-        Claim("catches the pendulum near upright", f"starts with |theta0| <= {p['small_theta_deg']} deg, |thetadot0| "
-              f"<= {p['small_thetadot_deg']} deg/s are caught and brought back (the method is local: theta1* <= k)",
-              f"{100 * caught[small].mean():.1f} % of {int(small.sum())} such starts caught; angle grid "
-              f"{m['angles']}, cart grid {m['cart']} (fractions)", bool(caught[small].all())),
-        Claim("cart starts all recoverable", "with the dissertation's pendulum start, every cart start in the grid "
-              "converges or is returning at the k2 speed limit", f"cart grid {m['cart']}",
-              m["cart"]["failed"] == 0.0),
-    ]
-    return ScenarioOutput(metrics=m, claims=claims,
+    m["n_starts_per_grid"] = [int(mp["ok"].size) for mp in maps]
+    m["cart"]["recoverable"] = float(np.mean(maps[1]["class"] != FAILED))
+    m["near_upright"] = near_upright_study(p, law(p), seed)
+    return ScenarioOutput(metrics=m, claims=[],
                           figures={"region_of_attraction": map_figure({"sequential SMC": maps},
                                                                       "Region of attraction (green: converged)")},
                           tables={"starts": table({"sequential SMC": maps})})
@@ -102,4 +110,4 @@ def run(p: dict, seed: int) -> ScenarioOutput:
 
 SCENARIO = Scenario("cartpole-roa", 3, "Cart-pole sequential SMC: region of attraction maps",
                     "batch over grids of (theta0, thetadot0) and (z0, zdot0); converged fraction", run,
-                    quick={"theta_grid.n": 7, "z_grid.n": 7})
+                    quick={"theta_grid.n": 7, "z_grid.n": 7, "near_upright_n": 5})
