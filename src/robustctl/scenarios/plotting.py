@@ -33,10 +33,10 @@ def envelope(t, y, n: int = MAX_POINTS):
     return np.concatenate([ti, t[m:]]), np.concatenate([yi, y[m:]])
 
 
-def _draw(ax, t, lines, ylabel, n_env):
+def _draw(ax, t, lines, ylabel, n_env, drawstyle="default"):
     for y, label, *style in lines:
         tt, yy = envelope(t if not isinstance(y, tuple) else y[0], y if not isinstance(y, tuple) else y[1], n_env)
-        ax.plot(tt, yy, *(style or []), label=label, lw=1.0)
+        ax.plot(tt, yy, *(style or []), label=label, lw=1.0, drawstyle=drawstyle)
     if "(log)" in ylabel:                # a residual: on a linear axis it is invisible
         ax.set_yscale("log")
     ax.grid(True, alpha=0.3)
@@ -59,7 +59,8 @@ def stacked(t, series, *, title: str, xlabel: str = "time [s]", sharex=True, fig
     contains "(log)" gets a logarithmic axis (plot magnitudes there). ``zoom = ((t0, t1), [i, ...])``
     adds, beside panels ``i``, a second axis with the same lines over the short window [t0, t1] s at
     full rate: a switching signal (sgn / sat control, sigma near 0) is a solid band at the full
-    time scale and only its zoom shows the switching."""
+    time scale and only its zoom shows the switching. ``{i: lines}`` instead of ``[i, ...]`` draws
+    those lines in panel i's zoom (e.g. without a diverged run that would set its scale)."""
     n = len(series)
     (t0, t1), zoomed = zoom if zoom else ((None, None), [])
     cols = 2 if zoomed else 1
@@ -82,7 +83,9 @@ def stacked(t, series, *, title: str, xlabel: str = "time [s]", sharex=True, fig
                 zx.set_visible(False)
                 continue
             ax.axvspan(t0, t1, color="0.5", alpha=0.25, lw=0)
-            _draw(zx, t, _window(t, lines, t0, t1), ylabel, MAX_POINTS)
+            own = zoomed.get(i) if isinstance(zoomed, dict) else None
+            # held between records: a sampled control is piecewise constant
+            _draw(zx, t, _window(t, own or lines, t0, t1), ylabel, MAX_POINTS, drawstyle="steps-post")
             zx.set_xlim(t0, t1)
             zx.set_title(f"zoom: t in [{t0:g}, {t1:g}] s", fontsize=8)
             zx.tick_params(labelsize=7)

@@ -8,7 +8,7 @@ from ...analysis.lti import lqr_gain
 from ...controllers.state_feedback import StateFeedback
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import law, run_summary, x0
 from .roa import grid_study, map_figure, table
@@ -24,22 +24,17 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         res = simulate(plant, c, x0(p), t_final=p["t_final"], Ts=p["Ts"], seed=seed)
         runs[name] = res
         m[name] = {**run_summary(res, p), "min_z": float(res.x[0, :, 0].min())}
+        m[name]["converged"] = m[name]["outcome"] == "converged"
     maps = {name: grid_study(p, c, seed) for name, c in laws.items()}
     for name, mp in maps.items():
         m[name]["roa_converged_fraction"] = [float(x["ok"].mean()) for x in mp]
-    s, q = m["sequential SMC"], m["LQR"]
-    claims = [Claim("both stabilise the dissertation's start", "same start, same metrics",
-                    f"SMC: {s['outcome']} at {s['settle']:.1f} s, max |u| {s['max_abs_u']:.3f} N, chattering "
-                    f"{s['chattering_u']:.3g} N, min z {s['min_z']:.2f} m; LQR: {q['outcome']} at {q['settle']:.1f} s, "
-                    f"max |u| {q['max_abs_u']:.3f} N, chattering {q['chattering_u']:.3g} N, min z {q['min_z']:.2f} m; "
-                    f"grid fractions converged SMC {s['roa_converged_fraction']}, LQR {q['roa_converged_fraction']}",
-                    s["outcome"] == "converged" and q["outcome"] == "converged")]
     a, b = runs["sequential SMC"], runs["LQR"]
     fig = stacked(a.t, [("theta [rad]", [(a.x[0, :, 2], "sequential SMC"), (b.x[0, :, 2], "LQR")]),
                         ("z [m]", [(a.x[0, :, 0], "sequential SMC"), (b.x[0, :, 0], "LQR")]),
                         ("u [N]", [(a.u[0, :, 0], "sequential SMC"), (b.u[0, :, 0], "LQR")])],
-                  title="Sequential SMC vs LQR (linearised design) from the dissertation's start")
-    return ScenarioOutput(metrics=m, claims=claims,
+                  title="Sequential SMC vs LQR (linearised design) from the dissertation's start",
+                  zoom=((40.0, 40.05), [2]))
+    return ScenarioOutput(metrics=m, claims=[],
                           figures={"lqr_vs_smc": fig, "lqr_vs_smc_roa": map_figure(maps, "Same starts, both laws")},
                           tables={"starts": table(maps)})
 

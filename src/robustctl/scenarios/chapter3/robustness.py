@@ -8,7 +8,7 @@ import pandas as pd
 from ...analysis.metrics import joint_settling_time
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput, SweepTarget
+from ..base import Scenario, ScenarioOutput, SweepTarget
 from ..plotting import plt
 from ..schema import Num
 from .common import CONVERGED, FAILED, OUTCOMES, classify, law, x0
@@ -17,25 +17,20 @@ from .common import CONVERGED, FAILED, OUTCOMES, classify, law, x0
 def run(p: dict, seed: int) -> ScenarioOutput:
     n, w = int(p["n_samples"]), p["spread"]
     f = 1.0 + w * (2.0 * np.random.default_rng(seed).random((n, 3)) - 1.0)      # factors on M, m, l
-    m, rows, out = {"n_samples": n, "spread": w}, [], {}
+    m, rows, out = {"n_samples": n, "spread": w, "per_M1": []}, [], {}
     for M1 in p["M1_values"]:
         res, cls, settle = evaluate({**p, "M1": M1}, f, seed=seed)
         ok = cls == CONVERGED
         out[M1] = (cls, settle)
-        m[f"M1={M1:g}"] = {"success_rate": float(ok.mean()), "failed": float(np.mean(cls == FAILED)),
+        m["per_M1"].append({"M1": M1, "success_rate": float(ok.mean()), "failed": float(np.mean(cls == FAILED)),
                            "settle_median": float(np.nanmedian(settle)) if ok.any() else float("nan"),
                            "settle_p95": float(np.nanpercentile(settle, 95)) if ok.any() else float("nan"),
-                           "peak_u_max": float(np.nanmax(res.u_peak[:, 0]))}
+                           "peak_u_max": float(np.nanmax(res.u_peak[:, 0]))})
         rows.append(pd.DataFrame({"M1": M1, "M_factor": f[:, 0], "m_factor": f[:, 1], "l_factor": f[:, 2],
                                   "outcome": cls, "settle": settle, "peak_u": res.u_peak[:, 0], "status": res.status}))
-    first, last = m[f"M1={p['M1_values'][0]:g}"], m[f"M1={p['M1_values'][-1]:g}"]
-    desc = "; ".join(f"{k}: {100 * v['success_rate']:.1f} % converge (failed {100 * v['failed']:.1f} %), settling "
-                     f"median {v['settle_median']:.1f} s, p95 {v['settle_p95']:.1f} s" for k, v in m.items()
-                     if k.startswith("M1="))
-    claims = [Claim("robustness needs a larger M1", "Chapter 3 assumes no model uncertainty; with M, m, l off by up to "
-                    f"+-{100 * w:.0f} % the dissertation's M1 = {p['M1_values'][0]:g} cannot dominate the model error "
-                    "in sdot, a larger M1 can", f"{n} plants, {p['t_final']:g} s: {desc}",
-                    last["success_rate"] >= p["min_success"] and last["success_rate"] > first["success_rate"])]
+    first, last = m["per_M1"][0], m["per_M1"][-1]       # the dissertation's M1 and the largest one studied
+    m["success_rate_dissertation_M1"] = first["success_rate"]
+    m["success_rate_largest_M1"] = last["success_rate"]
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for M1, (cls, settle) in out.items():
         axes[0].hist(settle[cls == CONVERGED], bins=30, histtype="step", label=f"M1 = {M1:g}")
@@ -50,7 +45,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     fig.colorbar(sc, ax=axes[1], label="0 failed, 1 returning, 2 converged")
     fig.suptitle(f"Sequential SMC on {n} plants with M, m, l off by up to +-{100 * w:.0f} %", fontsize=10)
     fig.tight_layout()
-    return ScenarioOutput(metrics=m, claims=claims, figures={"robustness": fig},
+    return ScenarioOutput(metrics=m, claims=[], figures={"robustness": fig},
                           tables={"samples": pd.concat(rows, ignore_index=True)})
 
 
@@ -80,4 +75,4 @@ SWEEP = SweepTarget(                   # settle [s]: every state within conv_tol
 
 SCENARIO = Scenario("cartpole-robustness", 3, "Cart-pole sequential SMC: Monte Carlo over M, m, l (+-30 %)",
                     "nominal design on perturbed true plants: success rate and settling times", run,
-                    quick={"n_samples": 60}, sweep=SWEEP)
+                    quick={"n_samples": 100}, sweep=SWEEP)

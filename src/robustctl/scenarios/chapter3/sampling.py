@@ -7,7 +7,7 @@ import pandas as pd
 
 from ...engine import simulate
 from ...plants.cartpole import CartPole, CartPoleParams
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import plt, stacked
 from .common import law, run_summary, x0
 
@@ -29,29 +29,31 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     m = {"table": table.to_dict(orient="records"),
          "slowest_converging_Ts": float(conv.Ts.max()) if len(conv) else None,
          "first_non_converging_Ts": None if np.isnan(first_bad) else float(first_bad)}
-    band = table.s_band_late.to_numpy()
-    claims = [
-        Claim("1 kHz reproduces the result", "at the dissertation's rate the loop converges",
-              f"1 kHz: {rows[0]['outcome']}, settles at {rows[0]['settle']:.1f} s", rows[0]["outcome"] == "converged"),
-        Claim("the sampled sliding band grows with the period", "a sgn(s) held for Ts leaves |s| ~ M1 Ts; the "
-              "chattering amplitude of u is M1 / |gamma| at any rate",
-              "max |s| over the last 10 s: " + ", ".join(f"{r['rate_hz']:g} Hz {r['s_band_late']:.2g}" for r in rows)
-              + "; u RMS above %g Hz: " % p["chatter_hz"] + ", ".join(f"{r['chattering_u']:.3g}" for r in rows)
-              + f" N; slowest converging period {m['slowest_converging_Ts']} s, first not converging "
-              f"{m['first_non_converging_Ts']} s", bool(np.all(np.diff(band[:3]) > 0))),
-    ]
+    # the converging periods (in the order given): the sampled band |s| ~ M1 Ts, u's chattering
+    ok = (table.outcome == "converged").to_numpy()
+    band = table.s_band_late.to_numpy()[ok]
+    per_M1_Ts = table.s_band_late.to_numpy() / (p["M1"] * table.Ts.to_numpy())
+    chat = table.chattering_u.to_numpy()[ok]
+    m.update({"first_period_converged": bool(rows[0]["outcome"] == "converged"),
+              "s_band_over_M1_Ts": per_M1_Ts.tolist(),
+              "s_band_growth_min": float(np.min(band[1:] / band[:-1])) if band.size > 1 else float("nan"),
+              "s_band_over_M1_Ts_min": float(np.min(per_M1_Ts[ok])) if ok.any() else float("nan"),
+              "s_band_over_M1_Ts_max": float(np.max(per_M1_Ts[ok])) if ok.any() else float("nan"),
+              "chattering_u_max_over_min": float(chat.max() / chat.min()) if chat.size else float("nan")})
     fig = stacked(runs[p["periods"][0]].t,
                   [("theta [rad]", [((r.t, r.x[0, :, 2]), f"{1 / Ts:g} Hz") for Ts, r in runs.items()]),
                    ("z [m]", [((r.t, r.x[0, :, 0]), f"{1 / Ts:g} Hz") for Ts, r in runs.items()]),
                    ("u [N]", [((r.t, r.u[0, :, 0]), f"{1 / Ts:g} Hz") for Ts, r in runs.items()])],
-                  title="Sequential SMC at controller rates from 1 kHz to 50 Hz")
+                  title="Sequential SMC at controller rates from 1 kHz to 10 Hz",
+                  zoom=((40.0, 40.1), {2: [((runs[Ts].t, runs[Ts].u[0, :, 0]), f"{1 / Ts:g} Hz") for Ts in
+                                           dict.fromkeys([p["periods"][0], m["slowest_converging_Ts"] or p["periods"][0]])]}))
     fig2, ax = plt.subplots(figsize=(5.5, 3.8))
     ax.loglog(table.rate_hz, table.chattering_u, "o-")
     ax.set_xlabel("controller rate [Hz]")
     ax.set_ylabel(f"u RMS above {p['chatter_hz']:g} Hz [N]")
     ax.grid(True, which="both", alpha=0.3)
     fig2.tight_layout()
-    return ScenarioOutput(metrics=m, claims=claims, figures={"sampling_runs": fig, "sampling_chattering": fig2},
+    return ScenarioOutput(metrics=m, claims=[], figures={"sampling_runs": fig, "sampling_chattering": fig2},
                           tables={"sampling": table})
 
 

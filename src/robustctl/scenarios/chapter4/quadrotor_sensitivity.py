@@ -12,7 +12,7 @@ from ...analysis.montecarlo import run_chunked, settled_by, tracking_summary
 from ...disturbances import GaussianNoise
 from ...plants.quadrotor import Quadrotor
 from ...references.ramp_sine import quadrotor_trajectory
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import plt
 from .laws import build
 from .quadrotor_montecarlo import draw_b
@@ -57,20 +57,12 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     at38 = lim[np.isclose(lim.f_max, 38.0)]
     m = {"n_samples": int(p["n_samples"]), "b_min": p["b_min"], "table": table.to_dict(orient="records"),
          "first_period_below_50pct": float(broken.Ts.min()) if len(broken) else None}
-    claims = [
-        Claim("the paper's 1 kHz loop is robust", f"at Ts = {p['Ts']:g} s RISE converges for b_i in ({p['b_min']:g}, 1]",
-              f"success {100 * base:.1f} % of {p['n_samples']}", base >= 0.99),
-        Claim("where sampling breaks it", "a slower controller eventually stops converging (sampled sgn and gains)",
-              "success by period: " + ", ".join(f"{r.Ts * 1e3:g} ms {100 * r.success_rate:.0f} %" for r in per.itertuples())
-              + (f"; below 50 % from {broken.Ts.min() * 1e3:g} ms" if len(broken) else "; never below 50 % in this range"),
-              bool(per.success_rate.iloc[-1] < base)),
-        Claim("the 38 N rotor limit binds", "NOTES.md: over uncertain plants the worst max |u1| exceeds 152 N, so "
-              "the limit matters; RISE has no anti-windup, so a binding limit costs convergence",
-              "success by rotor limit: " + ", ".join(f"{r.f_max:g} N {100 * r.success_rate:.0f} % "
-                                                     f"(saturated {100 * r.mean_saturated_fraction:.1f} % of the time)"
-                                                     for r in lim.itertuples()),
-              bool(len(at38) and at38.success_rate.iloc[0] < base and at38.mean_saturated_fraction.iloc[0] > 0)),
-    ]
+    slowest = per[np.isclose(per.Ts, per.Ts.max())]
+    m.update({"success_rate_design_period": float(base),
+              "success_rate_slowest_period": float(slowest.success_rate.iloc[0]),
+              # NaN (the claim fails) when rotor_limits holds no 38 N entry
+              "success_rate_38N": float(at38.success_rate.iloc[0]) if len(at38) else float("nan"),
+              "saturated_fraction_38N": float(at38.mean_saturated_fraction.iloc[0]) if len(at38) else float("nan")})
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     axes[0].semilogx(per.Ts * 1e3, per.success_rate, "o-", label="success rate")
     axes[0].semilogx(per.Ts * 1e3, per.settle_median / p["t_final"], "s--", label="median settling / t_final")
@@ -85,7 +77,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
         ax.set_ylim(-0.02, 1.02)
     fig.suptitle(f"RISE sensitivity, {p['n_samples']} plants b_i ~ U({p['b_min']:g}, 1], Section 4.5 noise", fontsize=10)
     fig.tight_layout()
-    return ScenarioOutput(metrics=m, claims=claims, figures={"sensitivity": fig}, tables={"sensitivity": table})
+    return ScenarioOutput(metrics=m, claims=[], figures={"sensitivity": fig}, tables={"sensitivity": table})
 
 
 def summarise(s, ok) -> dict:
