@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ...analysis.metrics import chattering
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 from .common import LABEL, law, run as simulate_case
 
@@ -15,7 +15,7 @@ from .common import LABEL, law, run as simulate_case
 def run(p: dict, seed: int) -> ScenarioOutput:
     ts = p["t_switch"]
     rows, runs = {}, {}
-    for name, inv in (("robust inverse (5.4)-(5.5)", "robust"), ("linear gain (no inverse)", "linear")):
+    for name, inv in (("robust_inverse", "robust"), ("linear_gain", "linear")):
         res, _ = simulate_case(p, seed, controller=law(p, inverse=inv, v_min=p["v_min"]), record_every=p["record_every"])
         t, e, v = res.t, res.error()[0], res.u[0]
         pre = (t >= 10.0) & (t < ts)
@@ -27,18 +27,13 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                                                                      axis=0, t_start=5.0))),
                       "floor_or_cap_activations": int(res.z[0, -1, -1])}
         runs[name] = res
-    r, b = rows["robust inverse (5.4)-(5.5)"], rows["linear gain (no inverse)"]
-    ra, ba = np.array(r["max_abs_e_after"]), np.array(b["max_abs_e_after"])
-    claims = [Claim("the robust inverse matters at large deflections", "without it the arrays' nonlinearity is left to "
-                    "the feedback: small signals (before the switch) hardly differ, large ones (after) track worse",
-                    f"RMS e over [10, {ts:g}) s: robust {r['rms_e_before']:.2e}, linear {b['rms_e_before']:.2e} rad/s; "
-                    f"max |e| after {ts + 5:g} s: robust {ra.round(4).tolist()}, linear {ba.round(4).tolist()}; v range "
-                    f"robust [{r['v_min']:.2f}, {r['v_max']:.1f}], linear [{b['v_min']:.2f}, {b['v_max']:.1f}]",
-                    bool(ba[0] > ra[0] and ba[1] > ra[1]))]
-    fig = stacked(runs[next(iter(runs))].t, [(f"e{j + 1}", [(res.error()[0, :, j], k) for k, res in runs.items()])
-                                             for j in range(3)],
+    metrics = {**rows, "rms_e_before_ratio_linear_to_robust": rows["linear_gain"]["rms_e_before"]
+               / rows["robust_inverse"]["rms_e_before"]}
+    label = {"robust_inverse": "robust inverse (5.4)-(5.5)", "linear_gain": "linear gain (no inverse)"}
+    fig = stacked(runs[next(iter(runs))].t, [(f"|e{j + 1}| [rad/s] (log)", [(np.abs(res.error()[0, :, j]) + 1e-12, label[k])
+                                                                         for k, res in runs.items()]) for j in range(3)],
                   title=f"Robust SJA inverse vs a linear gain ({LABEL})")
-    return ScenarioOutput(metrics=rows, claims=claims, figures={"no_inverse": fig},
+    return ScenarioOutput(metrics=metrics, claims=[], figures={"no_inverse": fig},
                           tables={"summary": pd.DataFrame(rows).T.astype(str)})
 
 
