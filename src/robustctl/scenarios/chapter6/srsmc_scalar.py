@@ -15,7 +15,7 @@ from ...controllers.nussbaum import Nussbaum
 from ...controllers.srsmc import SelfReconfiguringSMC
 from ...engine import simulate
 from ...plants.switching_direction import SwitchingDirection
-from ..base import Claim, Scenario, ScenarioOutput
+from ..base import Scenario, ScenarioOutput
 from ..plotting import stacked
 
 
@@ -49,10 +49,20 @@ def sliding_analysis(p, plant, law, res):
     k = int(np.round(st[np.searchsorted(t, t_slide)] / s["eps"]))
     seg = (t >= t_slide) & (t <= t_zero - 0.1)
     rate = float(np.polyfit(t[seg], np.abs(x[seg]), 1)[0]) if seg.sum() > 10 else float("nan")
+    # on the manifold actually selected (the one sigma reaches 0 on): first entry into its band
+    # |sigma_tilde - k eps| < manifold_tol eps, then the fraction of the time until sigma = 0 spent inside
+    i_zero = int(np.argmax(np.abs(x) <= p["tol"]))
+    k_sel = int(np.round(st[i_zero] / s["eps"]))
+    band = np.abs(st - k_sel * s["eps"]) < p["manifold_tol"] * s["eps"]
+    i_enter = int(np.argmax(band & window))
+    after = (t >= t[i_enter]) & window
+    in_band = float(band[after].mean()) if after.any() else float("nan")
     Gb, Gf = scalar_terms(res, plant, law)
     chk = check_condition(t, Gb, Gf, [s["M0"]], [s["lam"]])
     ratio = sampling_check(np.max(np.abs(Gb)), s["M0"], p["Ts"], s["eps"], warn=True)
     return {"t_slide": t_slide, "manifold_k": k, "t_sigma_zero": t_zero, "sigma_rate": rate,
+            "selected_k": k_sel, "t_enter_selected": float(t[i_enter]), "in_band_fraction_after_entry": in_band,
+            "sliding_duration": t_zero - float(t[i_enter]),
             "condition": chk.summary(["x"]), "condition_fraction": float(chk.fraction[0]),
             "sampling_ratio": float(ratio[0])}
 
@@ -78,42 +88,41 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                      "settle_per_segment": rec})
     table = pd.DataFrame(rows)
     m["comparison"] = table.to_dict(orient="records")
-    a, b = m["srsmc time flips"], m["srsmc state flip"]
     sr = table[table.law == "SR-SMC"]
-    others = table[table.law != "SR-SMC"]
-    sr_ok = all(np.all(np.isfinite(r)) and max(r) < p["recover_within"] for r in sr.settle_per_segment)
-    claims = [
-        Claim("slides on one of the manifolds", "sigma_tilde reaches some k eps and stays (6.22)",
-              f"time flips: on k = {a['manifold_k']} from {a['t_slide']:.3f} s; state flip: k = {b['manifold_k']} "
-              f"from {b['t_slide']:.3f} s", np.isfinite(a["t_slide"]) and np.isfinite(b["t_slide"])),
-        Claim("then sigma reaches 0 at the rate lambda", f"sigma_dot = -lambda sgn(sigma), lambda = {p['srsmc']['lam']}",
-              f"fitted d|sigma|/dt {a['sigma_rate']:.4f} (time flips), {b['sigma_rate']:.4f} (state flip); "
-              f"(6.23): {a['condition']}; sampling ratio {a['sampling_ratio']:.3g}",
-              abs(a["sigma_rate"] + p["srsmc"]["lam"]) < 0.05 * p["srsmc"]["lam"]
-              and abs(b["sigma_rate"] + p["srsmc"]["lam"]) < 0.05 * p["srsmc"]["lam"]),
-        Claim("recovers after every sign change", f"back within |x| <= {p['tol']} within {p['recover_within']:g} s of "
-              "each flip, on both plants", "; ".join(f"{r.plant}: {np.round(r.settle_per_segment, 2).tolist()} s"
-                                                    for r in sr.itertuples()), sr_ok),
-        Claim("baselines fail or peak", "Nussbaum, wrong-sign adaptive and monitoring switching pay with transients, "
-              "effort or divergence", "; ".join(f"{r.law} / {r.plant}: {r.status}, peak |x| {r.peak_abs_x:.3g}, "
-                                                 f"peak |u| {r.peak_abs_u:.3g}" for r in others.itertuples()),
-              bool(np.all((others.peak_abs_x.to_numpy() > sr.peak_abs_x.max()) |
-                          (others.peak_abs_u.to_numpy() > sr.peak_abs_u.max()) |
-                          ~np.isfinite(others.final_abs_x.to_numpy())))),
-    ]
+    segs = [v for r in sr.settle_per_segment for v in r]
+    m["srsmc_recover_worst"] = float(max(segs)) if np.all(np.isfinite(segs)) else float("nan")
+    # every run by name (by_case.LAW.PLANT), keys without spaces or dots
+    key = {"SR-SMC": "srsmc", "Nussbaum": "nussbaum", "adaptive (2.4), wrong sign": "adaptive_wrong_sign",
+           "monitoring switch": "monitoring_switch"}
+    m["by_case"] = {}
+    for r in rows:
+        d = m["by_case"].setdefault(key[r["law"]], {})
+        d[r["plant"].replace(" ", "_")] = {"peak_abs_x": r["peak_abs_x"], "peak_abs_u": r["peak_abs_u"],
+                                           "effort_int_u2": r["effort_int_u2"], "final_abs_x": r["final_abs_x"],
+                                           "diverged": not np.isfinite(r["final_abs_x"]),
+                                           # NaN unless it settles within tol in every segment between flips
+                                           "settle_worst": float(max(r["settle_per_segment"]))
+                                           if np.all(np.isfinite(r["settle_per_segment"])) else float("nan")}
+    base = m["by_case"]["srsmc"]
+    for law_key, d in m["by_case"].items():
+        for pk, v in d.items():
+            v["peak_abs_x_over_srsmc"] = v["peak_abs_x"] / base[pk]["peak_abs_x"]
+            v["peak_abs_u_over_srsmc"] = v["peak_abs_u"] / base[pk]["peak_abs_u"]
     figs = {}
     for pn in P:
-        series = [("x", [(runs[(pn, ln)].x[0, :, 0], ln) for ln in L]),
-                  ("u", [(runs[(pn, ln)].u[0, :, 0], ln) for ln in L])]
+        series = [("x [-]", [(runs[(pn, ln)].x[0, :, 0], ln) for ln in L]),
+                  ("u [-]", [(runs[(pn, ln)].u[0, :, 0], ln) for ln in L])]
         figs[f"comparison_{pn.replace(' ', '_')}"] = stacked(runs[(pn, "SR-SMC")].t, series,
                                                              title=f"Unknown control direction ({pn}): SR-SMC vs baselines")
     res = runs[("time flips", "SR-SMC")]
     st = res.x[0, :, 0] + p["srsmc"]["lam"] * res.z[0, :, 0]
-    figs["srsmc_manifolds"] = stacked(res.t, [("sigma_tilde / eps", [(st / p["srsmc"]["eps"], "")]),
-                                              ("sigma = x", [(res.x[0, :, 0], "")]), ("u", [(res.u[0, :, 0], "")])],
+    t_z = float(p["flip_times"][0]) if p["flip_times"] else p["t_final"] / 2    # the first sign flip
+    figs["srsmc_manifolds"] = stacked(res.t, [("sigma_tilde / eps [-]", [(st / p["srsmc"]["eps"], "")]),
+                                              ("sigma = x [-]", [(res.x[0, :, 0], "")]), ("u [-]", [(res.u[0, :, 0], "")])],
                                       title="SR-SMC (6.20)-(6.21): sliding on sigma_tilde = k eps, sign flips at "
-                                            + ", ".join(f"{v:g}" for v in p["flip_times"]) + " s")
-    return ScenarioOutput(metrics=m, claims=claims, figures=figs,
+                                            + ", ".join(f"{v:g}" for v in p["flip_times"]) + " s",
+                                      zoom=((t_z - 0.005, t_z + 0.02), [0, 2]))
+    return ScenarioOutput(metrics=m, claims=[], figures=figs,
                           tables={"comparison": table.assign(settle_per_segment=table.settle_per_segment.astype(str))})
 
 
