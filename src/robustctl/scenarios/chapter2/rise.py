@@ -45,7 +45,8 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     fig = stacked(res.t, [("x1, x_d [m]", [(res.x[0, :, 0], "x1 (RISE)"), (res.r[0, :, 0], "x_d", "--")]),
                           ("|e1| [m] (log)", [(np.abs(e1), "RISE"), (np.abs(smc.error()[0, :, 0]), "sign SMC")]),
                           ("u [N] (unit mass)", [(smc.u[0, :, 0], "sign SMC"), (res.u[0, :, 0], "RISE")])],
-                  title="2.8 RISE tracking (2.98) with d(t) vs sign SMC")
+                  title="2.8 RISE tracking (2.98) with d(t) vs sign SMC",
+                  zoom=((p["t_final"] / 2, p["t_final"] / 2 + 0.05), [2]))     # sgn's switching against RISE's u
     import pandas as pd
     return ScenarioOutput(metrics=metrics, claims=[], figures={"rise": fig},
                           tables={"trajectories": pd.concat([r.to_dataframe().assign(case=f"{n}{label[T]}")

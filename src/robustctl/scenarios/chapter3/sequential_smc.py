@@ -45,8 +45,10 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     fig4 = stacked(t, [("theta [rad]", [(x[:, 2], "theta"), (ths, "theta1*", "--")]),
                        ("thetadot [rad/s]", [(x[:, 3], "")]), ("z [m]", [(x[:, 0], "")]),
                        ("zdot [m/s]", [(x[:, 1], "")])], title="Fig. 3.4: states of the cart-pole under sequential SMC")
+    t_z = round(2 * p["t_final"] / 3, 2)                 # on s = 0: M1 sgn(s) makes u switch every period
     fig5 = stacked(t, [("u [N]", [(u, "")]), ("theta1* [rad]", [(ths, "")]), ("|s| [rad/s] (log)", [(np.abs(s) + 1e-12, "")])],
-                   title="Fig. 3.5: control u, fictitious control theta1* and surface s")
+                   title="Fig. 3.5: control u, fictitious control theta1* and surface s",
+                   zoom=((t_z, t_z + 0.05), [0, 2]))
     table = pd.DataFrame({"t": t, "z": x[:, 0], "zdot": x[:, 1], "theta": x[:, 2], "thetadot": x[:, 3], "u": u,
                           "theta_star": ths, "s": s}).iloc[::p["table_every"]]
     return ScenarioOutput(metrics=m, claims=[], figures={"fig3_4_states": fig4, "fig3_5_control": fig5},
