@@ -180,9 +180,11 @@ def test_a_large_grid_validates_in_time_proportional_to_its_distinct_values():
 # -- OS errors, interrupts, encodings, leftovers: `run`, `reproduce`, `report`, `codegen` -------------
 
 def fake(monkeypatch, run_fn):
-    """`robustctl run backstepping` with ``run_fn`` in place of the simulation (cheap, any fault)."""
+    """`robustctl run backstepping` with ``run_fn`` in place of the simulation (cheap, any fault) and
+    no claims table (the fake computes none of the table's metrics)."""
     sc = dataclasses.replace(registry.get("backstepping"), run_fn=run_fn)
     monkeypatch.setattr(registry, "get", lambda name: sc)
+    monkeypatch.setattr(type(sc), "criteria", lambda self: ())
     return sc
 
 
