@@ -104,7 +104,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                                            "settle_worst": float(max(r["settle_per_segment"]))
                                            if np.all(np.isfinite(r["settle_per_segment"])) else float("nan")}
     base = m["by_case"]["srsmc"]
-    for law_key, d in m["by_case"].items():
+    for d in m["by_case"].values():
         for pk, v in d.items():
             v["peak_abs_x_over_srsmc"] = v["peak_abs_x"] / base[pk]["peak_abs_x"]
             v["peak_abs_u_over_srsmc"] = v["peak_abs_u"] / base[pk]["peak_abs_u"]
