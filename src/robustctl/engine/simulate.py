@@ -5,7 +5,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .._validate import as_matrix, fail, finite, fits_in_memory, positive, positive_int
+from .._validate import as_matrix, choice, fail, finite, fits_in_memory, positive, positive_int
 from .._validate import seed as check_seed
 from .._validate import seeds as check_seeds
 from ..actuators import Actuator, Identity, Limits
@@ -16,8 +16,10 @@ from ..plants.base import Plant
 from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
+from . import blocked as _blocked
 from . import loop
-from .kernels import build, component_slots
+from .kernels import BlockedFallback, build, component_slots
+from .lanes import Layout, Unsupported, generate
 from .loop import Config, Outputs
 from .result import SimResult
 from .rng import derive_seeds
@@ -79,7 +81,8 @@ def _check_sizes(plant, ctrl, ref, dist, act) -> None:
 def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None, disturbance=None,
              noise: GaussianNoise | None = None, sensor: Sensor | None = None, limits: Limits | None = None,
              actuator=None, substeps: int = 1, method: str = "rk4", record_every: int = 1,
-             seed: int = 0, seeds=None, t0: float = 0.0, divergence_limit: float = 1e6) -> SimResult:
+             seed: int = 0, seeds=None, t0: float = 0.0, divergence_limit: float = 1e6,
+             kernel: str | None = None) -> SimResult:
     """Simulate the sampled-data closed loop for one sample or a batch.
 
     Parameters
@@ -116,6 +119,12 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         Explicit per-sample noise seeds (e.g. to rerun sample i of a batch alone).
     divergence_limit : float
         A sample whose state exceeds this in absolute value is marked DIVERGED.
+    kernel : {"scalar", "blocked"}, optional
+        ``"scalar"`` (default; ``$ROBUSTCTL_KERNEL`` changes the default): one sample at a time, the
+        reference path. ``"blocked"``: 64 samples at a time in vectorised code generated from the
+        components' functions (see ``docs/performance.md``); results agree with the scalar path to
+        the last bits (cos, sin, log are computed in arithmetic), and a combination the generator
+        cannot rewrite runs scalar, with one :class:`~robustctl.engine.kernels.BlockedFallback` warning.
 
     Returns
     -------
@@ -198,16 +207,30 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     t_fail = np.full(N, np.nan)
     u_peak = np.zeros((N, nu))
 
-    kern = _closed_loop_kernel(type(p0), type(c0), type(ref), type(dists[0]), type(acts[0]))
+    classes = (type(p0), type(c0), type(ref), type(dists[0]), type(acts[0]))
     cfg = Config(t0=float(t0), Ts=float(Ts), nsteps=nsteps, nsub=substeps, rec_every=record_every,
                  delay=int(sensor.delay), noise_std=noise.vector(nd), noise_every=int(noise.every),
                  meas_std=sensor.std_vector(nx), umin=umin, umax=umax, rate=rate, div_lim=float(divergence_limit),
                  TA=TA, TB=TB, TC=TC, nu=nu, nz=nz, nr=nr, nd=nd)
     outs = Outputs(x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status, t_fail=t_fail,
                    u_peak=u_peak)
-    args = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
-            _stack("disturbance", dists), _stack("actuator", acts), X0, seed_arr, cfg, outs)
-    kern.prepare("run_batch", *args)(*args)
+    recs = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
+            _stack("disturbance", dists), _stack("actuator", acts))
+    sizes = {"nx": nx, "nu": nu, "nz": nz, "nr": nr, "nd": nd}
+    blocked = _blocked_kernel(classes, recs, sizes) if _kernel_kind(kernel) == "blocked" else None
+    if blocked is not None:
+        bk, layouts = blocked
+        tables = []
+        for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
+            tables += layouts[root].tables(r)
+        ptab = _blocked.Tables(*tables)
+        rtab = bk.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
+        fn = "run_parallel" if N > _blocked.BLOCK else "run_serial"
+        args = (ptab, X0, seed_arr, cfg, rtab, outs)
+        bk.prepare(fn, *args)(*args)
+    else:
+        args = recs + (X0, seed_arr, cfg, outs)
+        _closed_loop_kernel(*classes).prepare("run_batch", *args)(*args)
     t = t0 + np.arange(nt) * record_every * Ts
     return SimResult(t=t, x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status,
                      t_fail=t_fail, u_peak=u_peak, seeds=seed_arr, root_seed=root, Ts=Ts, substeps=substeps,
@@ -216,6 +239,53 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                      info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
                            "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(nx).tolist(),
                            "delay": sensor.delay})
+
+
+KERNELS = ("scalar", "blocked")
+
+
+def _kernel_kind(kernel) -> str:
+    import os
+    if kernel is None:
+        kernel = os.environ.get("ROBUSTCTL_KERNEL") or "scalar"
+        if kernel not in KERNELS:
+            fail("ROBUSTCTL_KERNEL", kernel, f"is not one of {', '.join(KERNELS)}", "unset it or give scalar or blocked")
+    return choice("kernel", kernel, KERNELS)
+
+
+_WARNED: set = set()
+_BLOCKED: dict = {}
+
+
+def _blocked_kernel(classes, recs, sizes):
+    """(kernel, layouts) of the blocked template for these classes and record layouts, or None (with one
+    warning per combination) when the lane transform cannot rewrite them or the processor is not x86-64."""
+    import platform
+    import warnings
+    memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+    if memo in _BLOCKED:
+        return _BLOCKED[memo]
+    slots, desc = {}, {}
+    for cls in classes:
+        s, d = component_slots(cls)
+        slots.update(s)
+        desc.update(d)
+    got = None
+    try:
+        if platform.machine().lower() not in ("x86_64", "amd64"):
+            raise Unsupported(f"the processor is {platform.machine()} (the blocked kernel reads the x86 "
+                              f"floating-point flags)")
+        layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
+        generated = generate(slots, layouts, sizes)
+        got = (build(_blocked, slots, desc, generated=generated), layouts)
+    except Unsupported as e:
+        names = ", ".join(c.__name__ for c in classes)
+        if memo not in _WARNED:
+            _WARNED.add(memo)
+            warnings.warn(f"{names}: the blocked kernel cannot be generated ({e}); running the scalar kernel",
+                          BlockedFallback, stacklevel=3)
+    _BLOCKED[memo] = got
+    return got
 
 
 def _closed_loop_kernel(*classes):

@@ -1,0 +1,552 @@
+"""Source-to-source transform of component slot functions into *lane* form, for the blocked kernel.
+
+The scalar engine calls a slot once per sample: ``deriv(t, x, u, d, p, dx)`` with 1-D arrays and
+one parameter record. The blocked engine (:mod:`.blocked`) advances a block of up to 64 samples
+together, with its state stored structure-of-arrays: ``x[k, j]`` is state ``k`` of lane ``j``.
+This module rewrites the Python source of each slot function, and of every function it calls,
+into a function over the lanes ``0 <= j < nb`` of a block:
+
+* the body is wrapped in ``for _rc_j in range(_rc_nb):``;
+* the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
+* a per-sample array argument indexed ``x[k]`` becomes ``x[k, _rc_j]`` (``x.shape[0]`` is kept);
+* a record field ``p.m`` (any nesting, ``p.params.m``) becomes a load from the block's parameter
+  table, ``_rc_F_p[3, _rc_j]`` (floats) or ``_rc_I_p[0, _rc_j]`` (ints, flags, enumerations);
+  a vector or matrix field ``p.K[i, j]`` becomes ``_rc_F_p[5 + i * 4 + j, _rc_j]`` and
+  ``p.K.shape[0]`` its declared size;
+* a function it calls (a plain Python or numba function) is rewritten the same way, once per
+  combination of what its arguments are (lane array, record, record field or plain value), and
+  inlined by numba (``inline="always"``);
+* ``math.cos``, ``math.sin``, ``math.log``, ``np.cos``, ``np.sin``, ``np.log`` and ``np.sign``
+  become the arithmetic versions of :mod:`.vmath`, which LLVM vectorises across lanes;
+* a bare ``return`` in a slot becomes ``continue`` (the next lane).
+
+What it cannot rewrite raises :class:`Unsupported` naming the function and the construct (a
+``while`` loop, a loop over anything but ``range``, a whole per-sample array passed to a library
+function, an assignment to a parameter, a closure, a nested function...); the engine then uses
+the scalar kernel for that combination and says so once.
+
+Two variants are generated from one source: *fast* (the vectorised functions, which flag an
+argument outside their reduction range through the processor's invalid-operation flag) and
+*safe* (the same arithmetic, with the C library's value outside that range). The blocked kernel
+runs the fast variant and reruns a call with the safe one when the flag is raised, so the result
+is always the safe variant's, whichever lanes share the block.
+"""
+from __future__ import annotations
+
+import ast
+import builtins
+import inspect
+import math
+import textwrap
+import types
+from dataclasses import dataclass
+
+import numpy as np
+
+from .linker import python_function
+
+__all__ = ["Unsupported", "Layout", "ROLES", "generate"]
+
+
+class Unsupported(Exception):
+    """A construct the lane transform does not handle (the message names function and construct)."""
+
+
+#: per slot: the role of each argument (lane: per-sample array; plain: shared value; rec: the parameter record)
+ROLES = {
+    "plant_deriv": ("plain", "lane", "lane", "lane", "rec", "lane"),
+    "ctrl_init": ("plain", "lane", "plain", "rec", "lane"),
+    "ctrl_step": ("plain", "plain", "lane", "plain", "rec", "lane", "lane", "lane"),
+    "dist_eval": ("plain", "lane", "rec", "lane"),
+    "act_eval": ("lane", "rec", "lane"),
+}
+#: the record of each slot: its table names in the generated code
+ROOT = {"plant_deriv": "p", "ctrl_init": "c", "ctrl_step": "c", "dist_eval": "q", "act_eval": "a"}
+
+_VMATH = {(math, "cos"): "vcos", (math, "sin"): "vsin", (math, "log"): "vlog",
+          (np, "cos"): "vcos", (np, "sin"): "vsin", (np, "log"): "vlog", (np, "sign"): "vsign",
+          (math, "sqrt"): "vsqrt", (np, "sqrt"): "vsqrt"}
+#: library functions kept as they are (on plain values)
+_LIBRARY_OK = {"math", "numpy", "builtins"}
+
+
+# ------------------------------------------------------------------ record layouts
+@dataclass(frozen=True)
+class Leaf:
+    table: str        # "F" (float64) or "I" (int64)
+    offset: int
+    shape: tuple
+
+
+class Layout:
+    """Where each field of a record dtype lives in the flat float / int tables (one column per lane)."""
+
+    def __init__(self, dtype: np.dtype):
+        self.dtype = dtype
+        self.leaves: dict[tuple, Leaf] = {}
+        self.records: set[tuple] = {()}
+        self.nF = self.nI = 0
+        self._walk(dtype, ())
+
+    def _walk(self, dt, path):
+        for name in dt.names:
+            sub = dt.fields[name][0]
+            p = path + (name,)
+            base, shape = (sub.subdtype if sub.subdtype is not None else (sub, ()))
+            if base.names is not None:
+                if shape:
+                    raise Unsupported(f"an array of records ({'.'.join(p)})")
+                self.records.add(p)
+                self._walk(base, p)
+                continue
+            size = int(np.prod(shape)) if shape else 1
+            if base.kind == "f":
+                self.leaves[p] = Leaf("F", self.nF, tuple(shape))
+                self.nF += size
+            elif base.kind in "iub":
+                self.leaves[p] = Leaf("I", self.nI, tuple(shape))
+                self.nI += size
+            else:
+                raise Unsupported(f"a {base} field ({'.'.join(p)})")
+
+    def tables(self, recs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(float table (nF, rows), int table (nI, rows)) of a record array, C-contiguous."""
+        rows = recs.shape[0]
+        F = np.zeros((max(self.nF, 1), rows))
+        I = np.zeros((max(self.nI, 1), rows), dtype=np.int64)
+        for path, leaf in self.leaves.items():
+            v = recs
+            for name in path:
+                v = v[name]
+            v = np.asarray(v).reshape(rows, -1).T
+            (F if leaf.table == "F" else I)[leaf.offset:leaf.offset + v.shape[0]] = v
+        return F, I
+
+
+# ------------------------------------------------------------------ bindings of names inside a function
+@dataclass(frozen=True)
+class B:
+    kind: str                 # "lane", "plain", "rec", "field"
+    root: str = ""
+    path: tuple = ()
+    size: int = -1            # of a lane array: its number of rows
+
+    def key(self):
+        return (self.kind, self.root, self.path, self.size)
+
+
+PLAIN = B("plain")
+LANE = B("lane")
+
+
+def _const(v):
+    return ast.Constant(value=v)
+
+
+def _name(n, ctx=None):
+    return ast.Name(id=n, ctx=ctx or ast.Load())
+
+
+class _Gen:
+    """One generated module: the lane functions of one combination, in one variant."""
+
+    def __init__(self, layouts: dict, variant: str):
+        self.layouts = layouts            # root -> Layout
+        self.variant = variant            # "fast" or "safe"
+        self.funcs: list[str] = []        # generated source, in order of definition
+        self.specs: dict = {}             # (id(py), bindings key) -> generated name
+        self.globals: dict = {}           # alias -> object
+        self._galias: dict = {}           # id(obj) -> alias
+        self.notes: list = []
+
+    # -- globals
+    def alias(self, obj, hint: str) -> str:
+        key = id(obj)
+        if key not in self._galias:
+            a = f"_rc_g{len(self._galias)}_{hint}"
+            self._galias[key] = a
+            self.globals[a] = obj
+        return self._galias[key]
+
+    def vname(self, base: str) -> str:
+        return base if self.variant == "fast" else base + "_safe"
+
+    # -- functions
+    def slot(self, slot: str, fn, sizes: tuple) -> str:
+        py, _ = python_function(fn)
+        roles = ROLES[slot]
+        root = ROOT[slot]
+        binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
+                 for r, n in zip(roles, sizes)]
+        return self._function(py, binds, slot=True, name=f"lanes_{slot}")
+
+    def _function(self, py, binds, slot=False, name=None) -> str:
+        key = (id(py), tuple(b.key() for b in binds), slot)
+        if key in self.specs:
+            return self.specs[key]
+        where = f"{py.__module__}.{py.__qualname__}"
+        if py.__closure__:
+            raise Unsupported(f"{where} is a closure")
+        try:
+            src = textwrap.dedent(inspect.getsource(py))
+        except (OSError, TypeError):
+            raise Unsupported(f"{where} has no source") from None
+        tree = ast.parse(src)
+        fdef = tree.body[0]
+        if not isinstance(fdef, ast.FunctionDef):
+            raise Unsupported(f"{where} is not a def")
+        a = fdef.args
+        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs or a.defaults:
+            raise Unsupported(f"{where} has default, keyword-only or variable arguments")
+        params = [x.arg for x in a.args]
+        if len(params) != len(binds):
+            raise Unsupported(f"{where} takes {len(params)} arguments, called with {len(binds)}")
+        if name is None:
+            name = f"_rc_h{'s' if self.variant == 'safe' else ''}{len(self.specs)}_{py.__name__}"
+        gname = name if self.variant == "fast" or not slot else name + "_safe"
+        self.specs[key] = gname
+        roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
+        ft = _FunctionTransform(self, py, where, dict(zip(params, binds)), slot)
+        body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+        body = ft.stmts(body)
+        keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
+        extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
+        if slot:
+            loop = ast.For(target=_name("_rc_j", ast.Store()),
+                           iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
+                           body=body or [ast.Pass()], orelse=[])
+            body = [loop]
+            args = keep + extra + ["_rc_nb"]
+        else:
+            args = keep + extra + ["_rc_j"]
+        new = ast.FunctionDef(name=gname, args=ast.arguments(posonlyargs=[], args=[ast.arg(arg=x) for x in args],
+                                                            kwonlyargs=[], kw_defaults=[], defaults=[]),
+                              body=body or [ast.Pass()], decorator_list=[], returns=None, type_params=[])
+        ast.fix_missing_locations(new)
+        deco = "@_rc_njit_slot" if slot else "@_rc_njit_inline"
+        self.funcs.append(f"# from {where}\n{deco}\n{ast.unparse(new)}\n")
+        return gname
+
+
+def _fold(e):
+    """Constant-fold integer arithmetic on constants (sizes and offsets known at generation)."""
+    if isinstance(e, ast.BinOp) and isinstance(e.left, ast.Constant) and isinstance(e.right, ast.Constant):
+        ops = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+               ast.FloorDiv: lambda a, b: a // b, ast.Mod: lambda a, b: a % b}
+        a, b = e.left.value, e.right.value
+        if type(e.op) in ops and type(a) is int and type(b) is int and not (isinstance(e.op, (ast.FloorDiv, ast.Mod))
+                                                                             and b == 0):
+            return _const(ops[type(e.op)](a, b))
+    return e
+
+
+class _FunctionTransform:
+    def __init__(self, gen: _Gen, py, where: str, binds: dict, slot: bool):
+        self.gen, self.py, self.where, self.slot = gen, py, where, slot
+        self.binds = dict(binds)
+        self.locals = set(binds)
+        for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+                self.locals.add(node.id)
+        self.loop_depth = 0
+        self.stores: dict = {}
+        for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+                self.stores[node.id] = self.stores.get(node.id, 0) + 1
+        self.consts: dict = {}                 # locals assigned once, to a constant
+
+    def no(self, what: str):
+        raise Unsupported(f"{self.where}: {what}")
+
+    # ---------------------------------------------------------------- statements
+    def stmts(self, body):
+        out = []
+        for s in body:
+            r = self.stmt(s)
+            if r is None:
+                continue
+            out.extend(r if isinstance(r, list) else [r])
+        return out
+
+    def stmt(self, s):
+        if isinstance(s, ast.Assign):
+            if len(s.targets) == 1 and isinstance(s.targets[0], ast.Name):
+                b = self.binding_of(s.value)
+                n = s.targets[0].id
+                if b is not None and b.kind in ("rec", "field"):
+                    old = self.binds.get(n)
+                    if old is not None and old != b:
+                        self.no(f"{n} names two different parameters")
+                    self.binds[n] = b                   # an alias of a record or field: resolved at generation
+                    return None
+                if self.binds.get(n, PLAIN).kind != "plain":
+                    self.no(f"assigns to the argument {n}")
+                v = _fold(self.expr(s.value))
+                if isinstance(v, ast.Constant) and self.stores.get(n) == 1 and n not in self.binds:
+                    self.consts[n] = v.value
+                return ast.Assign(targets=[s.targets[0]], value=v)
+            return ast.Assign(targets=[self.target(t) for t in s.targets], value=self.expr(s.value))
+        if isinstance(s, ast.AugAssign):
+            return ast.AugAssign(target=self.target(s.target), op=s.op, value=self.expr(s.value))
+        if isinstance(s, ast.AnnAssign):
+            if s.value is None:
+                return None
+            return ast.Assign(targets=[self.target(s.target)], value=self.expr(s.value))
+        if isinstance(s, ast.Expr):
+            if isinstance(s.value, ast.Constant):
+                return None
+            return ast.Expr(value=self.expr(s.value))
+        if isinstance(s, ast.If):
+            return ast.If(test=self.expr(s.test), body=self.stmts(s.body) or [ast.Pass()], orelse=self.stmts(s.orelse))
+        if isinstance(s, ast.For):
+            it = s.iter
+            if not (isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and it.func.id == "range"
+                    and it.func.id not in self.locals and not it.keywords):
+                self.no("a loop over something other than range(...)")
+            if not isinstance(s.target, ast.Name):
+                self.no("a loop target that is not a name")
+            if s.orelse:
+                self.no("a for ... else")
+            bounds = [_fold(self.expr(x)) for x in it.args]
+            self.loop_depth += 1
+            body = self.stmts(s.body)
+            self.loop_depth -= 1
+            return ast.For(target=s.target, iter=ast.Call(func=_name("range"), args=bounds,
+                                                          keywords=[]), body=body or [ast.Pass()], orelse=[])
+        if isinstance(s, ast.While):
+            self.no("a while loop (a data-dependent loop)")
+        if isinstance(s, ast.Return):
+            if self.slot:
+                if s.value is not None and not (isinstance(s.value, ast.Constant) and s.value.value is None):
+                    self.no("a slot that returns a value")
+                if self.loop_depth:
+                    self.no("a return inside a loop")
+                return ast.Continue()
+            return ast.Return(value=None if s.value is None else self.expr(s.value))
+        if isinstance(s, (ast.Pass, ast.Break, ast.Continue)):
+            if isinstance(s, (ast.Break, ast.Continue)) and not self.loop_depth:
+                self.no("break/continue outside a loop")
+            return s
+        self.no(f"a {type(s).__name__} statement")
+
+    def target(self, t):
+        if isinstance(t, ast.Name):
+            if self.binds.get(t.id, PLAIN).kind != "plain":
+                self.no(f"assigns to the argument {t.id}")
+            return t
+        if isinstance(t, ast.Tuple):
+            return ast.Tuple(elts=[self.target(e) for e in t.elts], ctx=ast.Store())
+        if isinstance(t, ast.Subscript):
+            b = self.binding_of(t.value)
+            if b is not None and b.kind == "lane":
+                return self.lane_index(t, ast.Store())
+            if b is not None and b.kind in ("rec", "field"):
+                self.no("writes to a parameter")
+            return ast.Subscript(value=self.expr(t.value), slice=self.expr(t.slice), ctx=ast.Store())
+        self.no(f"an assignment to a {type(t).__name__}")
+
+    # ---------------------------------------------------------------- expressions
+    def binding_of(self, e) -> B | None:
+        """The binding an expression denotes (lane array, record, field) or None for a plain value."""
+        if isinstance(e, ast.Name):
+            b = self.binds.get(e.id)
+            return b if b is not None and b.kind != "plain" else None
+        if isinstance(e, ast.Attribute):
+            b = self.binding_of(e.value)
+            if b is None or b.kind != "rec":
+                return None
+            lay = self.gen.layouts[b.root]
+            p = b.path + (e.attr,)
+            if p in lay.records:
+                return B("rec", b.root, p)
+            leaf = lay.leaves.get(p)
+            if leaf is None:
+                self.no(f"reads the field {'.'.join(p)}, which the record does not have")
+            return B("field", b.root, p)
+        return None
+
+    def leaf_load(self, b: B, flat):
+        leaf = self.gen.layouts[b.root].leaves[b.path]
+        off = _const(leaf.offset) if flat is None else ast.BinOp(left=_const(leaf.offset), op=ast.Add(), right=flat)
+        return ast.Subscript(value=_name(f"_rc_{leaf.table}_{b.root}"), slice=ast.Tuple(elts=[off, _name("_rc_j")],
+                             ctx=ast.Load()), ctx=ast.Load())
+
+    def lane_index(self, e: ast.Subscript, ctx):
+        if isinstance(e.slice, (ast.Tuple, ast.Slice)):
+            self.no("indexes a per-sample array with a tuple or a slice")
+        return ast.Subscript(value=e.value, slice=ast.Tuple(elts=[self.expr(e.slice), _name("_rc_j")], ctx=ast.Load()),
+                             ctx=ctx)
+
+    def expr(self, e):
+        b = self.binding_of(e)
+        if b is not None:
+            if b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape:
+                return self.leaf_load(b, None)
+            self.no(f"uses {ast.unparse(e)} as a whole (only its entries, its shape or as a call argument)")
+        if isinstance(e, ast.Subscript):
+            vb = self.binding_of(e.value)
+            if vb is not None and vb.kind == "lane":
+                return self.lane_index(e, ast.Load())
+            if vb is not None and vb.kind == "field":
+                return self.field_index(vb, e.slice)
+            if isinstance(e.value, ast.Attribute) and e.value.attr == "shape":
+                sb = self.binding_of(e.value.value)
+                if sb is not None and sb.kind == "field":
+                    shape = self.gen.layouts[sb.root].leaves[sb.path].shape
+                    if not isinstance(e.slice, ast.Constant):
+                        self.no("reads shape[...] with a non-constant index")
+                    return _const(int(shape[e.slice.value]))
+                if sb is not None and sb.kind == "lane":
+                    if not (isinstance(e.slice, ast.Constant) and e.slice.value == 0):
+                        self.no("reads shape[k > 0] of a per-sample vector")
+                    return _const(sb.size)
+            return ast.Subscript(value=self.expr(e.value), slice=self.expr(e.slice), ctx=ast.Load())
+        if isinstance(e, ast.Attribute):
+            if isinstance(e.value, ast.Name) and e.value.id not in self.locals:
+                obj = self.global_value(e.value.id)
+                if isinstance(obj, types.ModuleType):
+                    return self.module_attr(obj, e.attr)
+                return ast.Attribute(value=self.expr(e.value), attr=e.attr, ctx=ast.Load())
+            if e.attr == "shape" and self.binding_of(e.value) is not None:
+                self.no("uses a whole shape tuple")
+            return ast.Attribute(value=self.expr(e.value), attr=e.attr, ctx=ast.Load())
+        if isinstance(e, ast.Name):
+            if e.id in self.consts:
+                return _const(self.consts[e.id])
+            if e.id in self.locals:
+                return e
+            return self.global_name(e.id)
+        if isinstance(e, ast.Call):
+            return self.call(e)
+        if isinstance(e, (ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp, ast.Await,
+                          ast.Yield, ast.YieldFrom, ast.NamedExpr, ast.Starred, ast.JoinedStr)):
+            self.no(f"a {type(e).__name__} expression")
+        new = type(e)()
+        for f, v in ast.iter_fields(e):
+            if isinstance(v, ast.AST):
+                setattr(new, f, self.expr(v) if isinstance(v, ast.expr) else v)
+            elif isinstance(v, list):
+                setattr(new, f, [self.expr(x) if isinstance(x, ast.expr) else x for x in v])
+            else:
+                setattr(new, f, v)
+        return _fold(new)
+
+    def field_index(self, b: B, sl):
+        shape = self.gen.layouts[b.root].leaves[b.path].shape
+        idx = list(sl.elts) if isinstance(sl, ast.Tuple) else [sl]
+        if any(isinstance(i, ast.Slice) for i in idx) or len(idx) != len(shape):
+            self.no(f"indexes the field {'.'.join(b.path)} of shape {shape} with [{ast.unparse(sl)}]")
+        flat = None
+        for ax, i in enumerate(idx):
+            term = self.expr(i)
+            stride = int(np.prod(shape[ax + 1:])) if ax + 1 < len(shape) else 1
+            if stride != 1:
+                term = ast.BinOp(left=term, op=ast.Mult(), right=_const(stride))
+            flat = term if flat is None else ast.BinOp(left=flat, op=ast.Add(), right=term)
+        return self.leaf_load(b, flat)
+
+    # -- globals
+    def global_value(self, n):
+        g = self.py.__globals__
+        if n in g:
+            return g[n]
+        if hasattr(builtins, n):
+            return getattr(builtins, n)
+        self.no(f"reads the undefined name {n}")
+
+    def global_name(self, n):
+        obj = self.global_value(n)
+        if getattr(builtins, n, None) is obj:
+            return _name(n)
+        if isinstance(obj, types.ModuleType):
+            self.no(f"uses the module {n} as a value")
+        if python_function(obj)[0] is not None:
+            self.no(f"uses the function {n} as a value")
+        return _name(self.gen.alias(obj, n))
+
+    def module_attr(self, mod, attr):
+        if (mod, attr) in _VMATH:
+            return _name(self.gen.vname(_VMATH[(mod, attr)]))
+        obj = getattr(mod, attr, None)
+        if python_function(obj)[0] is not None:
+            self.no(f"uses the function {mod.__name__}.{attr} as a value")
+        return ast.Attribute(value=_name(self.gen.alias(mod, mod.__name__.split(".")[0])), attr=attr, ctx=ast.Load())
+
+    def callee(self, f):
+        """(object, expression) of a call's function."""
+        if isinstance(f, ast.Name) and f.id not in self.locals:
+            obj = self.global_value(f.id)
+            return obj, None
+        if isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id not in self.locals:
+            mod = self.global_value(f.value.id)
+            if isinstance(mod, types.ModuleType):
+                return getattr(mod, f.attr, None), (mod, f.attr)
+        self.no(f"calls {ast.unparse(f)}, which is not a module-level function")
+
+    def call(self, e: ast.Call):
+        obj, modattr = self.callee(e.func)
+        if e.keywords:
+            self.no(f"calls {ast.unparse(e.func)} with keyword arguments")
+        py, _ = python_function(obj)
+        if py is not None:                              # a user function: rewrite it for these bindings
+            binds, args = [], []
+            for a in e.args:
+                b = self.binding_of(a)
+                if b is not None and b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape:
+                    b = None                            # a scalar field is a plain value
+                if b is None:
+                    binds.append(PLAIN)
+                    args.append(self.expr(a))
+                else:
+                    binds.append(b)
+                    if b.kind == "lane":
+                        args.append(a)
+            name = self.gen._function(py, binds)
+            roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
+            args += [_name(f"_rc_F_{r}") for r in roots] + [_name(f"_rc_I_{r}") for r in roots] + [_name("_rc_j")]
+            return ast.Call(func=_name(name), args=args, keywords=[])
+        for a in e.args:
+            b = self.binding_of(a)
+            if b is not None and not (b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape):
+                self.no(f"passes {ast.unparse(a)} whole to {ast.unparse(e.func)}")
+        mod = getattr(obj, "__module__", None) or (modattr[0].__name__ if modattr else "")
+        if isinstance(obj, np.ufunc) or type(obj).__module__.split(".")[0] == "numpy":
+            mod = "numpy"
+        if modattr is not None and modattr in _VMATH:
+            func = _name(self.gen.vname(_VMATH[modattr]))
+        elif modattr is not None:
+            if modattr[0].__name__.split(".")[0] not in _LIBRARY_OK:
+                self.no(f"calls {ast.unparse(e.func)}")
+            func = self.module_attr(*modattr)
+        elif isinstance(e.func, ast.Name) and getattr(builtins, e.func.id, None) is obj:
+            func = _name(e.func.id)
+        elif (mod or "").split(".")[0] in _LIBRARY_OK:
+            func = self.global_name(e.func.id)
+        else:
+            self.no(f"calls {ast.unparse(e.func)} ({type(obj).__name__})")
+        return ast.Call(func=func, args=[self.expr(a) for a in e.args], keywords=[])
+
+
+def generate(slots: dict, layouts: dict, sizes: dict) -> tuple[str, dict]:
+    """(source, globals) of the lane functions of ``slots`` ({slot: function}), in both variants.
+
+    The functions are named ``lanes_<slot>`` (fast) and ``lanes_<slot>_safe``; ``layouts`` maps a
+    record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
+    (the rows of each per-sample vector, constants in the generated code). Raises :class:`Unsupported`."""
+    n = sizes
+    shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
+              "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
+              "act_eval": (n["nu"], 0, n["nu"])}
+    parts, glob = [], {}
+    for variant in ("fast", "safe"):
+        gen = _Gen(layouts, variant)
+        for slot, fn in slots.items():
+            if slot not in ROLES:
+                continue
+            gen.slot(slot, fn, shapes[slot])
+        parts.append("\n".join(gen.funcs))
+        for k, v in gen.globals.items():
+            if k in glob and glob[k] is not v:
+                raise Unsupported(f"two globals named {k}")
+            glob[k] = v
+    return "\n\n".join(parts), glob
