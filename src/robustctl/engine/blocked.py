@@ -10,10 +10,12 @@ controller, ``_q`` of the disturbance, ``_a`` of the actuator, one column per sa
 shared column).
 
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
-and the noise generator) are the arithmetic versions of :mod:`.vmath`; a call whose lanes raise
-the invalid-operation flag (an argument outside the reduction range) is rerun with the exact
-``_safe`` variant; a sample that stops (DIVERGED, NONFINITE) keeps its lane until the block ends,
-with its state reset to zero and nothing more recorded.
+and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
+(DIVERGED, NONFINITE) keeps its lane until the block ends, with its state reset to zero and
+nothing more recorded. With ``check``, a lane function that raises the processor's
+invalid-operation flag (an argument of cos or sin outside the arithmetic reduction range, or an
+operation on nan) stops the block and returns True: the engine then reruns the batch with the
+kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
 """
 import math
 from collections import namedtuple
@@ -30,15 +32,17 @@ from robustctl.engine.vmath import fp_invalid_clear, vcos, vlog, vsin, vsqrt
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
 #: the component function a kernel binds directly (the reference, tabulated once); the lane
-#: functions ``lanes_<slot>`` and ``lanes_<slot>_safe`` are generated into the kernel module
+#: functions ``lanes_<slot>`` are generated into the kernel module
 SLOTS = ("ref_eval",)
 LANES = ("lanes_plant_deriv", "lanes_ctrl_init", "lanes_ctrl_step", "lanes_dist_eval", "lanes_act_eval")
-GENERATED = LANES + tuple(f"{s}_safe" for s in LANES)
+GENERATED = LANES
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_lanes_source, _rng_source, _vmath_source)
 #: decorators of the generated functions: helpers inlined into the lane loop, one function per slot
-_rc_njit_inline = njit(inline="always", error_model="numpy")
-_rc_njit_slot = njit(error_model="numpy")
+_rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False)
+_rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy")
+_rc_njit_slot = njit(error_model="numpy", _nrt=False)
+_rc_njit_slot_nrt = njit(error_model="numpy")
 #: numba options of the functions the builder compiles
 JIT = {"run_block": {"error_model": "numpy"}, "run_serial": {"error_model": "numpy"},
        "run_parallel": {"parallel": True, "error_model": "numpy"}, "tabulate": {}}
@@ -51,8 +55,6 @@ _MSEED = np.uint64(0x5DEECE66D)
 # <slots> the builder replaces this block with the reference function and the lane functions
 ref_eval = None
 lanes_plant_deriv = lanes_ctrl_init = lanes_ctrl_step = lanes_dist_eval = lanes_act_eval = None
-lanes_plant_deriv_safe = lanes_ctrl_init_safe = lanes_ctrl_step_safe = None
-lanes_dist_eval_safe = lanes_act_eval_safe = None
 # </slots>
 
 
@@ -107,8 +109,8 @@ def _kill(l, x, z, ybuf, alive):
             ybuf[s, j, l] = 0.0
 
 
-def run_block(b, tab, X0, seeds, cfg, rtab, out):
-    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1."""
+def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
+    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the invalid flag."""
     N, nx = X0.shape[0], X0.shape[1]
     i0 = b * BLOCK
     nb = min(BLOCK, N - i0)
@@ -188,12 +190,14 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out):
         r = rtab[k]
         # ---- controller tick ----
         if k == 0:
+            fp_invalid_clear()
             lanes_ctrl_init(t, y, r, z, Fc, Ic, nb)
-            if fp_invalid_clear():
-                lanes_ctrl_init_safe(t, y, r, z, Fc, Ic, nb)
+            if fp_invalid_clear() and check:
+                return True
+        fp_invalid_clear()
         lanes_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, nb)
-        if fp_invalid_clear():
-            lanes_ctrl_step_safe(t, Ts, y, r, z, u, znew, Fc, Ic, nb)
+        if fp_invalid_clear() and check:
+            return True
         for j in range(nz):
             for l in range(nb):
                 z[j, l] = znew[j, l]
@@ -210,9 +214,10 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out):
                     ulim[j, l] = min(max(ulim[j, l], uprev[j, l] - du), uprev[j, l] + du)
             for l in range(nb):
                 uprev[j, l] = ulim[j, l]
+        fp_invalid_clear()
         lanes_act_eval(ulim, v, Fa, Ia, nb)
-        if fp_invalid_clear():
-            lanes_act_eval_safe(ulim, v, Fa, Ia, nb)
+        if fp_invalid_clear() and check:
+            return True
         # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
         if k % rec_every == 0:
             for l in range(nb):
@@ -265,16 +270,18 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out):
                         for l in range(nb):
                             xs[j, l] += a * K[q, j, l]
                 ts = tm + TC[s] * h
+                fp_invalid_clear()
                 lanes_dist_eval(ts, xs, dd, Fq, Iq, nb)
-                if fp_invalid_clear():
-                    lanes_dist_eval_safe(ts, xs, dd, Fq, Iq, nb)
+                if fp_invalid_clear() and check:
+                    return True
                 for j in range(nd):
                     for l in range(nb):
                         d[j, l] = dd[j, l] + dn[j, l]
                 Ks = K[s]
+                fp_invalid_clear()
                 lanes_plant_deriv(ts, xs, v, d, Ks, Fp, Ip, nb)
-                if fp_invalid_clear():
-                    lanes_plant_deriv_safe(ts, xs, v, d, Ks, Fp, Ip, nb)
+                if fp_invalid_clear() and check:
+                    return True
             for j in range(nx):
                 for l in range(nb):
                     acc = 0.0
@@ -306,15 +313,16 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out):
     for l in range(nb):
         for j in range(nu):
             out.u_peak[i0 + l, j] = peak[j, l]
+    return False
 
 
-def run_serial(tab, X0, seeds, cfg, rtab, out):
-    """Every block of the batch in this thread (small batches: no thread pool)."""
+def run_serial(tab, X0, seeds, cfg, rtab, out, check, flagged):
+    """Every block of the batch in this thread (small batches: no thread pool); flagged[b]: block b stopped."""
     for b in range((X0.shape[0] + BLOCK - 1) // BLOCK):
-        run_block(b, tab, X0, seeds, cfg, rtab, out)
+        flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)
 
 
-def run_parallel(tab, X0, seeds, cfg, rtab, out):
+def run_parallel(tab, X0, seeds, cfg, rtab, out, check, flagged):
     """Every block of the batch (``prange`` over blocks)."""
     for b in prange((X0.shape[0] + BLOCK - 1) // BLOCK):
-        run_block(b, tab, X0, seeds, cfg, rtab, out)
+        flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)

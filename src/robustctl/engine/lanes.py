@@ -7,11 +7,13 @@ This module rewrites the Python source of each slot function, and of every funct
 into a function over the lanes ``0 <= j < nb`` of a block:
 
 * the body is wrapped in ``for _rc_j in range(_rc_nb):``;
-* the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
-* a per-sample array argument indexed ``x[k]`` becomes ``x[k, _rc_j]`` (``x.shape[0]`` is kept);
+* a loop over a constant range (at most 16 iterations) is unrolled, its index a constant in each copy,
+  and the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
+* a per-sample array argument indexed ``x[k]`` becomes ``x[k * 64 + _rc_j]`` (the block's (rows, 64)
+  arrays are read as flat views, so the row stride is a constant);
 * a record field ``p.m`` (any nesting, ``p.params.m``) becomes a load from the block's parameter
-  table, ``_rc_F_p[3, _rc_j]`` (floats) or ``_rc_I_p[0, _rc_j]`` (ints, flags, enumerations);
-  a vector or matrix field ``p.K[i, j]`` becomes ``_rc_F_p[5 + i * 4 + j, _rc_j]`` and
+  table, ``_rc_F_p[3 * 64 + _rc_j]`` (floats) or ``_rc_I_p[_rc_j]`` (ints, flags, enumerations);
+  a vector or matrix field ``p.K[i, j]`` becomes row ``5 + i * 4 + j`` of that table and
   ``p.K.shape[0]`` its declared size;
 * a function it calls (a plain Python or numba function) is rewritten the same way, once per
   combination of what its arguments are (lane array, record, record field or plain value), and
@@ -27,9 +29,9 @@ the scalar kernel for that combination and says so once.
 
 Two variants are generated from one source: *fast* (the vectorised functions, which flag an
 argument outside their reduction range through the processor's invalid-operation flag) and
-*safe* (the same arithmetic, with the C library's value outside that range). The blocked kernel
-runs the fast variant and reruns a call with the safe one when the flag is raised, so the result
-is always the safe variant's, whichever lanes share the block.
+*safe* (the same arithmetic, with the C library's value outside that range). The engine runs the
+fast variant and, if a lane function raised the flag, reruns the batch with the safe one (compiled
+only then), so the result is always the safe variant's, whichever samples share a block.
 """
 from __future__ import annotations
 
@@ -150,12 +152,14 @@ def _name(n, ctx=None):
 class _Gen:
     """One generated module: the lane functions of one combination, in one variant."""
 
-    def __init__(self, layouts: dict, variant: str):
+    def __init__(self, layouts: dict, variant: str, width: int):
         self.layouts = layouts            # root -> Layout
+        self.width = width                # lanes per block: the row stride of every flat lane array
         self.variant = variant            # "fast" or "safe"
         self.funcs: list[str] = []        # generated source, in order of definition
         self.specs: dict = {}             # (id(py), bindings key) -> generated name
         self.globals: dict = {}           # alias -> object
+        self.allocates: dict = {}         # generated name -> whether it (or what it calls) makes arrays
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
 
@@ -184,6 +188,8 @@ class _Gen:
         key = (id(py), tuple(b.key() for b in binds), slot)
         if key in self.specs:
             return self.specs[key]
+        if len(self.specs) > 200:
+            raise Unsupported(f"{py.__qualname__}: more than 200 specialised functions (recursion?)")
         where = f"{py.__module__}.{py.__qualname__}"
         if py.__closure__:
             raise Unsupported(f"{where} is a closure")
@@ -203,19 +209,26 @@ class _Gen:
             raise Unsupported(f"{where} takes {len(params)} arguments, called with {len(binds)}")
         if name is None:
             name = f"_rc_h{'s' if self.variant == 'safe' else ''}{len(self.specs)}_{py.__name__}"
-        gname = name if self.variant == "fast" or not slot else name + "_safe"
+        gname = name
         self.specs[key] = gname
         roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
         ft = _FunctionTransform(self, py, where, dict(zip(params, binds)), slot)
         body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
         body = ft.stmts(body)
+        self.allocates[gname] = ft.allocates
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
         if slot:
+            # the block's 2-D arrays (rows, width), as flat views: a constant row stride lets LLVM prove the
+            # rows apart (no run-time overlap checks), so the lane loop vectorises
+            flat = [p for p, b in zip(params, binds) if b.kind == "lane"] + extra
+            pro = [ast.parse(f"{p} = _rc_2d_{p}.reshape(_rc_2d_{p}.size)").body[0] for p in flat]
+            keep = [f"_rc_2d_{p}" if p in flat else p for p in keep]
+            extra = [f"_rc_2d_{p}" for p in extra]
             loop = ast.For(target=_name("_rc_j", ast.Store()),
                            iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
                            body=body or [ast.Pass()], orelse=[])
-            body = [loop]
+            body = pro + [loop]
             args = keep + extra + ["_rc_nb"]
         else:
             args = keep + extra + ["_rc_j"]
@@ -223,9 +236,33 @@ class _Gen:
                                                             kwonlyargs=[], kw_defaults=[], defaults=[]),
                               body=body or [ast.Pass()], decorator_list=[], returns=None, type_params=[])
         ast.fix_missing_locations(new)
-        deco = "@_rc_njit_slot" if slot else "@_rc_njit_inline"
+        # a slot that makes no arrays compiles without reference counting (none inside the lane loop)
+        deco = ("@_rc_njit_slot" if slot else "@_rc_njit_inline") + ("_nrt" if ft.allocates else "")
         self.funcs.append(f"# from {where}\n{deco}\n{ast.unparse(new)}\n")
         return gname
+
+
+#: loops over a constant range of at most this many iterations are unrolled (LLVM vectorises only
+#: innermost loops: the lane loop must hold straight-line code; ``if j == 0`` then folds)
+UNROLL = 16
+
+
+def _breaks(body) -> bool:
+    """Whether ``body`` has a break or continue of this loop (not of a nested one)."""
+    for s in body:
+        if isinstance(s, (ast.Break, ast.Continue)):
+            return True
+        if isinstance(s, (ast.For, ast.While)):
+            continue
+        for f in ("body", "orelse"):
+            if isinstance(getattr(s, f, None), list) and _breaks(getattr(s, f)):
+                return True
+    return False
+
+
+def _assigns(body, v) -> bool:
+    return any(isinstance(n, ast.Name) and n.id == v and isinstance(n.ctx, ast.Store)
+               for s in body for n in ast.walk(s))
 
 
 def _fold(e):
@@ -254,6 +291,7 @@ class _FunctionTransform:
             if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
                 self.stores[node.id] = self.stores.get(node.id, 0) + 1
         self.consts: dict = {}                 # locals assigned once, to a constant
+        self.allocates = False                 # calls a NumPy function (which may make an array)
 
     def no(self, what: str):
         raise Unsupported(f"{self.where}: {what}")
@@ -308,6 +346,17 @@ class _FunctionTransform:
             if s.orelse:
                 self.no("a for ... else")
             bounds = [_fold(self.expr(x)) for x in it.args]
+            v = s.target.id
+            if (all(isinstance(b, ast.Constant) and isinstance(b.value, int) for b in bounds) and len(bounds) <= 2
+                    and not _assigns(s.body, v) and not _breaks(s.body)):
+                lo, hi = (0, bounds[0].value) if len(bounds) == 1 else (bounds[0].value, bounds[1].value)
+                if 0 <= hi - lo <= UNROLL:                # unrolled: the index is a constant in each copy
+                    out = []
+                    for c in range(lo, hi):
+                        self.consts[v] = c
+                        out.extend(self.stmts(s.body))
+                    del self.consts[v]
+                    return out
             self.loop_depth += 1
             body = self.stmts(s.body)
             self.loop_depth -= 1
@@ -365,17 +414,21 @@ class _FunctionTransform:
             return B("field", b.root, p)
         return None
 
+    def flat(self, row):
+        """row * width + _rc_j: the flat index of lane _rc_j in row ``row``."""
+        return ast.BinOp(left=_fold(ast.BinOp(left=row, op=ast.Mult(), right=_const(self.gen.width))), op=ast.Add(),
+                         right=_name("_rc_j"))
+
     def leaf_load(self, b: B, flat):
         leaf = self.gen.layouts[b.root].leaves[b.path]
-        off = _const(leaf.offset) if flat is None else ast.BinOp(left=_const(leaf.offset), op=ast.Add(), right=flat)
-        return ast.Subscript(value=_name(f"_rc_{leaf.table}_{b.root}"), slice=ast.Tuple(elts=[off, _name("_rc_j")],
-                             ctx=ast.Load()), ctx=ast.Load())
+        off = _const(leaf.offset) if flat is None else _fold(ast.BinOp(left=_const(leaf.offset), op=ast.Add(),
+                                                                       right=flat))
+        return ast.Subscript(value=_name(f"_rc_{leaf.table}_{b.root}"), slice=self.flat(off), ctx=ast.Load())
 
     def lane_index(self, e: ast.Subscript, ctx):
         if isinstance(e.slice, (ast.Tuple, ast.Slice)):
             self.no("indexes a per-sample array with a tuple or a slice")
-        return ast.Subscript(value=e.value, slice=ast.Tuple(elts=[self.expr(e.slice), _name("_rc_j")], ctx=ast.Load()),
-                             ctx=ctx)
+        return ast.Subscript(value=e.value, slice=self.flat(self.expr(e.slice)), ctx=ctx)
 
     def expr(self, e):
         b = self.binding_of(e)
@@ -502,6 +555,7 @@ class _FunctionTransform:
                     if b.kind == "lane":
                         args.append(a)
             name = self.gen._function(py, binds)
+            self.allocates |= self.gen.allocates.get(name, True)
             roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
             args += [_name(f"_rc_F_{r}") for r in roots] + [_name(f"_rc_I_{r}") for r in roots] + [_name("_rc_j")]
             return ast.Call(func=_name(name), args=args, keywords=[])
@@ -517,36 +571,32 @@ class _FunctionTransform:
         elif modattr is not None:
             if modattr[0].__name__.split(".")[0] not in _LIBRARY_OK:
                 self.no(f"calls {ast.unparse(e.func)}")
+            self.allocates |= modattr[0] is not math
             func = self.module_attr(*modattr)
         elif isinstance(e.func, ast.Name) and getattr(builtins, e.func.id, None) is obj:
             func = _name(e.func.id)
         elif (mod or "").split(".")[0] in _LIBRARY_OK:
+            self.allocates |= mod.split(".")[0] != "math"
             func = self.global_name(e.func.id)
         else:
             self.no(f"calls {ast.unparse(e.func)} ({type(obj).__name__})")
         return ast.Call(func=func, args=[self.expr(a) for a in e.args], keywords=[])
 
 
-def generate(slots: dict, layouts: dict, sizes: dict) -> tuple[str, dict]:
-    """(source, globals) of the lane functions of ``slots`` ({slot: function}), in both variants.
+def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast") -> tuple[str, dict]:
+    """(source, globals) of the lane functions ``lanes_<slot>`` of ``slots`` ({slot: function}).
 
-    The functions are named ``lanes_<slot>`` (fast) and ``lanes_<slot>_safe``; ``layouts`` maps a
+    ``variant``: "fast" (vectorised cos/sin that flag an out-of-range argument) or "safe" (the same
+    arithmetic, the C library beyond the range); ``layouts`` maps a
     record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
-    (the rows of each per-sample vector, constants in the generated code). Raises :class:`Unsupported`."""
+    (the rows of each per-sample vector, constants in the generated code); ``width`` the lanes of a
+    block (the arrays are (rows, width), C-contiguous). Raises :class:`Unsupported`."""
     n = sizes
     shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
               "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
               "act_eval": (n["nu"], 0, n["nu"])}
-    parts, glob = [], {}
-    for variant in ("fast", "safe"):
-        gen = _Gen(layouts, variant)
-        for slot, fn in slots.items():
-            if slot not in ROLES:
-                continue
+    gen = _Gen(layouts, variant, width)
+    for slot, fn in slots.items():
+        if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])
-        parts.append("\n".join(gen.funcs))
-        for k, v in gen.globals.items():
-            if k in glob and glob[k] is not v:
-                raise Unsupported(f"two globals named {k}")
-            glob[k] = v
-    return "\n\n".join(parts), glob
+    return "\n".join(gen.funcs), gen.globals

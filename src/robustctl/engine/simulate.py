@@ -219,15 +219,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     sizes = {"nx": nx, "nu": nu, "nz": nz, "nr": nr, "nd": nd}
     blocked = _blocked_kernel(classes, recs, sizes) if _kernel_kind(kernel) == "blocked" else None
     if blocked is not None:
-        bk, layouts = blocked
-        tables = []
-        for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
-            tables += layouts[root].tables(r)
-        ptab = _blocked.Tables(*tables)
-        rtab = bk.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
-        fn = "run_parallel" if N > _blocked.BLOCK else "run_serial"
-        args = (ptab, X0, seed_arr, cfg, rtab, outs)
-        bk.prepare(fn, *args)(*args)
+        _run_blocked(blocked, recs, X0, seed_arr, cfg, outs)
     else:
         args = recs + (X0, seed_arr, cfg, outs)
         _closed_loop_kernel(*classes).prepare("run_batch", *args)(*args)
@@ -257,9 +249,33 @@ _WARNED: set = set()
 _BLOCKED: dict = {}
 
 
+def _run_blocked(blocked, recs, X0, seed_arr, cfg, outs):
+    """Run the fast blocked kernel; if a block raised the invalid flag, the whole batch again with the safe one."""
+    fast, make_safe, layouts = blocked
+    tables = []
+    for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
+        tables += layouts[root].tables(r)
+    ptab = _blocked.Tables(*tables)
+    N = X0.shape[0]
+    flagged = np.zeros((N + _blocked.BLOCK - 1) // _blocked.BLOCK, dtype=np.bool_)
+    fn = "run_parallel" if N > _blocked.BLOCK else "run_serial"
+    rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
+    args = (ptab, X0, seed_arr, cfg, rtab, outs, True, flagged)
+    fast.prepare(fn, *args)(*args)
+    if flagged.any():
+        for name in ("x", "u", "v", "r", "z", "t_fail"):
+            getattr(outs, name).fill(np.nan)
+        outs.status.fill(0)
+        outs.u_peak.fill(0.0)
+        args = (ptab, X0, seed_arr, cfg, rtab, outs, False, flagged)
+        safe = make_safe()
+        safe.prepare(fn, *args)(*args)
+
+
 def _blocked_kernel(classes, recs, sizes):
-    """(kernel, layouts) of the blocked template for these classes and record layouts, or None (with one
-    warning per combination) when the lane transform cannot rewrite them or the processor is not x86-64."""
+    """(fast kernel, builder of the safe kernel, layouts) of the blocked template for these classes and
+    record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
+    them or the processor is not x86-64."""
     import platform
     import warnings
     memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
@@ -276,8 +292,9 @@ def _blocked_kernel(classes, recs, sizes):
             raise Unsupported(f"the processor is {platform.machine()} (the blocked kernel reads the x86 "
                               f"floating-point flags)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
-        generated = generate(slots, layouts, sizes)
-        got = (build(_blocked, slots, desc, generated=generated), layouts)
+        fast = build(_blocked, slots, desc, generated=generate(slots, layouts, sizes, _blocked.BLOCK))
+        safe_text = generate(slots, layouts, sizes, _blocked.BLOCK, "safe")
+        got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
         names = ", ".join(c.__name__ for c in classes)
         if memo not in _WARNED:

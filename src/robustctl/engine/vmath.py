@@ -81,7 +81,7 @@ _LG7 = 1.479819860511658591e-01
 _TWO54 = 1.80143985094819840000e+16
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vlog(x):
     """Natural logarithm, <= 1 ulp (see the module docstring), in selects and arithmetic."""
     sub = x < 2.2250738585072014e-308                  # subnormal (or <= 0): scale by 2**54 first
@@ -134,7 +134,7 @@ _ROUND = 6755399441055744.0               # 1.5 * 2**52: x + _ROUND - _ROUND rou
 REDUCTION_LIMIT = 1647099.3291652855
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def _ksin(x, y):
     z = x * x
     w = z * z
@@ -143,7 +143,7 @@ def _ksin(x, y):
     return x - ((z * (0.5 * y - v * r) - y) - v * _S1)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def _kcos(x, y):
     z = x * x
     w = z * z
@@ -153,7 +153,7 @@ def _kcos(x, y):
     return w + (((1.0 - w) - hz) + (z * r - x * y))
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def _reduce(x):
     """(n mod 4, y0, y1): x = n pi/2 + y0 + y1, abs(y0 + y1) <= pi/4 (for abs(x) <= REDUCTION_LIMIT)."""
     xc = x if abs(x) <= REDUCTION_LIMIT else 0.0           # keeps the arithmetic finite on the other path
@@ -175,7 +175,7 @@ def _reduce(x):
     return int(fn) & 3, y0, y1
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def _sincos(x, cos):
     q, y0, y1 = _reduce(x)
     s = _ksin(y0, y1)
@@ -185,26 +185,26 @@ def _sincos(x, cos):
     return -v if (q & 2) == 2 else v
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def _flag(x):
     """0.0, or nan with the processor's invalid-operation flag raised when abs(x) > REDUCTION_LIMIT (or inf)."""
     return 0.0 * vsqrt(REDUCTION_LIMIT - abs(x))
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vsin(x):
     """sin(x) in arithmetic, <= 1 ulp for abs(x) <= REDUCTION_LIMIT; beyond it nan, with the invalid flag
     raised (:func:`fp_invalid_clear`) so the caller reruns with :func:`vsin_safe`."""
     return _sincos(x, False) - _flag(x)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vcos(x):
     """cos(x) in arithmetic, <= 1 ulp for abs(x) <= REDUCTION_LIMIT; beyond it nan and the invalid flag."""
     return _sincos(x, True) - _flag(x)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vsin_safe(x):
     """:func:`vsin` where it is accurate, the C library's sin beyond (a branch: not vectorised)."""
     if not abs(x) <= REDUCTION_LIMIT:                     # also inf and nan
@@ -212,7 +212,7 @@ def vsin_safe(x):
     return _sincos(x, False) - 0.0
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vcos_safe(x):
     """:func:`vcos` where it is accurate, the C library's cos beyond."""
     if not abs(x) <= REDUCTION_LIMIT:
@@ -220,7 +220,7 @@ def vcos_safe(x):
     return _sincos(x, True) - 0.0
 
 
-@njit(inline="always", error_model="numpy")
+@njit(forceinline=True, error_model="numpy", _nrt=False)
 def vsign(x):
     """np.sign(x) for a float: -1.0, 1.0, the zero itself, or nan; in selects."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x)
