@@ -323,7 +323,14 @@ class _FunctionTransform:
                 if isinstance(v, ast.Constant) and self.stores.get(n) == 1 and n not in self.binds:
                     self.consts[n] = v.value
                 return ast.Assign(targets=[s.targets[0]], value=v)
-            return ast.Assign(targets=[self.target(t) for t in s.targets], value=self.expr(s.value))
+            v = self.expr(s.value)
+            t = s.targets[0] if len(s.targets) == 1 else None
+            if (isinstance(t, ast.Tuple) and isinstance(v, ast.Tuple) and len(t.elts) == len(v.elts)
+                    and all(isinstance(n, ast.Name) for n in t.elts)):
+                for n, c in zip(t.elts, v.elts):
+                    if isinstance(c, ast.Constant) and self.stores.get(n.id) == 1 and n.id not in self.binds:
+                        self.consts[n.id] = c.value
+            return ast.Assign(targets=[self.target(t) for t in s.targets], value=v)
         if isinstance(s, ast.AugAssign):
             return ast.AugAssign(target=self.target(s.target), op=s.op, value=self.expr(s.value))
         if isinstance(s, ast.AnnAssign):
@@ -461,7 +468,14 @@ class _FunctionTransform:
                     return self.module_attr(obj, e.attr)
                 return ast.Attribute(value=self.expr(e.value), attr=e.attr, ctx=ast.Load())
             if e.attr == "shape" and self.binding_of(e.value) is not None:
-                self.no("uses a whole shape tuple")
+                b = self.binding_of(e.value)
+                if b.kind == "field":
+                    shape = self.gen.layouts[b.root].leaves[b.path].shape
+                elif b.kind == "lane":
+                    shape = (b.size,)
+                else:
+                    self.no(f"reads the shape of the record {ast.unparse(e.value)}")
+                return ast.Tuple(elts=[_const(int(n)) for n in shape], ctx=ast.Load())
             return ast.Attribute(value=self.expr(e.value), attr=e.attr, ctx=ast.Load())
         if isinstance(e, ast.Name):
             if e.id in self.consts:

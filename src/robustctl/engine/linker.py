@@ -30,7 +30,7 @@ from ..errors import RobustCtlError
 #: top-level packages whose functions numba implements itself; they are never relinked
 _LIBRARY_ROOTS = frozenset({"numpy", "numba", "math", "cmath", "builtins", "scipy", "llvmlite", "operator",
                             "random", "_operator"})
-_KEPT_OPTIONS = ("inline", "fastmath", "error_model", "boundscheck", "nogil", "parallel")
+_KEPT_OPTIONS = ("inline", "forceinline", "_nrt", "fastmath", "error_model", "boundscheck", "nogil", "parallel")
 
 
 class KernelBuildError(RobustCtlError, TypeError):

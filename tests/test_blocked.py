@@ -1,0 +1,201 @@
+"""The blocked kernel (simulate(kernel="blocked")): vectorisable elementary functions, the lane
+transform, sample independence and agreement with the scalar path."""
+import math
+import warnings
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pytest
+
+import robustctl as rc
+from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+from robustctl.controllers.smc_quadrotor import SmcQuadrotor
+from robustctl.controllers.state_feedback import StateFeedback
+from robustctl.engine import lanes, vmath
+from robustctl.engine.kernels import BlockedFallback
+from robustctl.plants.quadrotor import Quadrotor
+from robustctl.references.ramp_sine import quadrotor_trajectory
+
+X0_Q = [0, 0.1, 0.1, 0.1, 0, 0, 0, 0]
+NOISE = rc.GaussianNoise(std=(1, .5, .5, .5))
+KW = dict(t_final=1.0, Ts=1e-3, reference=quadrotor_trajectory(), noise=NOISE, record_every=50, seed=5)
+
+
+@numba.njit(error_model="numpy")
+def _apply(which, a, out):
+    for i in range(a.shape[0]):
+        x = a[i]
+        if which == 0:
+            out[i] = vmath.vcos_safe(x)
+        elif which == 1:
+            out[i] = vmath.vsin_safe(x)
+        elif which == 2:
+            out[i] = vmath.vlog(x)
+        else:
+            out[i] = vmath.vcos(x)
+
+
+def _ulp_error(got, exact):
+    exact64 = exact.astype(float)
+    spacing = np.spacing(np.maximum(np.abs(exact64), np.finfo(float).tiny))
+    return np.abs((got.astype(np.longdouble) - exact) / spacing.astype(np.longdouble)).astype(float)
+
+
+def _arguments(lo_exp, hi_exp, n=200_000, seed=0):
+    rng = np.random.default_rng(seed)
+    mag = 10.0 ** rng.uniform(lo_exp, hi_exp, n)
+    return mag * rng.choice([-1.0, 1.0], n)
+
+
+def test_cos_sin_ulp_bound_over_the_whole_range():
+    """<= 2 ulp (measured 1.5) against the long-double C library, from 1e-300 to 1e300."""
+    for which, ref in ((0, np.cos), (1, np.sin)):
+        a = np.concatenate([_arguments(-300, 0), _arguments(0, 6.2), _arguments(6.2, 300, 20_000),
+                            np.arange(-2000, 2000) * (np.pi / 2)])          # near multiples of pi/2
+        out = np.empty_like(a)
+        _apply(which, a, out)
+        exact = ref(a.astype(np.longdouble))
+        assert np.max(_ulp_error(out, exact)) <= 2.0
+    for special in (np.inf, -np.inf, np.nan):
+        out = np.empty(1)
+        _apply(0, np.array([special]), out)
+        assert np.isnan(out[0])
+
+
+def test_log_ulp_bound_over_the_whole_range():
+    a = np.concatenate([10.0 ** np.random.default_rng(1).uniform(-323, 308, 400_000), [5e-324, 1.0, 2.0, 0.5]])
+    out = np.empty_like(a)
+    _apply(2, a, out)
+    assert np.max(_ulp_error(out, np.log(a.astype(np.longdouble)))) <= 1.0
+    out = np.empty(5)
+    _apply(2, np.array([0.0, -1.0, np.inf, np.nan, -0.0]), out)
+    assert out[0] == -np.inf and np.isnan(out[1]) and out[2] == np.inf and np.isnan(out[3]) and out[4] == -np.inf
+
+
+def test_fast_cos_flags_an_argument_beyond_the_reduction_range():
+    @numba.njit(error_model="numpy")
+    def run(a, out):
+        vmath.fp_invalid_clear()
+        for i in range(a.shape[0]):
+            out[i] = vmath.vcos(a[i])
+        return vmath.fp_invalid_clear()
+
+    out = np.empty(3)
+    assert not run(np.array([0.0, 1.0, vmath.REDUCTION_LIMIT]), out)
+    assert run(np.array([0.0, 1e7, 1.0]), out) and np.isnan(out[1])
+
+
+def test_blocked_matches_scalar_on_the_chapter4_loop():
+    """Same statuses; states within 1e-9 relative: only cos/sin/log differ in the last bits."""
+    plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(3).uniform(0.3, 1.0, (70, 4))]
+    for law in (RiseQuadrotor(), SmcQuadrotor(switching="sat")):
+        a = rc.simulate(plants, law, X0_Q, kernel="scalar", **KW)
+        b = rc.simulate(plants, law, X0_Q, kernel="blocked", **KW)
+        assert (a.status == b.status).all()
+        np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)
+
+
+def test_sample_is_bit_identical_alone_in_a_block_and_in_a_batch():
+    plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(4).uniform(0.5, 1.0, (150, 4))]
+    batch = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="blocked", **KW)
+    for i in (0, 63, 64, 149):
+        alone = rc.simulate(plants[i], RiseQuadrotor(), X0_Q, kernel="blocked", seeds=[batch.seeds[i]],
+                            **{k: v for k, v in KW.items() if k != "seed"})
+        assert np.array_equal(alone.x[0], batch.x[i], equal_nan=True)
+        assert np.array_equal(alone.u_peak[0], batch.u_peak[i])
+    part = rc.simulate(plants[60:70], RiseQuadrotor(), X0_Q, kernel="blocked", seeds=batch.seeds[60:70],
+                       **{k: v for k, v in KW.items() if k != "seed"})       # other block boundaries
+    assert np.array_equal(part.x, batch.x[60:70], equal_nan=True)
+
+
+def test_thread_count_does_not_change_a_sample():
+    plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(5).uniform(0.5, 1.0, (200, 4))]
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="blocked", **KW)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        many = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="blocked", **KW)
+    finally:
+        numba.set_num_threads(before)
+    assert np.array_equal(one.x, many.x, equal_nan=True)
+
+
+def test_divergence_is_reported_per_sample():
+    plants = [Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), Quadrotor(b=(0.8, 0.5, 0.7, 0.6))]
+    ctrls = [RiseQuadrotor(), RiseQuadrotor(k1=(1e5, 6, 3, 3))]
+    kw = dict(KW, divergence_limit=50.0)
+    a = rc.simulate(plants, ctrls, X0_Q, kernel="scalar", **kw)
+    b = rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
+    assert list(a.status) == list(b.status) and a.status[1] != 0 and a.status[0] == 0
+    assert b.t_fail[1] == a.t_fail[1]
+    assert np.isnan(b.x[1, -1]).all() and np.isfinite(b.x[0]).all()
+
+
+def far_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = math.cos(p.w * x[0]) + u[0] + d[1]
+
+
+@dataclass(frozen=True)
+class FarCos(rc.Plant):
+    """A plant whose cos argument leaves the arithmetic reduction range (|p.w x| ~ 1e7)."""
+
+    w: float = 1e7
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(far_deriv)
+
+
+def test_argument_beyond_the_reduction_range_reruns_with_the_safe_variant():
+    law = StateFeedback(K=[[1.0, 2.0]])
+    kw = dict(t_final=0.2, Ts=1e-3, seed=1)
+    a = rc.simulate([FarCos()] * 3, law, [[1.0, 0.0], [0.5, 0], [0.0, 0.0]], kernel="scalar", **kw)
+    b = rc.simulate([FarCos()] * 3, law, [[1.0, 0.0], [0.5, 0], [0.0, 0.0]], kernel="blocked", **kw)
+    assert np.isfinite(b.x).all()               # the fast variant alone returns nan for such arguments
+    # cos(1e7 x) amplifies last-bit differences of x by 1e7: compare the first periods only
+    np.testing.assert_allclose(b.x[:, :5], a.x[:, :5], rtol=1e-6, atol=1e-12)
+
+
+def loopy_step(t, Ts, y, r, c, z, u, znew):
+    k = 0
+    while k < 3:
+        k += 1
+    u[0] = -c.g * y[0] * k
+
+
+@dataclass(frozen=True)
+class Loopy(rc.Controller):
+    g: float = 1.0
+    nu, ny, nr = 1, 2, None
+    step = staticmethod(loopy_step)
+
+
+def test_a_construct_the_transform_cannot_handle_falls_back_to_scalar_once():
+    from robustctl.plants.linear import LinearPlant
+    p = LinearPlant(A=[[0, 1], [0, 0]], B=[[0], [1]])
+    kw = dict(t_final=0.05, Ts=1e-3)
+    with pytest.warns(BlockedFallback, match="while loop"):
+        got = rc.simulate(p, Loopy(), [1.0, 0.0], kernel="blocked", **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BlockedFallback)              # said once per combination
+        again = rc.simulate(p, Loopy(), [1.0, 0.0], kernel="blocked", **kw)
+    ref = rc.simulate(p, Loopy(), [1.0, 0.0], kernel="scalar", **kw)
+    assert np.array_equal(got.x, ref.x) and np.array_equal(again.x, ref.x)
+
+
+def test_unknown_kernel_is_refused_with_the_choices():
+    from robustctl.errors import UnknownNameError
+    with pytest.raises(UnknownNameError, match="blocked"):
+        rc.simulate(Quadrotor(), RiseQuadrotor(), X0_Q, kernel="fast", **KW)
+
+
+def test_layout_tables_follow_the_record():
+    q = Quadrotor(b=(0.1, 0.2, 0.3, 0.4))
+    lay = lanes.Layout(q.record_dtype())
+    F, I = lay.tables(np.concatenate([q.pack(), Quadrotor().pack()]))
+    leaf = lay.leaves[("b",)]
+    assert F[leaf.offset:leaf.offset + 4, 0].tolist() == [0.1, 0.2, 0.3, 0.4]
+    assert F[lay.leaves[("params", "m")].offset, 1] == Quadrotor().params.m
