@@ -199,3 +199,19 @@ def test_layout_tables_follow_the_record():
     leaf = lay.leaves[("b",)]
     assert F[leaf.offset:leaf.offset + 4, 0].tolist() == [0.1, 0.2, 0.3, 0.4]
     assert F[lay.leaves[("params", "m")].offset, 1] == Quadrotor().params.m
+
+
+def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
+    from robustctl.actuators import Limits
+    from robustctl.plants.linear import LinearPlant
+    from robustctl.sensor import Sensor
+    p = LinearPlant(A=[[0, 1], [-2, -0.3]], B=[[0], [1]])
+    x0 = np.random.default_rng(2).normal(size=(130, 2))
+    kw = dict(t_final=2.0, Ts=1e-2, sensor=Sensor(noise_std=(0.01, 0.02), delay=2), limits=Limits(umin=-1.5, umax=1.5, rate=20.0),
+              substeps=3, method="heun", noise=rc.GaussianNoise(std=(0.0, 0.3), every=2), seed=9, record_every=3)
+    a = rc.simulate(p, StateFeedback(K=[[3.0, 1.0]]), x0, kernel="scalar", **kw)
+    b = rc.simulate(p, StateFeedback(K=[[3.0, 1.0]]), x0, kernel="blocked", **kw)
+    assert (a.status == b.status).all()
+    np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(b.u, a.u, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)

@@ -26,6 +26,7 @@ from numba import prange
 from numba import njit
 
 from robustctl.engine import lanes as _lanes_source, rng as _rng_source, vmath as _vmath_source
+from robustctl.engine.loop import any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_invalid_clear, vcos, vlog, vsin, vsqrt
@@ -66,13 +67,15 @@ def tabulate(R, cfg):
     return rtab
 
 
-def _lanes(src, dst, i0, nb):
-    """Columns i0 .. i0 + nb of a parameter table (or its one shared column) into a block table."""
+def _table(src, i0, nb):
+    """Columns i0 .. i0 + nb of a parameter table (or its one shared column) as a flat block table."""
+    dst = np.zeros(src.shape[0] * BLOCK, src.dtype)
     shared = src.shape[1] == 1
     for l in range(nb):
         col = 0 if shared else i0 + l
         for f in range(src.shape[0]):
-            dst[f, l] = src[f, col]
+            dst[f * BLOCK + l] = src[f, col]
+    return dst
 
 
 def _normals(seeds, k, out, nb):
@@ -121,18 +124,11 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
     noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
     ns = TB.shape[0]
     W = BLOCK
-    Fp, Ip = np.empty((tab.F_p.shape[0], W)), np.empty((tab.I_p.shape[0], W), np.int64)
-    Fc, Ic = np.empty((tab.F_c.shape[0], W)), np.empty((tab.I_c.shape[0], W), np.int64)
-    Fq, Iq = np.empty((tab.F_q.shape[0], W)), np.empty((tab.I_q.shape[0], W), np.int64)
-    Fa, Ia = np.empty((tab.F_a.shape[0], W)), np.empty((tab.I_a.shape[0], W), np.int64)
-    _lanes(tab.F_p, Fp, i0, nb)
-    _lanes(tab.I_p, Ip, i0, nb)
-    _lanes(tab.F_c, Fc, i0, nb)
-    _lanes(tab.I_c, Ic, i0, nb)
-    _lanes(tab.F_q, Fq, i0, nb)
-    _lanes(tab.I_q, Iq, i0, nb)
-    _lanes(tab.F_a, Fa, i0, nb)
-    _lanes(tab.I_a, Ia, i0, nb)
+    # every array a lane function reads or writes is flat (rows of W lanes), with a 2-D view for this loop
+    Fp, Ip = _table(tab.F_p, i0, nb), _table(tab.I_p, i0, nb)
+    Fc, Ic = _table(tab.F_c, i0, nb), _table(tab.I_c, i0, nb)
+    Fq, Iq = _table(tab.F_q, i0, nb), _table(tab.I_q, i0, nb)
+    Fa, Ia = _table(tab.F_a, i0, nb), _table(tab.I_a, i0, nb)
     sd = np.empty(W, np.uint64)
     msd = np.empty(W, np.uint64)
     x = np.zeros((nx, W))
@@ -141,35 +137,36 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
         msd[l] = seeds[i0 + l] ^ _MSEED
         for j in range(nx):
             x[j, l] = X0[i0 + l, j]
-    xs = np.zeros((nx, W))
-    K = np.zeros((ns, nx, W))
+    xs_f = np.zeros(nx * W)
+    xs = xs_f.reshape((nx, W))
+    K_f = np.zeros(ns * nx * W)
+    K = K_f.reshape((ns, nx, W))
     ybuf = np.zeros((delay + 1, nx, W))
-    y = np.zeros((nx, W))
-    z = np.zeros((nz, W))
-    znew = np.zeros((nz, W))
-    u = np.zeros((nu, W))
-    ulim = np.zeros((nu, W))
+    y_f = np.zeros(nx * W)
+    y = y_f.reshape((nx, W))
+    z_f = np.zeros(nz * W)
+    z = z_f.reshape((nz, W))
+    znew_f = np.zeros(nz * W)
+    znew = znew_f.reshape((nz, W))
+    u_f = np.zeros(nu * W)
+    u = u_f.reshape((nu, W))
+    ulim_f = np.zeros(nu * W)
+    ulim = ulim_f.reshape((nu, W))
     uprev = np.zeros((nu, W))
-    v = np.zeros((nu, W))
+    v_f = np.zeros(nu * W)
+    v = v_f.reshape((nu, W))
     dn = np.zeros((nd, W))
-    dd = np.zeros((nd, W))
-    d = np.zeros((nd, W))
+    dd_f = np.zeros(nd * W)
+    dd = dd_f.reshape((nd, W))
+    d_f = np.zeros(nd * W)
+    d = d_f.reshape((nd, W))
     mnoise = np.zeros((nx, W))
     peak = np.zeros((nu, W))
     alive = np.ones(W, np.bool_)
     n_alive = nb
-    any_dnoise = False
-    for j in range(nd):
-        if noise_std[j] > 0.0:
-            any_dnoise = True
-    any_mnoise = False
-    for j in range(nx):
-        if meas_std[j] > 0.0:
-            any_mnoise = True
-    any_rate = False
-    for j in range(nu):
-        if rate[j] < np.inf:
-            any_rate = True
+    any_dnoise = any_positive(noise_std)
+    any_mnoise = any_positive(meas_std)
+    any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)
     h = Ts / nsub
     rec = 0
     fp_invalid_clear()
@@ -191,11 +188,11 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
         # ---- controller tick ----
         if k == 0:
             fp_invalid_clear()
-            lanes_ctrl_init(t, y, r, z, Fc, Ic, nb)
+            lanes_ctrl_init(t, y_f, r, z_f, Fc, Ic, nb)
             if fp_invalid_clear() and check:
                 return True
         fp_invalid_clear()
-        lanes_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, nb)
+        lanes_ctrl_step(t, Ts, y_f, r, z_f, u_f, znew_f, Fc, Ic, nb)
         if fp_invalid_clear() and check:
             return True
         for j in range(nz):
@@ -215,7 +212,7 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
             for l in range(nb):
                 uprev[j, l] = ulim[j, l]
         fp_invalid_clear()
-        lanes_act_eval(ulim, v, Fa, Ia, nb)
+        lanes_act_eval(ulim_f, v_f, Fa, Ia, nb)
         if fp_invalid_clear() and check:
             return True
         # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
@@ -271,15 +268,15 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
                             xs[j, l] += a * K[q, j, l]
                 ts = tm + TC[s] * h
                 fp_invalid_clear()
-                lanes_dist_eval(ts, xs, dd, Fq, Iq, nb)
+                lanes_dist_eval(ts, xs_f, dd_f, Fq, Iq, nb)
                 if fp_invalid_clear() and check:
                     return True
                 for j in range(nd):
                     for l in range(nb):
                         d[j, l] = dd[j, l] + dn[j, l]
-                Ks = K[s]
+                Ks = K_f[s * nx * W:(s + 1) * nx * W]
                 fp_invalid_clear()
-                lanes_plant_deriv(ts, xs, v, d, Ks, Fp, Ip, nb)
+                lanes_plant_deriv(ts, xs_f, v_f, d_f, Ks, Fp, Ip, nb)
                 if fp_invalid_clear() and check:
                     return True
             for j in range(nx):

@@ -9,8 +9,9 @@ into a function over the lanes ``0 <= j < nb`` of a block:
 * the body is wrapped in ``for _rc_j in range(_rc_nb):``;
 * a loop over a constant range (at most 16 iterations) is unrolled, its index a constant in each copy,
   and the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
-* a per-sample array argument indexed ``x[k]`` becomes ``x[k * 64 + _rc_j]`` (the block's (rows, 64)
-  arrays are read as flat views, so the row stride is a constant);
+* a per-sample array argument indexed ``x[k]`` becomes ``x[k * 64 + _rc_j]``: the block passes flat
+  arrays of rows of 64 lanes, and a constant row stride lets LLVM prove the rows apart (no run-time
+  overlap checks), so the lane loop vectorises;
 * a record field ``p.m`` (any nesting, ``p.params.m``) becomes a load from the block's parameter
   table, ``_rc_F_p[3 * 64 + _rc_j]`` (floats) or ``_rc_I_p[_rc_j]`` (ints, flags, enumerations);
   a vector or matrix field ``p.K[i, j]`` becomes row ``5 + i * 4 + j`` of that table and
@@ -219,16 +220,10 @@ class _Gen:
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
         if slot:
-            # the block's 2-D arrays (rows, width), as flat views: a constant row stride lets LLVM prove the
-            # rows apart (no run-time overlap checks), so the lane loop vectorises
-            flat = [p for p, b in zip(params, binds) if b.kind == "lane"] + extra
-            pro = [ast.parse(f"{p} = _rc_2d_{p}.reshape(_rc_2d_{p}.size)").body[0] for p in flat]
-            keep = [f"_rc_2d_{p}" if p in flat else p for p in keep]
-            extra = [f"_rc_2d_{p}" for p in extra]
             loop = ast.For(target=_name("_rc_j", ast.Store()),
                            iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
                            body=body or [ast.Pass()], orelse=[])
-            body = pro + [loop]
+            body = [loop]
             args = keep + extra + ["_rc_nb"]
         else:
             args = keep + extra + ["_rc_j"]
@@ -604,7 +599,7 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     arithmetic, the C library beyond the range); ``layouts`` maps a
     record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
     (the rows of each per-sample vector, constants in the generated code); ``width`` the lanes of a
-    block (the arrays are (rows, width), C-contiguous). Raises :class:`Unsupported`."""
+    block (every array argument is flat: rows of ``width`` lanes). Raises :class:`Unsupported`."""
     n = sizes
     shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
               "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
