@@ -177,7 +177,7 @@ def test_a_construct_the_transform_cannot_handle_falls_back_to_scalar_once():
     from robustctl.plants.linear import LinearPlant
     p = LinearPlant(A=[[0, 1], [0, 0]], B=[[0], [1]])
     kw = dict(t_final=0.05, Ts=1e-3)
-    with pytest.warns(BlockedFallback, match="while loop"):
+    with pytest.warns(BlockedFallback, match="cannot be generated.*while loop"):
         got = rc.simulate(p, Loopy(), [1.0, 0.0], kernel="blocked", **kw)
     with warnings.catch_warnings():
         warnings.simplefilter("error", BlockedFallback)              # said once per combination

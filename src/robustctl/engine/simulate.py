@@ -18,7 +18,7 @@ from ..references.base import Reference
 from ..sensor import Sensor
 from . import blocked as _blocked
 from . import loop
-from .kernels import BlockedFallback, build, component_slots
+from .kernels import BlockedFallback, KernelBuildError, build, component_slots
 from .lanes import Layout, Unsupported, generate
 from .loop import Config, Outputs
 from .result import SimResult
@@ -217,10 +217,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     recs = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
             _stack("disturbance", dists), _stack("actuator", acts))
     sizes = {"nx": nx, "nu": nu, "nz": nz, "nr": nr, "nd": nd}
-    blocked = _blocked_kernel(classes, recs, sizes) if _kernel_kind(kernel) == "blocked" else None
-    if blocked is not None:
-        _run_blocked(blocked, recs, X0, seed_arr, cfg, outs)
-    else:
+    if not (_kernel_kind(kernel) == "blocked" and _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs)):
         args = recs + (X0, seed_arr, cfg, outs)
         _closed_loop_kernel(*classes).prepare("run_batch", *args)(*args)
     t = t0 + np.arange(nt) * record_every * Ts
@@ -249,8 +246,12 @@ _WARNED: set = set()
 _BLOCKED: dict = {}
 
 
-def _run_blocked(blocked, recs, X0, seed_arr, cfg, outs):
-    """Run the fast blocked kernel; if a block raised the invalid flag, the whole batch again with the safe one."""
+def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs) -> bool:
+    """Run the fast blocked kernel; if a block raised the invalid flag, the whole batch again with the safe one.
+    False (nothing run) when the combination has no blocked kernel."""
+    blocked = _blocked_kernel(classes, recs, sizes)
+    if blocked is None:
+        return False
     fast, make_safe, layouts = blocked
     tables = []
     for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
@@ -259,9 +260,15 @@ def _run_blocked(blocked, recs, X0, seed_arr, cfg, outs):
     N = X0.shape[0]
     flagged = np.zeros((N + _blocked.BLOCK - 1) // _blocked.BLOCK, dtype=np.bool_)
     fn = "run_parallel" if N > _blocked.BLOCK else "run_serial"
-    rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
-    args = (ptab, X0, seed_arr, cfg, rtab, outs, True, flagged)
-    fast.prepare(fn, *args)(*args)
+    args = (ptab, X0, seed_arr, cfg, None, outs, True, flagged)
+    try:
+        rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
+        args = args[:4] + (rtab,) + args[5:]
+        entry = fast.prepare(fn, *args)
+    except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
+        _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4)
+        return False
+    entry(*args)
     if flagged.any():
         for name in ("x", "u", "v", "r", "z", "t_fail"):
             getattr(outs, name).fill(np.nan)
@@ -270,6 +277,17 @@ def _run_blocked(blocked, recs, X0, seed_arr, cfg, outs):
         args = (ptab, X0, seed_arr, cfg, rtab, outs, False, flagged)
         safe = make_safe()
         safe.prepare(fn, *args)(*args)
+    return True
+
+
+def _fallback(classes, recs, sizes, why: str, stacklevel: int) -> None:
+    import warnings
+    memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+    _BLOCKED[memo] = None
+    if memo not in _WARNED:
+        _WARNED.add(memo)
+        warnings.warn(f"{', '.join(c.__name__ for c in classes)}: the blocked kernel cannot be used ({why}); "
+                      f"running the scalar kernel", BlockedFallback, stacklevel=stacklevel)
 
 
 def _blocked_kernel(classes, recs, sizes):
@@ -277,7 +295,6 @@ def _blocked_kernel(classes, recs, sizes):
     record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
     them or the processor is not x86-64."""
     import platform
-    import warnings
     memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
     if memo in _BLOCKED:
         return _BLOCKED[memo]
@@ -296,11 +313,8 @@ def _blocked_kernel(classes, recs, sizes):
         safe_text = generate(slots, layouts, sizes, _blocked.BLOCK, "safe")
         got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
-        names = ", ".join(c.__name__ for c in classes)
-        if memo not in _WARNED:
-            _WARNED.add(memo)
-            warnings.warn(f"{names}: the blocked kernel cannot be generated ({e}); running the scalar kernel",
-                          BlockedFallback, stacklevel=3)
+        _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5)
+        return None
     _BLOCKED[memo] = got
     return got
 
