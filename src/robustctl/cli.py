@@ -80,15 +80,18 @@ def cmd_reproduce(args) -> int:
     check_out(args.out)
     for sc in chosen:                                      # every parameter set valid before any runs
         sc.resolve(dict(sc.quick) if args.quick else {})
+    import time
     failed = []
-    for sc in chosen:
+    start = time.perf_counter()
+    for i, sc in enumerate(chosen, 1):
+        print(f"[{i}/{len(chosen)}, {time.perf_counter() - start:.0f} s] {sc.name} ...", flush=True)
         path, summary = run_and_write(sc, dict(sc.quick) if args.quick else {}, args.seed, args.out)
         _report(path, summary)
         if not summary["passed"]:
             failed.append(sc.name)
     report = build_report(args.out, order=[sc.name for sc in chosen],
                           subtitle=" (quick: the test suite's smaller studies)" if args.quick else "")
-    print(f"reproduced {len(chosen)} scenarios into {args.out}; "
+    print(f"reproduced {len(chosen)} scenarios into {args.out} in {time.perf_counter() - start:.1f} s; "
           + ("every claim holds" if not failed else f"claims fail in: {', '.join(failed)}"))
     print(f"report: {report}")
     return 1 if failed else 0
