@@ -162,6 +162,7 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
     d = d_f.reshape((nd, W))
     mnoise = np.zeros((nx, W))
     peak = np.zeros((nu, W))
+    acc = np.zeros(W)
     alive = np.ones(W, np.bool_)
     n_alive = nb
     any_dnoise = any_positive(noise_std)
@@ -279,12 +280,15 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
                 lanes_plant_deriv(ts, xs_f, v_f, d_f, Ks, Fp, Ip, nb)
                 if fp_invalid_clear() and check:
                     return True
-            for j in range(nx):
+            for j in range(nx):                    # per lane: 0 + TB[0] K[0] + TB[1] K[1] + ..., as loop.py
                 for l in range(nb):
-                    acc = 0.0
-                    for s in range(ns):
-                        acc += TB[s] * K[s, j, l]
-                    x[j, l] += h * acc
+                    acc[l] = 0.0
+                for s in range(ns):
+                    tb = TB[s]
+                    for l in range(nb):
+                        acc[l] += tb * K[s, j, l]
+                for l in range(nb):
+                    x[j, l] += h * acc[l]
         # ---- status ----
         nbad = 0
         for j in range(nx):
