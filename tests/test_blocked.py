@@ -76,13 +76,13 @@ def test_log_ulp_bound_over_the_whole_range():
 def test_fast_cos_flags_an_argument_beyond_the_reduction_range():
     @numba.njit(error_model="numpy")
     def run(a, out):
-        vmath.fp_invalid_clear()
+        vmath.fp_flag_clear()
         for i in range(a.shape[0]):
             out[i] = vmath.vcos(a[i])
-        return vmath.fp_invalid_clear()
+        return vmath.fp_flag_clear()
 
     out = np.empty(3)
-    assert not run(np.array([0.0, 1.0, vmath.REDUCTION_LIMIT]), out)
+    assert not run(np.array([0.0, 1.0, np.nextafter(vmath.REDUCTION_LIMIT, 0.0)]), out)
     assert run(np.array([0.0, 1e7, 1.0]), out) and np.isnan(out[1])
 
 
@@ -215,3 +215,20 @@ def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
     np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(b.u, a.u, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)
+
+
+def test_a_diverging_sample_does_not_rerun_the_batch():
+    """Infinities in a diverging lane raise the invalid flag, never the one that triggers the safe rerun."""
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")     # the module (the package exports the function)
+    plants = [Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 10
+    ctrls = [RiseQuadrotor()] * 9 + [RiseQuadrotor(k1=(1e5, 6, 3, 3))]
+    kw = dict(KW, noise=None, divergence_limit=1e300)
+    rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
+    memo = [k for k, v in sim._BLOCKED.items() if v is not None and k[1] is RiseQuadrotor][0]
+    fast, make_safe, layouts = sim._BLOCKED[memo]
+    calls = []
+    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
+    res = rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
+    assert res.status[9] != 0 and (res.status[:9] == 0).all()
+    assert not calls

@@ -12,10 +12,10 @@ shared column).
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
 (DIVERGED, NONFINITE) keeps its lane until the block ends, with its state reset to zero and
-nothing more recorded. With ``check``, a lane function that raises the processor's
-invalid-operation flag (an argument of cos or sin outside the arithmetic reduction range, or an
-operation on nan) stops the block and returns True: the engine then reruns the batch with the
-kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
+nothing more recorded. With ``check``, a lane function that raises the processor's divide-by-zero
+flag (an argument of cos or sin outside the arithmetic reduction range; rarely a division by zero
+in the component code) stops the block and returns True: the engine then reruns the batch with
+the kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
 """
 import math
 from collections import namedtuple
@@ -29,7 +29,7 @@ from robustctl.engine import lanes as _lanes_source, rng as _rng_source, vmath a
 from robustctl.engine.loop import any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
-from robustctl.engine.vmath import fp_invalid_clear, vcos, vlog, vsin, vsqrt
+from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsqrt
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
 #: the component function a kernel binds directly (the reference, tabulated once); the lane
@@ -113,7 +113,7 @@ def _kill(l, x, z, ybuf, alive):
 
 
 def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
-    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the invalid flag."""
+    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the divide-by-zero flag."""
     N, nx = X0.shape[0], X0.shape[1]
     i0 = b * BLOCK
     nb = min(BLOCK, N - i0)
@@ -170,7 +170,7 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
     any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)
     h = Ts / nsub
     rec = 0
-    fp_invalid_clear()
+    fp_flag_clear()
     for k in range(nsteps + 1):
         t = t0 + k * Ts
         # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
@@ -188,13 +188,13 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
         r = rtab[k]
         # ---- controller tick ----
         if k == 0:
-            fp_invalid_clear()
+            fp_flag_clear()
             lanes_ctrl_init(t, y_f, r, z_f, Fc, Ic, nb)
-            if fp_invalid_clear() and check:
+            if fp_flag_clear() and check:
                 return True
-        fp_invalid_clear()
+        fp_flag_clear()
         lanes_ctrl_step(t, Ts, y_f, r, z_f, u_f, znew_f, Fc, Ic, nb)
-        if fp_invalid_clear() and check:
+        if fp_flag_clear() and check:
             return True
         for j in range(nz):
             for l in range(nb):
@@ -212,9 +212,9 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
                     ulim[j, l] = min(max(ulim[j, l], uprev[j, l] - du), uprev[j, l] + du)
             for l in range(nb):
                 uprev[j, l] = ulim[j, l]
-        fp_invalid_clear()
+        fp_flag_clear()
         lanes_act_eval(ulim_f, v_f, Fa, Ia, nb)
-        if fp_invalid_clear() and check:
+        if fp_flag_clear() and check:
             return True
         # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
         if k % rec_every == 0:
@@ -268,17 +268,17 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
                         for l in range(nb):
                             xs[j, l] += a * K[q, j, l]
                 ts = tm + TC[s] * h
-                fp_invalid_clear()
+                fp_flag_clear()
                 lanes_dist_eval(ts, xs_f, dd_f, Fq, Iq, nb)
-                if fp_invalid_clear() and check:
+                if fp_flag_clear() and check:
                     return True
                 for j in range(nd):
                     for l in range(nb):
                         d[j, l] = dd[j, l] + dn[j, l]
                 Ks = K_f[s * nx * W:(s + 1) * nx * W]
-                fp_invalid_clear()
+                fp_flag_clear()
                 lanes_plant_deriv(ts, xs_f, v_f, d_f, Ks, Fp, Ip, nb)
-                if fp_invalid_clear() and check:
+                if fp_flag_clear() and check:
                     return True
             for j in range(nx):                    # per lane: 0 + TB[0] K[0] + TB[1] K[1] + ..., as loop.py
                 for l in range(nb):

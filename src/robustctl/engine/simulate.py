@@ -247,7 +247,7 @@ _BLOCKED: dict = {}
 
 
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs) -> bool:
-    """Run the fast blocked kernel; if a block raised the invalid flag, the whole batch again with the safe one.
+    """Run the fast blocked kernel; if a block raised the divide-by-zero flag, the whole batch again with the safe one.
     False (nothing run) when the combination has no blocked kernel."""
     blocked = _blocked_kernel(classes, recs, sizes)
     if blocked is None:
