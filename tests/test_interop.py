@@ -173,3 +173,16 @@ def test_nlsys_update_functions_run_compiled():
         from_nlsys(control.nlsys(_upd_params, None, states=2, inputs=1, params={"g": 9.81}))
     with pytest.raises(ParameterError, match="not a control.nlsys"):
         from_nlsys(control.ss(A, B, C, D))
+
+
+def test_the_blocked_kernel_runs_a_plant_with_outputs_on_the_scalar_path_and_says_so():
+    import warnings
+    from robustctl.engine.kernels import BlockedFallback
+    p = rc.StateSpace(A=A, B=B, C=C, D=D)
+    want = rc.simulate(p, StateFeedback(K=[[0.8]]), [1.0, 0.0], t_final=1.0, Ts=0.05)
+    with pytest.warns(BlockedFallback, match="declares outputs"):
+        got = rc.simulate(p, StateFeedback(K=[[0.8]]), [1.0, 0.0], t_final=1.0, Ts=0.05, kernel="blocked")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BlockedFallback)              # said once per combination
+        rc.simulate(p, StateFeedback(K=[[0.8]]), [1.0, 0.0], t_final=1.0, Ts=0.05, kernel="blocked")
+    assert np.array_equal(got.x, want.x) and np.array_equal(got.y, want.y)
