@@ -16,6 +16,7 @@ nav:
   - Sweeps (local and Dask): sweeps.md
   - Step API and C code: hardware.md
   - python-control interop: interop.md
+  - Performance: performance.md
   - The reproduction:
       - Chapter by chapter: reproduction.md
       - Sources and stand-ins: sources.md
