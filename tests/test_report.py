@@ -16,6 +16,7 @@ import shutil
 from html import escape
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from robustctl.cli import main
@@ -118,3 +119,24 @@ def test_report_renders_in_headless_chromium(report):
         [i["name"] for i in images if not i["w"]]
     assert "claims hold" in verdict
     assert shot.stat().st_size > 10_000
+
+
+def test_svg_keeps_text_and_small_scatters_vector_and_embeds_large_ones_as_an_image(tmp_path):
+    from matplotlib.figure import Figure
+    from robustctl.output import SVG_RASTER_OVER, save_svg
+    rng = np.random.default_rng(0)
+    fig = Figure()
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.scatter(*rng.normal(size=(2, 20)))
+    big = ax2.scatter(*rng.normal(size=(2, 5 * SVG_RASTER_OVER)))
+    ax1.plot([0, 1], [0, 1])
+    ax1.set_xlabel("time [s]")
+    save_svg(fig, tmp_path / "f.svg")
+    svg = (tmp_path / "f.svg").read_text()
+    assert svg.count("<image") == 1                   # the large scatter only
+    assert svg.count("<use") >= 20                    # the small one's markers stay vector
+    assert "time [s]" in svg                          # text as text
+    assert not big.get_rasterized()                   # the figure is left as it was
+    vector = tmp_path / "v.svg"
+    fig.savefig(vector)
+    assert (tmp_path / "f.svg").stat().st_size < vector.stat().st_size / 3

@@ -17,6 +17,27 @@ import numpy as np
 
 from ._fs import Lock, check_out, clean_leftovers, tmp_prefix
 
+#: a scatter (or other collection) with more marks than this is drawn as an image inside the SVG
+SVG_RASTER_OVER = 1000
+
+
+def save_svg(fig, path) -> None:
+    """``fig`` as SVG with text kept as text, and every collection of more than :data:`SVG_RASTER_OVER`
+    marks (Monte Carlo scatters) embedded as an image at the PNG's resolution: thousands of vector
+    markers made a scatter 1 MB and nothing in it is read more closely than the PNG shows. Lines,
+    axes and text stay vector. The PNG, written before, is unaffected."""
+    import matplotlib as mpl
+    big = [c for ax in fig.axes for c in ax.collections
+           if len(c.get_offsets()) > SVG_RASTER_OVER and not c.get_rasterized()]
+    for c in big:
+        c.set_rasterized(True)
+    try:
+        with mpl.rc_context({"svg.fonttype": "none"}):
+            fig.savefig(path, dpi=110)
+    finally:
+        for c in big:
+            c.set_rasterized(False)
+
 
 def _jsonable(v):
     if isinstance(v, dict):
@@ -121,9 +142,9 @@ def run_and_write(scenario, overrides: dict, seed: int, out_dir: str | os.PathLi
         elapsed = time.perf_counter() - t0
         files = []
         for name, fig in result.figures.items():
-            for ext in ("png", "svg"):
-                fig.savefig(tmp / f"{name}.{ext}", dpi=110)
-                files.append(f"{name}.{ext}")
+            fig.savefig(tmp / f"{name}.png", dpi=110)
+            save_svg(fig, tmp / f"{name}.svg")
+            files += [f"{name}.png", f"{name}.svg"]
         for name, df in result.tables.items():
             write_table(tmp / f"{name}.parquet", df, result.units.get(name, {}),
                         rerun=f"robustctl run {scenario.name} --seed {seed} (then ScenarioOutput.tables[{name!r}])")
