@@ -25,7 +25,6 @@ import numpy as np
 from .._validate import fail, positive, positive_vector
 from ..actuators.rotor_mixer import act as rotor_mix
 from ..component import Vec
-from ..plants.quadrotor import QuadrotorParams  # noqa: F401  (the inherited annotation `nominal` is resolved here)
 from .rise import rise_channel
 from .rise_quadrotor import RiseQuadrotor, g_nominal
 

@@ -12,7 +12,7 @@ from ..actuators import Actuator, Identity, Limits
 from ..controllers.base import Controller
 from ..disturbances import GaussianNoise, NoDisturbance
 from ..disturbances.base import Disturbance
-from ..plants.base import Plant
+from ..plants.base import Plant, full_state
 from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
@@ -224,11 +224,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     recs = (_stack("plant", plants), _stack("controller", ctrls), _stack("reference", [ref]),
             _stack("disturbance", dists), _stack("actuator", acts))
     sizes = {"nx": nx, "nu": nu, "nz": nz, "nr": nr, "nd": nd}
-    blocked = _kernel_kind(kernel) == "blocked"
-    if blocked and p0.has_output:               # the blocked template measures the full state only
-        _fallback(classes, recs, sizes, "the plant declares outputs y = h(t, x, u)", 3)
-        blocked = False
-    if not (blocked and _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs)):
+    if not (_kernel_kind(kernel) == "blocked" and _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs)):
         args = recs + (X0, seed_arr, cfg, outs)
         _closed_loop_kernel(*classes).prepare("run_batch", *args)(*args)
     t = t0 + np.arange(nt) * record_every * Ts
@@ -293,9 +289,14 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs) -> bool:
     return True
 
 
+def _memo(classes, recs, sizes) -> tuple:
+    """What a blocked kernel depends on: the component classes, their record layouts and the sizes."""
+    return classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+
+
 def _fallback(classes, recs, sizes, why: str, stacklevel: int) -> None:
     import warnings
-    memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+    memo = _memo(classes, recs, sizes)
     _BLOCKED[memo] = None
     if memo not in _WARNED:
         _WARNED.add(memo)
@@ -308,19 +309,17 @@ def _blocked_kernel(classes, recs, sizes):
     record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
     them or the processor is not x86-64."""
     import platform
-    memo = classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+    memo = _memo(classes, recs, sizes)
     if memo in _BLOCKED:
         return _BLOCKED[memo]
-    slots, desc = {}, {}
-    for cls in classes:
-        s, d = component_slots(cls)
-        slots.update(s)
-        desc.update(d)
-    got = None
+    slots, desc = _slots(classes)
     try:
         if platform.machine().lower() not in ("x86_64", "amd64"):
             raise Unsupported(f"the processor is {platform.machine()} (the blocked kernel reads the x86 "
                               f"floating-point flags)")
+        if classes[0].slot_function("output") is not full_state:
+            raise Unsupported("the plant declares outputs y = h(t, x, u) (the blocked template measures the "
+                              "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
         fast = build(_blocked, slots, desc, generated=generate(slots, layouts, sizes, _blocked.BLOCK))
         safe_text = generate(slots, layouts, sizes, _blocked.BLOCK, "safe")
@@ -332,11 +331,16 @@ def _blocked_kernel(classes, recs, sizes):
     return got
 
 
-def _closed_loop_kernel(*classes):
-    """The :mod:`.loop` kernel for these component classes (plant, controller, reference, disturbance, actuator)."""
+def _slots(classes) -> tuple[dict, dict]:
+    """The slot functions of these component classes, and their descriptions, merged."""
     slots, desc = {}, {}
     for cls in classes:
         s, d = component_slots(cls)
         slots.update(s)
         desc.update(d)
-    return build(loop, slots, desc)
+    return slots, desc
+
+
+def _closed_loop_kernel(*classes):
+    """The :mod:`.loop` kernel for these component classes (plant, controller, reference, disturbance, actuator)."""
+    return build(loop, *_slots(classes))
