@@ -211,8 +211,13 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
         linker.link(slots[s], descriptions.get(s, s))        # rewritten into `generated`: keyed, not bound
     helpers = {}                                   # what the template itself reads (noise generator, Status)
     own = set(template.SLOTS) | set(template.JIT) | set(getattr(template, "GENERATED", ()))
-    for fn in template.JIT:
-        for name, attrs in _globals_used(getattr(template, fn).__code__).items():
+    codes = [getattr(template, fn).__code__ for fn in template.JIT]
+    if generated is not None:                      # a generated loop reads the template's helpers too
+        codes += [co for co in compile(generated[0], "<generated>", "exec").co_consts
+                  if isinstance(co, types.CodeType) and co.co_name in getattr(template, "GENERATED", ())
+                  and co.co_name not in getattr(template, "LANES", ())]
+    for code in codes:
+        for name, attrs in _globals_used(code).items():
             if name in vars(template) and name not in own and name not in helpers:
                 helpers[name] = linker._value(vars(template)[name], attrs, f"{template.__name__}.{name}")
     src = Path(template.__file__).read_bytes()

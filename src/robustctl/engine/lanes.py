@@ -4,9 +4,10 @@ The scalar engine calls a slot once per sample: ``deriv(t, x, u, d, p, dx)`` wit
 one parameter record. The blocked engine (:mod:`.blocked`) advances a block of up to 64 samples
 together, with its state stored structure-of-arrays: ``x[k, j]`` is state ``k`` of lane ``j``.
 This module rewrites the Python source of each slot function, and of every function it calls,
-into a function over the lanes ``0 <= j < nb`` of a block:
+into a function of one lane ``_rc_j`` of a block, which the generated kernel (:mod:`.blockgen`)
+inlines into its loops over the 64 lanes (LLVM then vectorises each loop across the lanes):
 
-* the body is wrapped in ``for _rc_j in range(_rc_nb):``;
+* the slot ``deriv`` becomes ``lane_plant_deriv(t, x, u, d, dx, _rc_F_p, _rc_I_p, _rc_j)``, and so on;
 * a loop over a constant range (at most 16 iterations) is unrolled, its index a constant in each copy,
   and the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
 * a per-sample array argument indexed ``x[k]`` becomes ``x[k * 64 + _rc_j]``: the block passes flat
@@ -21,7 +22,7 @@ into a function over the lanes ``0 <= j < nb`` of a block:
   inlined by numba (``inline="always"``);
 * ``math.cos``, ``math.sin``, ``math.log``, ``np.cos``, ``np.sin``, ``np.log`` and ``np.sign``
   become the arithmetic versions of :mod:`.vmath`, which LLVM vectorises across lanes;
-* a bare ``return`` in a slot becomes ``continue`` (the next lane).
+* a bare ``return`` in a slot ends that lane's call (a slot returns no value).
 
 What it cannot rewrite raises :class:`Unsupported` naming the function and the construct (a
 ``while`` loop, a loop over anything but ``range``, a whole per-sample array passed to a library
@@ -183,7 +184,7 @@ class _Gen:
         root = ROOT[slot]
         binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
                  for r, n in zip(roles, sizes)]
-        return self._function(py, binds, slot=True, name=f"lanes_{slot}")
+        return self._function(py, binds, slot=True, name=f"lane_{slot}")
 
     def _function(self, py, binds, slot=False, name=None) -> str:
         key = (id(py), tuple(b.key() for b in binds), slot)
@@ -219,20 +220,13 @@ class _Gen:
         self.allocates[gname] = ft.allocates
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
-        if slot:
-            loop = ast.For(target=_name("_rc_j", ast.Store()),
-                           iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
-                           body=body or [ast.Pass()], orelse=[])
-            body = [loop]
-            args = keep + extra + ["_rc_nb"]
-        else:
-            args = keep + extra + ["_rc_j"]
+        args = keep + extra + ["_rc_j"]
         new = ast.FunctionDef(name=gname, args=ast.arguments(posonlyargs=[], args=[ast.arg(arg=x) for x in args],
                                                             kwonlyargs=[], kw_defaults=[], defaults=[]),
                               body=body or [ast.Pass()], decorator_list=[], returns=None, type_params=[])
         ast.fix_missing_locations(new)
-        # a slot that makes no arrays compiles without reference counting (none inside the lane loop)
-        deco = ("@_rc_njit_slot" if slot else "@_rc_njit_inline") + ("_nrt" if ft.allocates else "")
+        # a function that makes no arrays compiles without reference counting (none inside the lane loop)
+        deco = "@_rc_njit_inline" + ("_nrt" if ft.allocates else "")
         self.funcs.append(f"# from {where}\n{deco}\n{ast.unparse(new)}\n")
         return gname
 
@@ -370,9 +364,7 @@ class _FunctionTransform:
             if self.slot:
                 if s.value is not None and not (isinstance(s.value, ast.Constant) and s.value.value is None):
                     self.no("a slot that returns a value")
-                if self.loop_depth:
-                    self.no("a return inside a loop")
-                return ast.Continue()
+                return ast.Return(value=None)
             return ast.Return(value=None if s.value is None else self.expr(s.value))
         if isinstance(s, (ast.Pass, ast.Break, ast.Continue)):
             if isinstance(s, (ast.Break, ast.Continue)) and not self.loop_depth:
@@ -593,7 +585,7 @@ class _FunctionTransform:
 
 
 def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast") -> tuple[str, dict]:
-    """(source, globals) of the lane functions ``lanes_<slot>`` of ``slots`` ({slot: function}).
+    """(source, globals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
 
     ``variant``: "fast" (vectorised cos/sin that flag an out-of-range argument) or "safe" (the same
     arithmetic, the C library beyond the range); ``layouts`` maps a

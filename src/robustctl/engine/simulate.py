@@ -17,7 +17,8 @@ from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
 from . import blocked as _blocked
-from . import loop
+from . import blockgen, loop
+from .blockgen import Tableau
 from .kernels import BlockedFallback, KernelBuildError, build, component_slots
 from .lanes import Layout, Unsupported, generate
 from .loop import Config, Outputs
@@ -316,7 +317,7 @@ _BLOCKED: dict = {}
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> bool:
     """Run the fast blocked kernel; if a block raised the divide-by-zero flag, the whole batch again with the safe one.
     False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
-    blocked = _blocked_kernel(classes, recs, sizes, warn)
+    blocked = _blocked_kernel(classes, recs, sizes, Tableau.of(cfg.TA, cfg.TB, cfg.TC), warn)
     if blocked is None:
         return False
     fast, make_safe, layouts = blocked
@@ -331,7 +332,8 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
         rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
         entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
-        _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn)
+        _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn,
+                  Tableau.of(cfg.TA, cfg.TB, cfg.TC))
         return False
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
@@ -345,16 +347,17 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     return True
 
 
-def _memo(classes, recs, sizes) -> tuple:
-    """What a blocked kernel depends on: the component classes, their record layouts and the sizes."""
-    return classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items()))
+def _memo(classes, recs, sizes, tableau=None) -> tuple:
+    """What a blocked kernel depends on: the component classes, their record layouts, the sizes (and the
+    tableau, written into its loop)."""
+    return classes + tuple(r.dtype for r in recs) + tuple(sorted(sizes.items())) + (tableau,)
 
 
-def _fallback(classes, recs, sizes, why: str, stacklevel: int, warn: bool) -> None:
+def _fallback(classes, recs, sizes, why: str, stacklevel: int, warn: bool, tableau=None) -> None:
     """Remember that this combination runs scalar, and why; say so once (not when ``kernel="auto"`` chose
     the blocked kernel: that falls back quietly, and an explicit ``kernel="blocked"`` still says it)."""
     import warnings
-    memo = _memo(classes, recs, sizes)
+    memo = _memo(classes, recs, sizes, tableau)
     _BLOCKED[memo] = why
     if warn and memo not in _WARNED:
         _WARNED.add(memo)
@@ -362,16 +365,16 @@ def _fallback(classes, recs, sizes, why: str, stacklevel: int, warn: bool) -> No
                       f"running the scalar kernel", BlockedFallback, stacklevel=stacklevel)
 
 
-def _blocked_kernel(classes, recs, sizes, warn: bool = True):
+def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
     """(fast kernel, builder of the safe kernel, layouts) of the blocked template for these classes and
     record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
     them or the processor is not x86-64."""
     import platform
-    memo = _memo(classes, recs, sizes)
+    memo = _memo(classes, recs, sizes, tableau)
     if memo in _BLOCKED:
         got = _BLOCKED[memo]
         if isinstance(got, str):                # known not to block: the reason
-            _fallback(classes, recs, sizes, got, 5, warn)
+            _fallback(classes, recs, sizes, got, 5, warn, tableau)
             return None
         return got
     slots, desc = _slots(classes)
@@ -383,11 +386,17 @@ def _blocked_kernel(classes, recs, sizes, warn: bool = True):
             raise Unsupported("the plant declares outputs y = h(t, x, u) (the blocked template measures the "
                               "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
-        fast = build(_blocked, slots, desc, generated=generate(slots, layouts, sizes, _blocked.BLOCK))
-        safe_text = generate(slots, layouts, sizes, _blocked.BLOCK, "safe")
+        loop_src = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
+                                   {r: max(lay.nI, 1) for r, lay in layouts.items()})
+
+        def generated(variant):
+            text, glob = generate(slots, layouts, sizes, _blocked.BLOCK, variant)
+            return text + "\n" + loop_src, glob
+        fast = build(_blocked, slots, desc, generated=generated("fast"))
+        safe_text = generated("safe")
         got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
-        _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn)
+        _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None
     _BLOCKED[memo] = got
     return got

@@ -24,6 +24,7 @@ contraction into fused multiply-adds).
 """
 import math
 
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
@@ -191,8 +192,10 @@ def _flag(x):
     """0.0, or nan with the processor's divide-by-zero flag raised when abs(x) >= REDUCTION_LIMIT (or inf).
 
     Divide-by-zero rather than invalid-operation: arithmetic on infinities in a diverging sample
-    raises the invalid flag, almost never this one."""
-    return 0.0 * (1.0 / max(REDUCTION_LIMIT - abs(x), 0.0))
+    raises the invalid flag, almost never this one. The division is in single precision (a quarter
+    of the cost of a double one in a vector; the margin it divides by is at least 1e-10 in range,
+    far from float32's smallest number, so it is zero exactly when the double margin is)."""
+    return 0.0 * (np.float32(1.0) / np.float32(max(REDUCTION_LIMIT - abs(x), 0.0)))
 
 
 @njit(forceinline=True, error_model="numpy", _nrt=False)

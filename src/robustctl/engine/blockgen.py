@@ -1,0 +1,277 @@
+"""The blocked kernel's time loop, generated per combination (the ``run_block`` of :mod:`.blocked`).
+
+The closed loop is the one of :mod:`.loop` (same order of operations, so the same bits per sample
+as the blocked kernel has always given), written out for one combination of component classes,
+record layouts and integration tableau, so that everything the generic loop looked up at run time
+is a constant in the generated code:
+
+* the sizes (nx, nu, nz, nd), the lanes of a block (64) and the tableau's coefficients;
+* every per-sample quantity of a block lives in **one** flat float buffer ``S`` (and one int
+  buffer ``Si``), rows of 64 lanes at constant offsets: the parameter tables, the state, the RK
+  stages, the commands. LLVM then sees one base pointer and constant distances, so it proves
+  the rows apart and vectorises every loop over the lanes without run-time overlap checks;
+* the lane functions of :mod:`.lanes` (one lane ``_rc_j`` each) are inlined into a few loops over
+  all 64 lanes per period: the controller tick with the limits, the actuator, and one loop per
+  plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
+  lane's values stay in registers from stage to stage;
+* a block of fewer than 64 samples fills its spare lanes with copies of its last sample (same
+  parameters, state and seed: the same arithmetic, so nothing new can raise a flag); only the
+  first ``nb`` lanes are written out.
+
+What stays a run-time value is what varies from run to run without changing the code's shape:
+Ts, the horizon, the substeps, the sensor delay and noise, the limits, the record interval.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+W = 64     #: lanes per block
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Runge-Kutta tableau (rows of A, weights b, nodes c) as exact floats."""
+    A: tuple
+    b: tuple
+    c: tuple
+
+    @classmethod
+    def of(cls, TA, TB, TC) -> "Tableau":
+        return cls(tuple(tuple(float(v) for v in row) for row in TA), tuple(float(v) for v in TB),
+                   tuple(float(v) for v in TC))
+
+
+def _f(v: float) -> str:
+    return repr(float(v))              # round-trips exactly
+
+
+class _Rows:
+    def __init__(self):
+        self.n = 0
+        self.at: dict[str, tuple[int, int]] = {}
+
+    def add(self, name: str, rows: int) -> None:
+        self.at[name] = (self.n, rows)
+        self.n += rows
+
+    def view(self, buf: str, name: str) -> str:
+        a, n = self.at[name]
+        return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
+
+
+def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
+    """Python source of ``run_block(b, tab, X0, seeds, cfg, rtab, out, check)`` for these sizes,
+    tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a)."""
+    nx, nu, nz, nd = sizes["nx"], sizes["nu"], sizes["nz"], sizes["nd"]
+    ns = len(tableau.b)
+    R, Ri = _Rows(), _Rows()
+    for name, n in (("x", nx), ("y", nx), ("mn", nx), ("xs", nx)):
+        R.add(name, n)
+    for s in range(ns):
+        R.add(f"K{s}", nx)
+    for name, n in (("z", nz), ("znew", nz), ("u", nu), ("ulim", nu), ("uprev", nu), ("v", nu), ("peak", nu),
+                    ("dn", nd), ("dd", nd), ("d", nd)):
+        R.add(name, n)
+    for r in "pcqa":
+        R.add(f"F{r}", nF[r])
+        Ri.add(f"I{r}", nI[r])
+    L = []
+    e = L.append
+    e("@_rc_njit_block")
+    e("def run_block(b, tab, X0, seeds, cfg, rtab, out, check):")
+    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the divide-by-zero flag.')
+    e(f"    Generated for nx={nx}, nu={nu}, nz={nz}, nd={nd}, a {ns}-stage tableau; see robustctl.engine.blockgen.\"\"\"")
+    e("    N = X0.shape[0]")
+    e(f"    i0 = b * {W}")
+    e(f"    nb = min({W}, N - i0)")
+    e("    delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub")
+    e("    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim")
+    e("    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate")
+    e("    nr = rtab.shape[1]")
+    e(f"    S = np.zeros({max(R.n, 1) * W})")
+    e(f"    Si = np.zeros({max(Ri.n, 1) * W}, np.int64)")
+    for name in R.at:
+        e("    " + R.view("S", name))
+    for name in Ri.at:
+        e("    " + Ri.view("Si", name))
+    for r in "pcqa":
+        e(f"    _fill(tab.F_{r}, F{r}, i0, nb)")
+        e(f"    _fill(tab.I_{r}, I{r}, i0, nb)")
+    e(f"    sd = np.empty({W}, np.uint64)")
+    e(f"    msd = np.empty({W}, np.uint64)")
+    e(f"    for l in range({W}):")
+    e("        li = i0 + min(l, nb - 1)")
+    e("        sd[l] = seeds[li]")
+    e("        msd[l] = seeds[li] ^ _MSEED")
+    for j in range(nx):
+        e(f"        x[{j * W} + l] = X0[li, {j}]")
+    e(f"    ybuf = np.zeros((delay + 1) * {nx * W})")
+    e(f"    alive = np.ones({W}, np.bool_)")
+    e(f"    n_alive = {W}")
+    e("    any_dnoise = any_positive(noise_std)")
+    e("    any_mnoise = any_positive(meas_std)")
+    e("    any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)")
+    e("    h = Ts / nsub")
+    for s in range(ns):
+        for q in range(s):
+            e(f"    a{s}_{q} = h * {_f(tableau.A[s][q])}")
+    for j in range(nx):
+        e(f"    ms{j} = meas_std[{j}]")
+    for j in range(nu):
+        e(f"    lo{j}, hi{j} = umin[{j}], umax[{j}]")
+    e("    rec = 0")
+    e("    fp_flag_clear()")
+    e("    for k in range(nsteps + 1):")
+    e("        t = t0 + k * Ts")
+    e("        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----")
+    e("        if any_mnoise:")
+    e(f"            _normals(msd, k, mn, {nx})")
+    e("        if delay == 0:")
+    e(f"            for l in range({W}):")
+    for j in range(nx):
+        e(f"                y[{j * W} + l] = x[{j * W} + l] + ms{j} * mn[{j * W} + l]")
+    e("        else:")
+    e(f"            so = (k % (delay + 1)) * {nx * W}")
+    e(f"            si = ((k - delay) % (delay + 1) if k >= delay else 0) * {nx * W}")
+    e(f"            for l in range({W}):")
+    for j in range(nx):
+        e(f"                ybuf[so + {j * W} + l] = x[{j * W} + l] + ms{j} * mn[{j * W} + l]")
+    e(f"            for l in range({W}):")
+    for j in range(nx):
+        e(f"                y[{j * W} + l] = ybuf[si + {j * W} + l]")
+    e("        r = rtab[k]")
+    e("        # ---- controller tick, limits ----")
+    e("        if k == 0:")
+    e("            fp_flag_clear()")
+    e(f"            for l in range({W}):")
+    e("                lane_ctrl_init(t, y, r, z, Fc, Ic, l)")
+    e("            if fp_flag_clear() and check:")
+    e("                return True")
+    e("        fp_flag_clear()")
+    e(f"        for l in range({W}):")
+    e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, l)")
+    for j in range(nz):
+        e(f"            z[{j * W} + l] = znew[{j * W} + l]")
+    e("            al = alive[l]")
+    for j in range(nu):
+        e(f"            uj = u[{j * W} + l]")
+        e("            a = abs(uj)")
+        e(f"            if al and (a > peak[{j * W} + l] or not (a == a)):")
+        e(f"                peak[{j * W} + l] = a")
+        e(f"            ulim[{j * W} + l] = min(max(uj, lo{j}), hi{j})")
+    e("        if fp_flag_clear() and check:")
+    e("            return True")
+    e("        if any_rate and k > 0:")
+    for j in range(nu):
+        e(f"            du{j} = rate[{j}] * Ts")
+    e(f"            for l in range({W}):")
+    for j in range(nu):
+        e(f"                ulim[{j * W} + l] = min(max(ulim[{j * W} + l], uprev[{j * W} + l] - du{j}), "
+          f"uprev[{j * W} + l] + du{j})")
+    e("        fp_flag_clear()")
+    e(f"        for l in range({W}):")
+    for j in range(nu):
+        e(f"            uprev[{j * W} + l] = ulim[{j * W} + l]")
+    e("            lane_act_eval(ulim, v, Fa, Ia, l)")
+    e("        if fp_flag_clear() and check:")
+    e("            return True")
+    e("        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----")
+    e("        if k % rec_every == 0:")
+    e("            for l in range(nb):")
+    e("                if alive[l]:")
+    e("                    i = i0 + l")
+    for j in range(nx):
+        e(f"                    out.x[i, rec, {j}] = x[{j * W} + l]")
+    for j in range(nu):
+        e(f"                    out.u[i, rec, {j}] = ulim[{j * W} + l]")
+        e(f"                    out.v[i, rec, {j}] = v[{j * W} + l]")
+    e("                    for j in range(nr):")
+    e("                        out.r[i, rec, j] = r[j]")
+    for j in range(nz):
+        e(f"                    out.z[i, rec, {j}] = z[{j * W} + l]")
+    e("            rec += 1")
+    e("        nbad = 0")
+    e(f"        for l in range({W}):")
+    for j in range(nu):
+        e(f"            nbad += 0 if abs(v[{j * W} + l]) < math.inf else 1")
+    e("        if nbad > 0:")
+    e(f"            for l in range({W}):")
+    e("                if alive[l]:")
+    e(f"                    for j in range({nu}):")
+    e(f"                        if not math.isfinite(v[j * {W} + l]):")
+    e("                            if l < nb:")
+    e("                                out.status[i0 + l] = Status.NONFINITE")
+    e("                                out.t_fail[i0 + l] = t")
+    e("                            _kill(l, S, ybuf, alive, nx_rows, nz_rows)")
+    e("                            n_alive -= 1")
+    e("                            break")
+    e("            if n_alive == 0:")
+    e("                break")
+    e("        if k == nsteps:")
+    e("            break")
+    e("        # ---- disturbance noise, held over `noise_every` periods ----")
+    e("        if any_dnoise and k % noise_every == 0:")
+    e(f"            _normals(sd, k // noise_every, dn, {nd})")
+    for j in range(nd):
+        e(f"            s{j} = noise_std[{j}]")
+    e(f"            for l in range({W}):")
+    for j in range(nd):
+        e(f"                dn[{j * W} + l] *= s{j}")
+    if nd == 0:
+        e("                pass")
+    e("        # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----")
+    e("        for m in range(nsub):")
+    e("            tm = t + m * h")
+    for s in range(ns):
+        e(f"            ts{s} = tm + {_f(tableau.c[s])} * h")
+    e("            fp_flag_clear()")
+    e(f"            for l in range({W}):")
+    for s in range(ns):
+        for j in range(nx):
+            terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s))
+            if s == 0:
+                e(f"                xs[{j * W} + l] = x[{j * W} + l]")
+            else:           # x + a_s0 K0 + a_s1 K1 + ..., left to right (the generic loop's order)
+                e(f"                xs[{j * W} + l] = x[{j * W} + l]{terms}")
+        e(f"                lane_dist_eval(ts{s}, xs, dd, Fq, Iq, l)")
+        for j in range(nd):
+            e(f"                d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
+        e(f"                lane_plant_deriv(ts{s}, xs, v, d, K{s}, Fp, Ip, l)")
+    for j in range(nx):          # x + h (0 + b0 K0 + b1 K1 + ...), as loop.py
+        acc = "0.0" + "".join(f" + {_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns))
+        e(f"                x[{j * W} + l] += h * ({acc})")
+    e("            if fp_flag_clear() and check:")
+    e("                return True")
+    e("        # ---- status ----")
+    e("        nbad = 0")
+    e(f"        for l in range({W}):")
+    for j in range(nx):
+        e(f"            nbad += 0 if abs(x[{j * W} + l]) <= div_lim else 1")
+    e("        if nbad > 0:")
+    e(f"            for l in range({W}):")
+    e("                if alive[l]:")
+    e(f"                    for j in range({nx}):")
+    e(f"                        xj = x[j * {W} + l]")
+    e("                        if not math.isfinite(xj):")
+    e("                            st = Status.NONFINITE")
+    e("                        elif abs(xj) > div_lim:")
+    e("                            st = Status.DIVERGED")
+    e("                        else:")
+    e("                            continue")
+    e("                        if l < nb:")
+    e("                            out.status[i0 + l] = st")
+    e("                            out.t_fail[i0 + l] = t + Ts")
+    e("                        _kill(l, S, ybuf, alive, nx_rows, nz_rows)")
+    e("                        n_alive -= 1")
+    e("                        break")
+    e("            if n_alive == 0:")
+    e("                break")
+    e("    for l in range(nb):")
+    for j in range(nu):
+        e(f"        out.u_peak[i0 + l, {j}] = peak[{j * W} + l]")
+    e("    return False")
+    text = "\n".join(L) + "\n"
+    # the rows _kill resets: the state x (row 0 ..) and the controller state z
+    xa, za = R.at["x"][0], R.at["z"][0]
+    text = text.replace("nx_rows, nz_rows", f"{xa}, {nx}, {za}, {nz}")
+    return text
