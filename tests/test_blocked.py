@@ -316,3 +316,74 @@ def test_unknown_kernel_in_the_environment_is_refused(monkeypatch):
     monkeypatch.setenv("ROBUSTCTL_KERNEL", "fast")
     with pytest.raises(RobustCtlError, match="ROBUSTCTL_KERNEL.*auto, scalar or blocked"):
         rc.simulate(Quadrotor(), RiseQuadrotor(), X0_Q, **KW)
+
+
+# -- the generated loop (engine/blockgen.py): per-block safe reruns, every tableau, the vector width --
+
+def test_only_the_flagged_block_reruns_with_the_safe_variant():
+    """A far cos argument in block 1 of 3: that block runs safe, blocks 0 and 2 keep the fast kernel's bits."""
+    law = StateFeedback(K=[[1.0, 2.0]])
+    kw = dict(t_final=0.05, Ts=1e-3, seed=1, kernel="blocked")
+    ws = [1.0] * 64 + [1.0] * 10 + [1e7] + [1.0] * 53 + [1.0] * 20
+    x0 = np.tile([[0.3, 0.0]], (len(ws), 1))
+    batch = rc.simulate([FarCos(w=w) for w in ws], law, x0, **kw)
+    assert np.isfinite(batch.x).all()
+    near = rc.simulate([FarCos(w=1.0)] * 64, law, x0[:64], seeds=batch.seeds[:64], **{**kw, "seed": None})
+    assert np.array_equal(batch.x[:64], near.x) and np.array_equal(batch.x[128:], near.x[:20])
+    far = rc.simulate([FarCos(w=w) for w in ws[64:128]], law, x0[64:128], seeds=batch.seeds[64:128],
+                      **{**kw, "seed": None})
+    assert np.array_equal(batch.x[64:128], far.x)
+
+
+def test_the_sign_law_does_not_trigger_the_safe_rerun():
+    """SmcQuadrotor's sign law divides by its boundary layer only where the saturation is used."""
+    sim = _sim_module()
+    plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(6).uniform(0.5, 1.0, (70, 4))]
+    rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is SmcQuadrotor][0]
+    fast, make_safe, layouts = sim._BLOCKED[memo]
+    calls = []
+    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
+    res = rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
+    assert not calls and res.info["kernel"] == "blocked"
+    ref = rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="scalar", **KW)
+    assert (ref.status == res.status).all()
+
+
+@pytest.mark.parametrize("method", ["euler", "heun", "rk3", "rk4"])
+def test_the_generated_loop_matches_scalar_for_every_tableau(method):
+    from robustctl.plants.linear import LinearPlant
+    p = LinearPlant(A=[[0, 1], [-2, -0.3]], B=[[0], [1]])
+    x0 = np.random.default_rng(7).normal(size=(70, 2))
+    kw = dict(t_final=1.0, Ts=1e-2, substeps=2, method=method, noise=rc.GaussianNoise(std=(0.0, 0.2)), seed=3)
+    a = rc.simulate(p, StateFeedback(K=[[3.0, 1.0]]), x0, kernel="scalar", **kw)
+    b = rc.simulate(p, StateFeedback(K=[[3.0, 1.0]]), x0, kernel="blocked", **kw)
+    np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-12)
+
+
+_WIDTH = """
+import sys, numpy as np, robustctl as rc, robustctl._cpu as cpu
+from robustctl.plants.linear import LinearPlant
+from robustctl.controllers.state_feedback import StateFeedback
+p = LinearPlant(A=[[0, 1], [-2, -0.3]], B=[[0], [1]])
+r = rc.simulate(p, StateFeedback(K=[[3.0, 1.0]]), np.ones((70, 2)), t_final=0.5, Ts=1e-2, kernel="blocked",
+                noise=rc.GaussianNoise(std=(0.0, 0.2)), seed=3)
+np.save(sys.argv[1], r.x)
+print(cpu.STATE)
+"""
+
+
+def test_vector_width_changes_no_bits(tmp_path):
+    import os
+    import subprocess
+    import sys
+    got, states = [], []
+    for width in ("256", "auto"):
+        env = {**os.environ, "ROBUSTCTL_VECTOR_WIDTH": width, "ROBUSTCTL_CACHE_DIR": str(tmp_path / width)}
+        env.pop("NUMBA_CPU_FEATURES", None)
+        out = subprocess.run([sys.executable, "-c", _WIDTH, str(tmp_path / f"{width}.npy")], env=env, check=True,
+                             capture_output=True, text=True).stdout.split()
+        states.append(out[-1])
+        got.append(np.load(tmp_path / f"{width}.npy"))
+    assert states[0] == "ROBUSTCTL_VECTOR_WIDTH=256" and states[1] in ("512", "no AVX-512")
+    assert np.array_equal(got[0], got[1])

@@ -2,6 +2,9 @@
 
 Sliding mode, RISE and self-reconfigurable SMC after C. T. Ton (2013).
 """
+from ._cpu import prefer_wide_vectors as _prefer_wide_vectors
+
+_prefer_wide_vectors()      # before anything compiles (see robustctl._cpu)
 from .actuators import Limits
 from .actuators.base import Actuator
 from .component import Mat, Params, Vec, derived

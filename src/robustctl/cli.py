@@ -118,8 +118,9 @@ def cmd_reproduce(args) -> int:
     import time
     failed = []
     start = time.perf_counter()
-    # the large studies (those with a smaller `quick` set) first, so that no long one starts last
-    todo = sorted(chosen, key=lambda sc: not sc.quick) if jobs > 1 else chosen
+    # the costliest first (Scenario.cost; then the large studies, those with a smaller `quick` set), so that
+    # no long one starts last and the processes finish together
+    todo = sorted(chosen, key=lambda sc: (-sc.cost, not sc.quick)) if jobs > 1 else chosen
     print(f"reproducing {len(chosen)} scenarios into {args.out} with {jobs} process{'es' if jobs > 1 else ''}",
           flush=True)
 

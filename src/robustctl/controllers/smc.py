@@ -34,7 +34,9 @@ SWITCHING = tuple(m.name.lower() for m in Switching)
 def switch(s, eps, kind):
     if kind == Switching.SIGN:
         return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
-    w = s / eps
+    # eps + 1 where the sign law returned: the blocked kernel evaluates both branches in every lane, and
+    # s / 0 there would raise the divide-by-zero flag it reads (a needless safe rerun); eps + 0.0 is eps
+    w = s / (eps + (1.0 if kind == Switching.SIGN else 0.0))
     return min(1.0, max(-1.0, w))
 
 

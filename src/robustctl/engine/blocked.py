@@ -13,10 +13,10 @@ as per-lane tables (:class:`.lanes.Layout`): ``F_p`` (floats) and ``I_p`` (ints)
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
 (DIVERGED, NONFINITE) keeps its lane until the block ends, with its state reset to zero and
-nothing more recorded. With ``check``, a lane function that raises the processor's divide-by-zero
-flag (an argument of cos or sin outside the arithmetic reduction range; rarely a division by zero
-in the component code) stops the block and returns True: the engine then reruns the batch with
-the kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
+nothing more recorded. With ``check``, a lane function that raises the processor's denormal-operand
+flag (an argument of cos or sin outside the arithmetic reduction range; rarely a subnormal
+operand in the component code) stops the block and returns True: the engine then reruns that
+block with the kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
 """
 import math
 from collections import namedtuple
@@ -29,7 +29,7 @@ from robustctl.engine import blockgen as _blockgen_source, lanes as _lanes_sourc
 from robustctl.engine.loop import any_positive  # noqa: F401 (generated code)
 from robustctl.engine.result import Status  # noqa: F401 (generated code)
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
-from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsqrt  # noqa: F401 (generated code)
+from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
 #: the component function a kernel binds directly (the reference, tabulated once); the lane
@@ -39,7 +39,7 @@ LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval
 GENERATED = LANES + ("run_block",)
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blockgen_source, _lanes_source, _rng_source, _vmath_source)
-_FAST = set()
+_FAST = {"arcp", "contract"}
 #: decorators of the generated functions: lane functions inlined into the lane loops, the loop itself
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
 _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
@@ -78,25 +78,21 @@ def _fill(src, dst, i0, nb):
 
 @njit(forceinline=True, error_model="numpy")
 def _normals(seeds, k, out, n):
-    """rng.normals(seeds[l], k, row l of out) for every lane l, with the arithmetic log/cos/sin;
-    ``out`` holds n rows of BLOCK lanes."""
+    """rng.normals(seeds[l], k, row l of out) for every lane l, with the arithmetic log/cos/sin (one
+    sine-cosine pair per two numbers); ``out`` holds n rows of BLOCK lanes."""
     kk = mix64(np.uint64(k) * _GOLDEN + np.uint64(1))
-    for p in range(n // 2):
-        c1, c2 = np.uint64(2 * p + 1), np.uint64(2 * p + 2)
-        for l in range(BLOCK):
-            base = mix64(seeds[l] ^ kk)
-            a = _u01(mix64(base + c1))
-            b = _u01(mix64(base + c2))
+    for l in range(BLOCK):
+        base = mix64(seeds[l] ^ kk)
+        for p in range(n // 2):
+            a = _u01(mix64(base + np.uint64(2 * p + 1)))
+            b = _u01(mix64(base + np.uint64(2 * p + 2)))
             r = vsqrt(-2.0 * vlog(a))
-            th = _TWO_PI * b
-            out[2 * p * BLOCK + l] = r * vcos(th)
-            out[(2 * p + 1) * BLOCK + l] = r * vsin(th)
-    if n % 2 == 1:
-        c1, c2 = np.uint64(n), np.uint64(n + 1)
-        for l in range(BLOCK):
-            base = mix64(seeds[l] ^ kk)
-            a = _u01(mix64(base + c1))
-            b = _u01(mix64(base + c2))
+            s, c = vsincos(_TWO_PI * b)
+            out[2 * p * BLOCK + l] = r * c
+            out[(2 * p + 1) * BLOCK + l] = r * s
+        if n % 2 == 1:
+            a = _u01(mix64(base + np.uint64(n)))
+            b = _u01(mix64(base + np.uint64(n + 1)))
             out[(n - 1) * BLOCK + l] = vsqrt(-2.0 * vlog(a)) * vcos(_TWO_PI * b)
 
 
@@ -114,6 +110,6 @@ def _kill(l, S, ybuf, alive, xrow, nx, zrow, nz):
 
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch, without the GIL (the engine runs ranges of blocks on
-    threads); flagged[b]: block b stopped on the divide-by-zero flag."""
+    threads); flagged[b]: block b stopped on the denormal-operand flag."""
     for b in range(b0, b1):
         flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)

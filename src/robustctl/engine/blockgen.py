@@ -79,7 +79,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e = L.append
     e("@_rc_njit_block")
     e("def run_block(b, tab, X0, seeds, cfg, rtab, out, check):")
-    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the divide-by-zero flag.')
+    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the denormal-operand flag.')
     e(f"    Generated for nx={nx}, nu={nu}, nz={nz}, nd={nd}, a {ns}-stage tableau; see robustctl.engine.blockgen.\"\"\"")
     e("    N = X0.shape[0]")
     e(f"    i0 = b * {W}")
@@ -114,7 +114,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("    h = Ts / nsub")
     for s in range(ns):
         for q in range(s):
-            e(f"    a{s}_{q} = h * {_f(tableau.A[s][q])}")
+            if tableau.A[s][q] != 0.0:
+                e(f"    a{s}_{q} = h * {_f(tableau.A[s][q])}")
     for j in range(nx):
         e(f"    ms{j} = meas_std[{j}]")
     for j in range(nu):
@@ -228,18 +229,15 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e(f"            for l in range({W}):")
     for s in range(ns):
         for j in range(nx):
-            terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s))
-            if s == 0:
-                e(f"                xs[{j * W} + l] = x[{j * W} + l]")
-            else:           # x + a_s0 K0 + a_s1 K1 + ..., left to right (the generic loop's order)
-                e(f"                xs[{j * W} + l] = x[{j * W} + l]{terms}")
+            terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s) if tableau.A[s][q] != 0.0)
+            e(f"                xs[{j * W} + l] = x[{j * W} + l]{terms}")     # x + a_s0 K0 + ... (nonzero a only)
         e(f"                lane_dist_eval(ts{s}, xs, dd, Fq, Iq, l)")
         for j in range(nd):
             e(f"                d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
         e(f"                lane_plant_deriv(ts{s}, xs, v, d, K{s}, Fp, Ip, l)")
-    for j in range(nx):          # x + h (0 + b0 K0 + b1 K1 + ...), as loop.py
-        acc = "0.0" + "".join(f" + {_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns))
-        e(f"                x[{j * W} + l] += h * ({acc})")
+    for j in range(nx):          # x + h (b0 K0 + b1 K1 + ...), nonzero b only
+        acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
+        e(f"                x[{j * W} + l] += h * ({acc or '0.0'})")
     e("            if fp_flag_clear() and check:")
     e("                return True")
     e("        # ---- status ----")

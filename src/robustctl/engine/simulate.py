@@ -315,7 +315,8 @@ _BLOCKED: dict = {}
 
 
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> bool:
-    """Run the fast blocked kernel; if a block raised the divide-by-zero flag, the whole batch again with the safe one.
+    """Run the fast blocked kernel; a block that raised the denormal-operand flag runs again with the safe one
+    (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a block).
     False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
     blocked = _blocked_kernel(classes, recs, sizes, Tableau.of(cfg.TA, cfg.TB, cfg.TC), warn)
     if blocked is None:
@@ -337,13 +338,21 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
         return False
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
-    if flagged.any():
-        for name in ("x", "u", "v", "r", "z", "t_fail"):
-            getattr(outs, name).fill(np.nan)
-        outs.status.fill(0)
-        outs.u_peak.fill(0.0)
-        safe = make_safe().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, 0, nblocks)
-        _on_threads(lambda a, b: safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, a, b), nblocks, per_task)
+    bad = np.flatnonzero(flagged)
+    if bad.size:                                 # those blocks again with the safe kernel (the others gave its bits)
+        B = _blocked.BLOCK
+        for b in bad:
+            i0, i1 = b * B, min(N, (b + 1) * B)
+            for name in ("x", "u", "v", "r", "z", "t_fail"):
+                getattr(outs, name)[i0:i1] = np.nan
+            outs.status[i0:i1] = 0
+            outs.u_peak[i0:i1] = 0.0
+        safe = make_safe().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, 0, 1)
+
+        def rerun(a, b):
+            for j in range(a, b):
+                safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, int(bad[j]), int(bad[j]) + 1)
+        _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
     return True
 
 

@@ -14,7 +14,7 @@ C library, whose error is below 1e-3 ulp of a double):
   log(x < 0) = nan, log(inf) = inf, log(nan) = nan.
 * :func:`vsin`, :func:`vcos`: at most 2 ulp (1.5 measured) for abs(x) < 2**20 * pi / 2 (about
   1.6e6 rad), the range of the 3-part Cody-Waite reduction; beyond it they return nan and raise
-  the divide-by-zero flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range)
+  the denormal-operand flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range)
   return the C library's value there (a branch that is not vectorised); inf and nan give nan.
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
 
@@ -24,13 +24,17 @@ contraction into fused multiply-adds).
 """
 import math
 
-import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
 from numba.core.extending import intrinsic
 
-__all__ = ["vcos", "vsin", "vlog", "vsign", "vcos_safe", "vsin_safe", "vlog_safe", "vsign_safe",
+#: how every function here compiles: inlined, no zero-division checks, and mul + add contracted into
+#: fused multiply-adds (one rounding instead of two: never less accurate, and the reductions'
+#: exact products stay exact; the ulp bounds above are measured with it)
+_vjit = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath={"contract"})
+
+__all__ = ["vcos", "vsin", "vsincos", "vlog", "vsign", "vcos_safe", "vsin_safe", "vlog_safe", "vsign_safe",
            "vsqrt", "fp_flag_clear", "REDUCTION_LIMIT"]
 
 
@@ -83,7 +87,7 @@ _LG7 = 1.479819860511658591e-01
 _TWO54 = 1.80143985094819840000e+16
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def vlog(x):
     """Natural logarithm, <= 1 ulp (see the module docstring), in selects and arithmetic."""
     sub = x < 2.2250738585072014e-308                  # subnormal (or <= 0): scale by 2**54 first
@@ -136,7 +140,7 @@ _ROUND = 6755399441055744.0               # 1.5 * 2**52: x + _ROUND - _ROUND rou
 REDUCTION_LIMIT = 1647099.3291652855
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def _ksin(x, y):
     z = x * x
     w = z * z
@@ -145,7 +149,7 @@ def _ksin(x, y):
     return x - ((z * (0.5 * y - v * r) - y) - v * _S1)
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def _kcos(x, y):
     z = x * x
     w = z * z
@@ -155,7 +159,7 @@ def _kcos(x, y):
     return w + (((1.0 - w) - hz) + (z * r - x * y))
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def _reduce(x):
     """(n mod 4, y0, y1): x = n pi/2 + y0 + y1, abs(y0 + y1) <= pi/4 (for abs(x) <= REDUCTION_LIMIT)."""
     xc = x if abs(x) <= REDUCTION_LIMIT else 0.0           # keeps the arithmetic finite on the other path
@@ -177,7 +181,7 @@ def _reduce(x):
     return int(fn) & 3, y0, y1
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def _sincos(x, cos):
     q, y0, y1 = _reduce(x)
     s = _ksin(y0, y1)
@@ -187,31 +191,37 @@ def _sincos(x, cos):
     return -v if (q & 2) == 2 else v
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+#: the smallest subnormal double: an operand that raises the processor's denormal-operand flag
+_TINY = 5e-324
+
+
+@_vjit
 def _flag(x):
-    """0.0, or nan with the processor's divide-by-zero flag raised when abs(x) >= REDUCTION_LIMIT (or inf).
+    """0.0, or nan with the processor's denormal-operand flag raised when abs(x) >= REDUCTION_LIMIT (inf too).
 
-    Divide-by-zero rather than invalid-operation: arithmetic on infinities in a diverging sample
-    raises the invalid flag, almost never this one. The division is in single precision (a quarter
-    of the cost of a double one in a vector; the margin it divides by is at least 1e-10 in range,
-    far from float32's smallest number, so it is zero exactly when the double margin is)."""
-    return 0.0 * (np.float32(1.0) / np.float32(max(REDUCTION_LIMIT - abs(x), 0.0)))
+    Denormal-operand rather than divide-by-zero: LLVM's vectorised form of a branch loads a
+    parameter used only in the branch with zeros in the lanes that skip it, and still divides by it
+    (a divide-by-zero in a lane whose result is thrown away); arithmetic on infinities in a diverging
+    sample raises the invalid flag. A subnormal operand arises only from a state that decays below
+    2.2e-308 (then the block merely reruns with the safe variant, to the same result)."""
+    bad = abs(x) >= REDUCTION_LIMIT
+    return (math.nan if bad else 0.0) + ((_TINY if bad else 0.0) * (abs(x) + 1.0)) * 0.0
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def vsin(x):
-    """sin(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the divide-by-zero
+    """sin(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the denormal-operand
     flag raised (:func:`fp_flag_clear`) so the caller reruns with :func:`vsin_safe`."""
     return _sincos(x, False) - _flag(x)
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def vcos(x):
-    """cos(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the divide-by-zero flag."""
+    """cos(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the denormal-operand flag."""
     return _sincos(x, True) - _flag(x)
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def vsin_safe(x):
     """:func:`vsin` where it is accurate, the C library's sin beyond (a branch: not vectorised)."""
     if not abs(x) <= REDUCTION_LIMIT:                     # also inf and nan
@@ -219,7 +229,22 @@ def vsin_safe(x):
     return _sincos(x, False) - 0.0
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
+def vsincos(x):
+    """(vsin(x), vcos(x)) with one reduction and one pair of polynomials: the same bits as the two calls."""
+    q, y0, y1 = _reduce(x)
+    s = _ksin(y0, y1)
+    c = _kcos(y0, y1)
+    f = _flag(x)
+    vs = c if (q & 1) == 1 else s
+    vs = -vs if (q & 2) == 2 else vs
+    qc = q + 1
+    vc = c if (qc & 1) == 1 else s
+    vc = -vc if (qc & 2) == 2 else vc
+    return vs - f, vc - f
+
+
+@_vjit
 def vcos_safe(x):
     """:func:`vcos` where it is accurate, the C library's cos beyond."""
     if not abs(x) <= REDUCTION_LIMIT:
@@ -227,7 +252,7 @@ def vcos_safe(x):
     return _sincos(x, True) - 0.0
 
 
-@njit(forceinline=True, error_model="numpy", _nrt=False)
+@_vjit
 def vsign(x):
     """np.sign(x) for a float: -1.0, 1.0, the zero itself, or nan; in selects."""
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x)
@@ -240,7 +265,7 @@ vsqrt_safe = vsqrt
 
 @intrinsic
 def fp_flag_clear(typingctx):
-    """Whether the processor's divide-by-zero flag (x86 MXCSR bit 2) is raised; clears every
+    """Whether the processor's denormal-operand flag (x86 MXCSR bit 1) is raised; clears every
     exception flag. Called around a block's component calls to detect an out-of-range argument."""
     def codegen(context, builder, signature, args):
         i32 = ir.IntType(32)
@@ -252,5 +277,5 @@ def fp_flag_clear(typingctx):
         v = builder.load(slot)
         builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)
         builder.call(ld, [slot])
-        return builder.icmp_unsigned("!=", builder.and_(v, i32(4)), i32(0))
+        return builder.icmp_unsigned("!=", builder.and_(v, i32(2)), i32(0))
     return types.boolean(), codegen

@@ -126,6 +126,9 @@ class Scenario:
     codegen: Callable | None = None
     #: ``build(params) -> Setup | {name: Setup}``: the closed loops ``run_fn`` simulates (None: none declared)
     builder: Callable | None = None
+    #: rough CPU seconds of a cold full-size run (kernel compiles included); only the order of
+    #: ``robustctl reproduce --jobs N`` uses it (the costliest start first)
+    cost: float = 0.0
 
     def sweep_target(self) -> "SweepTarget | None":
         """What ``robustctl sweep`` runs: the declared ``sweep``, else a target generated from
