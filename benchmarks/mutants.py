@@ -60,7 +60,7 @@ MUTANTS = (
            claims("rise") + ("tests/test_engine.py::test_chapter4_check_values",), "drops e2(0) of the integrated form"),
     Mutant("smc-sat-vs-sign", "controllers/smc.py", "if kind == Switching.SIGN:", "if kind != Switching.SIGN:",
            claims("sat-vs-sign", "equivalent-control", "rise"), "sat and sign swapped"),
-    Mutant("smc-sat-eps", "controllers/smc.py", "w = s / (eps +", "w = s * (eps +",
+    Mutant("smc-sat-eps", "controllers/smc.py", "w = s / eps", "w = s * eps",
            claims("sat-vs-sign"), "sat(sigma * eps) for sat(sigma / eps)"),
     Mutant("smc-surface-slope", "controllers/smc.py", "u[0] = -s1 * e2 - k * switch", "u[0] = s1 * e2 - k * switch",
            claims("equivalent-control", "sliding-slope"), "sign of the equivalent part -s1 e2"),

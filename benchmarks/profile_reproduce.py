@@ -29,7 +29,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from robustctl.engine import kernels
-    from robustctl.scenarios import registry
+    from robustctl.studies import registry
 
     log: list[tuple[str, float]] = []
     prepare = kernels.Kernel.prepare

@@ -13,9 +13,9 @@ as per-lane tables (:class:`.lanes.Layout`): ``F_p`` (floats) and ``I_p`` (ints)
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
 (DIVERGED, NONFINITE) keeps its lane until the block ends, with its state reset to zero and
-nothing more recorded. With ``check``, a lane function that raises the processor's denormal-operand
-flag (an argument of cos or sin outside the arithmetic reduction range; rarely a subnormal
-operand in the component code) stops the block and returns True: the engine then reruns that
+nothing more recorded. With ``check``, a lane function that raises the processor's divide-by-zero
+flag (an argument of cos or sin outside the arithmetic reduction range; rarely a division by
+zero in the component code) stops the block and returns True: the engine then reruns that
 block with the kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
 """
 import math
@@ -44,6 +44,7 @@ _FAST = {"arcp", "contract"}
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
 _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
 _rc_njit_block = njit(error_model="numpy", fastmath=_FAST)
+_rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST)
 #: numba options of the functions the builder compiles
 JIT = {"run_blocks": {"error_model": "numpy", "nogil": True}, "tabulate": {}}
 #: samples per block (a multiple of the 8 lanes of an AVX-512 register)
@@ -110,6 +111,6 @@ def _kill(l, S, ybuf, alive, xrow, nx, zrow, nz):
 
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch, without the GIL (the engine runs ranges of blocks on
-    threads); flagged[b]: block b stopped on the denormal-operand flag."""
+    threads); flagged[b]: block b stopped on the divide-by-zero flag."""
     for b in range(b0, b1):
         flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)

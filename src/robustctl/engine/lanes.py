@@ -30,7 +30,7 @@ function, an assignment to a parameter, a closure, a nested function...); the en
 the scalar kernel for that combination and says so once.
 
 Two variants are generated from one source: *fast* (the vectorised functions, which flag an
-argument outside their reduction range through the processor's denormal-operand flag) and
+argument outside their reduction range through the processor's divide-by-zero flag) and
 *safe* (the same arithmetic, with the C library's value outside that range). The engine runs the
 fast variant and, if a lane function raised the flag, reruns the batch with the safe one (compiled
 only then), so the result is always the safe variant's, whichever samples share a block.
@@ -164,6 +164,7 @@ class _Gen:
         self.allocates: dict = {}         # generated name -> whether it (or what it calls) makes arrays
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
+        self.loop_form = False            # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
 
     # -- globals
     def alias(self, obj, hint: str) -> str:
@@ -184,7 +185,7 @@ class _Gen:
         root = ROOT[slot]
         binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
                  for r, n in zip(roles, sizes)]
-        return self._function(py, binds, slot=True, name=f"lane_{slot}")
+        return self._function(py, binds, slot=True, name=f"lanes_{slot}" if self.loop_form else f"lane_{slot}")
 
     def _function(self, py, binds, slot=False, name=None) -> str:
         key = (id(py), tuple(b.key() for b in binds), slot)
@@ -221,12 +222,17 @@ class _Gen:
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
         args = keep + extra + ["_rc_j"]
+        if slot and self.loop_form:
+            body = [ast.For(target=_name("_rc_j", ast.Store()),
+                            iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
+                            body=body or [ast.Pass()], orelse=[])]
+            args = keep + extra + ["_rc_nb"]
         new = ast.FunctionDef(name=gname, args=ast.arguments(posonlyargs=[], args=[ast.arg(arg=x) for x in args],
                                                             kwonlyargs=[], kw_defaults=[], defaults=[]),
                               body=body or [ast.Pass()], decorator_list=[], returns=None, type_params=[])
         ast.fix_missing_locations(new)
         # a function that makes no arrays compiles without reference counting (none inside the lane loop)
-        deco = "@_rc_njit_inline" + ("_nrt" if ft.allocates else "")
+        deco = ("@_rc_njit_slot" if slot and self.loop_form else "@_rc_njit_inline") + ("_nrt" if ft.allocates else "")
         self.funcs.append(f"# from {where}\n{deco}\n{ast.unparse(new)}\n")
         return gname
 
@@ -364,7 +370,9 @@ class _FunctionTransform:
             if self.slot:
                 if s.value is not None and not (isinstance(s.value, ast.Constant) and s.value.value is None):
                     self.no("a slot that returns a value")
-                return ast.Return(value=None)
+                if self.gen.loop_form and self.loop_depth:
+                    self.no("a return inside a loop")
+                return ast.Continue() if self.gen.loop_form else ast.Return(value=None)
             return ast.Return(value=None if s.value is None else self.expr(s.value))
         if isinstance(s, (ast.Pass, ast.Break, ast.Continue)):
             if isinstance(s, (ast.Break, ast.Continue)) and not self.loop_depth:
@@ -584,20 +592,39 @@ class _FunctionTransform:
         return ast.Call(func=func, args=[self.expr(a) for a in e.args], keywords=[])
 
 
-def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast") -> tuple[str, dict]:
+def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast",
+             wrap_all: bool = False) -> tuple[str, dict]:
     """(source, globals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
 
     ``variant``: "fast" (vectorised cos/sin that flag an out-of-range argument) or "safe" (the same
     arithmetic, the C library beyond the range); ``layouts`` maps a
     record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
     (the rows of each per-sample vector, constants in the generated code); ``width`` the lanes of a
-    block (every array argument is flat: rows of ``width`` lanes). Raises :class:`Unsupported`."""
+    block (every array argument is flat: rows of ``width`` lanes); ``wrap_all``: each slot also as
+    ``lanes_<slot>(..., _rc_nb)``, a loop over the first ``_rc_nb`` lanes (the generic loop's form; a bare
+    ``return`` is then ``continue``, the next lane).
+    Raises :class:`Unsupported`."""
     n = sizes
     shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
               "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
               "act_eval": (n["nu"], 0, n["nu"])}
     gen = _Gen(layouts, variant, width)
+    gen.loop_form = wrap_all
     for slot, fn in slots.items():
         if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])
     return "\n".join(gen.funcs), gen.globals
+
+
+def allocating(slots: dict, layouts: dict, sizes: dict, width: int) -> frozenset:
+    """The slots (of ``slots``) whose lane function makes arrays (it, or a function it calls)."""
+    gen = _Gen(layouts, "fast", width)
+    n = sizes
+    shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
+              "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
+              "act_eval": (n["nu"], 0, n["nu"])}
+    out = set()
+    for slot, fn in slots.items():
+        if slot in ROLES and gen.allocates.get(gen.slot(slot, fn, shapes[slot]), True):
+            out.add(slot)
+    return frozenset(out)

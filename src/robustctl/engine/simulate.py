@@ -17,10 +17,11 @@ from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
 from . import blocked as _blocked
+from . import blocked_generic as _blocked_generic
 from . import blockgen, loop
 from .blockgen import Tableau
 from .kernels import BlockedFallback, KernelBuildError, build, component_slots
-from .lanes import Layout, Unsupported, generate
+from .lanes import Layout, Unsupported, allocating, generate
 from .loop import Config, Outputs
 from .result import SimResult
 from .rng import derive_seeds
@@ -315,7 +316,7 @@ _BLOCKED: dict = {}
 
 
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> bool:
-    """Run the fast blocked kernel; a block that raised the denormal-operand flag runs again with the safe one
+    """Run the fast blocked kernel; a block that raised the divide-by-zero flag runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a block).
     False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
     blocked = _blocked_kernel(classes, recs, sizes, Tableau.of(cfg.TA, cfg.TB, cfg.TC), warn)
@@ -395,15 +396,19 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             raise Unsupported("the plant declares outputs y = h(t, x, u) (the blocked template measures the "
                               "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
-        loop_src = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
-                                   {r: max(lay.nI, 1) for r, lay in layouts.items()})
+        if allocating(slots, layouts, sizes, _blocked.BLOCK):     # the generic loop (see blocked_generic)
+            template, loop_src, wrap = _blocked_generic, "", True
+        else:
+            template, wrap = _blocked, False
+            loop_src = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
+                                       {r: max(lay.nI, 1) for r, lay in layouts.items()})
 
         def generated(variant):
-            text, glob = generate(slots, layouts, sizes, _blocked.BLOCK, variant)
+            text, glob = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap)
             return text + "\n" + loop_src, glob
-        fast = build(_blocked, slots, desc, generated=generated("fast"))
+        fast = build(template, slots, desc, generated=generated("fast"))
         safe_text = generated("safe")
-        got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
+        got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None

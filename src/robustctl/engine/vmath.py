@@ -14,7 +14,7 @@ C library, whose error is below 1e-3 ulp of a double):
   log(x < 0) = nan, log(inf) = inf, log(nan) = nan.
 * :func:`vsin`, :func:`vcos`: at most 2 ulp (1.5 measured) for abs(x) < 2**20 * pi / 2 (about
   1.6e6 rad), the range of the 3-part Cody-Waite reduction; beyond it they return nan and raise
-  the denormal-operand flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range)
+  the divide-by-zero flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range)
   return the C library's value there (a branch that is not vectorised); inf and nan give nan.
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
 
@@ -24,6 +24,7 @@ contraction into fused multiply-adds).
 """
 import math
 
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
@@ -191,33 +192,28 @@ def _sincos(x, cos):
     return -v if (q & 2) == 2 else v
 
 
-#: the smallest subnormal double: an operand that raises the processor's denormal-operand flag
-_TINY = 5e-324
-
-
 @_vjit
 def _flag(x):
-    """0.0, or nan with the processor's denormal-operand flag raised when abs(x) >= REDUCTION_LIMIT (inf too).
+    """0.0, or nan with the processor's divide-by-zero flag raised when abs(x) >= REDUCTION_LIMIT (or inf).
 
-    Denormal-operand rather than divide-by-zero: LLVM's vectorised form of a branch loads a
-    parameter used only in the branch with zeros in the lanes that skip it, and still divides by it
-    (a divide-by-zero in a lane whose result is thrown away); arithmetic on infinities in a diverging
-    sample raises the invalid flag. A subnormal operand arises only from a state that decays below
-    2.2e-308 (then the block merely reruns with the safe variant, to the same result)."""
-    bad = abs(x) >= REDUCTION_LIMIT
-    return (math.nan if bad else 0.0) + ((_TINY if bad else 0.0) * (abs(x) + 1.0)) * 0.0
+    Divide-by-zero rather than invalid-operation: arithmetic on infinities in a diverging sample
+    raises the invalid flag, almost never this one (nor the divide-by-zero flag, which a state
+    decaying towards zero raises). The division is in single precision (a quarter of the cost of a
+    double one in a vector; the margin it divides by is at least 1e-10 in range, far from float32's
+    smallest number, so it is zero exactly when the double margin is)."""
+    return 0.0 * (np.float32(1.0) / np.float32(max(REDUCTION_LIMIT - abs(x), 0.0)))
 
 
 @_vjit
 def vsin(x):
-    """sin(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the denormal-operand
+    """sin(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the divide-by-zero
     flag raised (:func:`fp_flag_clear`) so the caller reruns with :func:`vsin_safe`."""
     return _sincos(x, False) - _flag(x)
 
 
 @_vjit
 def vcos(x):
-    """cos(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the denormal-operand flag."""
+    """cos(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the divide-by-zero flag."""
     return _sincos(x, True) - _flag(x)
 
 
@@ -265,7 +261,7 @@ vsqrt_safe = vsqrt
 
 @intrinsic
 def fp_flag_clear(typingctx):
-    """Whether the processor's denormal-operand flag (x86 MXCSR bit 1) is raised; clears every
+    """Whether the processor's divide-by-zero flag (x86 MXCSR bit 2) is raised; clears every
     exception flag. Called around a block's component calls to detect an out-of-range argument."""
     def codegen(context, builder, signature, args):
         i32 = ir.IntType(32)
@@ -277,5 +273,5 @@ def fp_flag_clear(typingctx):
         v = builder.load(slot)
         builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)
         builder.call(ld, [slot])
-        return builder.icmp_unsigned("!=", builder.and_(v, i32(2)), i32(0))
+        return builder.icmp_unsigned("!=", builder.and_(v, i32(4)), i32(0))
     return types.boolean(), codegen
