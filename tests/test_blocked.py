@@ -387,3 +387,22 @@ def test_vector_width_changes_no_bits(tmp_path):
         got.append(np.load(tmp_path / f"{width}.npy"))
     assert states[0] == "ROBUSTCTL_VECTOR_WIDTH=256" and states[1] in ("512", "no AVX-512")
     assert np.array_equal(got[0], got[1])
+
+
+def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
+    """The cart-pole's plant and law make arrays: the generic blocked loop runs them; a sample gives the
+    same bits alone and in a batch, and the batch agrees with the scalar kernel."""
+    from robustctl.controllers.sequential_smc_cartpole import SequentialSmcCartPole
+    from robustctl.plants.cartpole import CartPole
+    sim = _sim_module()
+    x0 = np.random.default_rng(8).uniform(-0.1, 0.1, (70, 4))
+    kw = dict(t_final=1.0, Ts=1e-3, record_every=10, seed=2)
+    batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="blocked", **kw)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is CartPole][0]
+    assert sim._BLOCKED[memo][0].template.__name__ == "robustctl.engine.blocked_generic"
+    alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], kernel="blocked", seeds=[batch.seeds[66]],
+                        **{k: v for k, v in kw.items() if k != "seed"})
+    assert np.array_equal(alone.x[0], batch.x[66], equal_nan=True)
+    ref = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="scalar", **kw)
+    assert (ref.status == batch.status).all()
+    np.testing.assert_allclose(batch.x, ref.x, rtol=1e-6, atol=1e-9)
