@@ -44,7 +44,6 @@ _FAST = {"arcp", "contract"}
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
 _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
 _rc_njit_block = njit(error_model="numpy", fastmath=_FAST)
-_rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST)
 #: numba options of the functions the builder compiles
 JIT = {"run_blocks": {"error_model": "numpy", "nogil": True}, "tabulate": {}}
 #: samples per block (a multiple of the 8 lanes of an AVX-512 register)

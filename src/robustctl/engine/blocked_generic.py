@@ -10,12 +10,13 @@ the scalar loop are those of :mod:`.blocked` (arithmetic cos/sin/log, a stopped 
 lane, a block that raises the divide-by-zero flag reruns with the safe lane functions).
 """
 import math
-from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
-from robustctl.engine import lanes as _lanes_source, rng as _rng_source, vmath as _vmath_source
+from robustctl.engine import blocked as _blocked_source, lanes as _lanes_source, rng as _rng_source, \
+    vmath as _vmath_source
+from robustctl.engine.blocked import _FAST, _MSEED, BLOCK, Tables  # noqa: F401 (one definition of each)
 from robustctl.engine.loop import any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
@@ -28,9 +29,7 @@ SLOTS = ("ref_eval",)
 LANES = ("lanes_plant_deriv", "lanes_ctrl_init", "lanes_ctrl_step", "lanes_dist_eval", "lanes_act_eval")
 GENERATED = LANES
 #: files whose source the generated functions depend on (part of the cache key)
-SOURCES = (_lanes_source, _rng_source, _vmath_source)
-#: the fast-math permissions of the lane code (see :mod:`.blocked`)
-_FAST = {"arcp", "contract"}
+SOURCES = (_blocked_source, _lanes_source, _rng_source, _vmath_source)
 #: decorators of the generated functions: helpers inlined into the lane loop, one function per slot
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
 _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
@@ -38,11 +37,6 @@ _rc_njit_slot = njit(error_model="numpy", _nrt=False, fastmath=_FAST)
 _rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST)
 #: numba options of the functions the builder compiles
 JIT = {"run_block": {"error_model": "numpy"}, "run_blocks": {"error_model": "numpy", "nogil": True}, "tabulate": {}}
-#: samples per block (a multiple of the 8 lanes of an AVX-512 register)
-BLOCK = 64
-#: per-lane parameter tables (float, int) of the plant, controller, disturbance and actuator
-Tables = namedtuple("Tables", ["F_p", "I_p", "F_c", "I_c", "F_q", "I_q", "F_a", "I_a"])
-_MSEED = np.uint64(0x5DEECE66D)
 
 # <slots> the builder replaces this block with the reference function and the lane functions
 ref_eval = None

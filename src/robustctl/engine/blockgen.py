@@ -75,6 +75,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     for r in "pcqa":
         R.add(f"F{r}", nF[r])
         Ri.add(f"I{r}", nI[r])
+    # lane l stops: zero its state x and controller state z (their first rows and counts)
+    kill = f"_kill(l, S, ybuf, alive, {R.at['x'][0]}, {nx}, {R.at['z'][0]}, {nz})"
     L = []
     e = L.append
     e("@_rc_njit_block")
@@ -203,7 +205,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("                            if l < nb:")
     e("                                out.status[i0 + l] = Status.NONFINITE")
     e("                                out.t_fail[i0 + l] = t")
-    e("                            _kill(l, S, ybuf, alive, nx_rows, nz_rows)")
+    e("                            " + kill)
     e("                            n_alive -= 1")
     e("                            break")
     e("            if n_alive == 0:")
@@ -259,7 +261,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("                        if l < nb:")
     e("                            out.status[i0 + l] = st")
     e("                            out.t_fail[i0 + l] = t + Ts")
-    e("                        _kill(l, S, ybuf, alive, nx_rows, nz_rows)")
+    e("                        " + kill)
     e("                        n_alive -= 1")
     e("                        break")
     e("            if n_alive == 0:")
@@ -268,8 +270,4 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     for j in range(nu):
         e(f"        out.u_peak[i0 + l, {j}] = peak[{j * W} + l]")
     e("    return False")
-    text = "\n".join(L) + "\n"
-    # the rows _kill resets: the state x (row 0 ..) and the controller state z
-    xa, za = R.at["x"][0], R.at["z"][0]
-    text = text.replace("nx_rows, nz_rows", f"{xa}, {nx}, {za}, {nz}")
-    return text
+    return "\n".join(L) + "\n"

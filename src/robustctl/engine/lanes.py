@@ -154,7 +154,7 @@ def _name(n, ctx=None):
 class _Gen:
     """One generated module: the lane functions of one combination, in one variant."""
 
-    def __init__(self, layouts: dict, variant: str, width: int):
+    def __init__(self, layouts: dict, variant: str, width: int, loop_form: bool = False):
         self.layouts = layouts            # root -> Layout
         self.width = width                # lanes per block: the row stride of every flat lane array
         self.variant = variant            # "fast" or "safe"
@@ -164,7 +164,7 @@ class _Gen:
         self.allocates: dict = {}         # generated name -> whether it (or what it calls) makes arrays
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
-        self.loop_form = False            # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
+        self.loop_form = loop_form        # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
 
     # -- globals
     def alias(self, obj, hint: str) -> str:
@@ -592,6 +592,13 @@ class _FunctionTransform:
         return ast.Call(func=func, args=[self.expr(a) for a in e.args], keywords=[])
 
 
+def _shapes(n: dict) -> dict:
+    """Per slot, the rows of each argument (0: not a per-sample vector), from the sizes nx, nu, nz, nd."""
+    return {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
+            "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
+            "act_eval": (n["nu"], 0, n["nu"])}
+
+
 def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast",
              wrap_all: bool = False) -> tuple[str, dict]:
     """(source, globals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
@@ -604,12 +611,8 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     ``lanes_<slot>(..., _rc_nb)``, a loop over the first ``_rc_nb`` lanes (the generic loop's form; a bare
     ``return`` is then ``continue``, the next lane).
     Raises :class:`Unsupported`."""
-    n = sizes
-    shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
-              "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
-              "act_eval": (n["nu"], 0, n["nu"])}
-    gen = _Gen(layouts, variant, width)
-    gen.loop_form = wrap_all
+    shapes = _shapes(sizes)
+    gen = _Gen(layouts, variant, width, loop_form=wrap_all)
     for slot, fn in slots.items():
         if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])
@@ -619,10 +622,7 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
 def allocating(slots: dict, layouts: dict, sizes: dict, width: int) -> frozenset:
     """The slots (of ``slots``) whose lane function makes arrays (it, or a function it calls)."""
     gen = _Gen(layouts, "fast", width)
-    n = sizes
-    shapes = {"plant_deriv": (0, n["nx"], n["nu"], n["nd"], 0, n["nx"]), "ctrl_init": (0, n["nx"], 0, 0, n["nz"]),
-              "ctrl_step": (0, 0, n["nx"], 0, 0, n["nz"], n["nu"], n["nz"]), "dist_eval": (0, n["nx"], 0, n["nd"]),
-              "act_eval": (n["nu"], 0, n["nu"])}
+    shapes = _shapes(sizes)
     out = set()
     for slot, fn in slots.items():
         if slot in ROLES and gen.allocates.get(gen.slot(slot, fn, shapes[slot]), True):

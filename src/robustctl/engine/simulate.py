@@ -319,7 +319,8 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     """Run the fast blocked kernel; a block that raised the divide-by-zero flag runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a block).
     False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
-    blocked = _blocked_kernel(classes, recs, sizes, Tableau.of(cfg.TA, cfg.TB, cfg.TC), warn)
+    tableau = Tableau.of(cfg.TA, cfg.TB, cfg.TC)
+    blocked = _blocked_kernel(classes, recs, sizes, tableau, warn)
     if blocked is None:
         return False
     fast, make_safe, layouts = blocked
@@ -334,8 +335,7 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
         rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
         entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
-        _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn,
-                  Tableau.of(cfg.TA, cfg.TB, cfg.TC))
+        _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn, tableau)
         return False
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)

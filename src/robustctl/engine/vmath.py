@@ -183,13 +183,16 @@ def _reduce(x):
 
 
 @_vjit
-def _sincos(x, cos):
-    q, y0, y1 = _reduce(x)
-    s = _ksin(y0, y1)
-    c = _kcos(y0, y1)
-    q = q + 1 if cos else q
+def _pick(q, s, c):
+    """The value in quadrant q (mod 4) from the reduced argument's sine s and cosine c."""
     v = c if (q & 1) == 1 else s
     return -v if (q & 2) == 2 else v
+
+
+@_vjit
+def _sincos(x, cos):
+    q, y0, y1 = _reduce(x)
+    return _pick(q + 1 if cos else q, _ksin(y0, y1), _kcos(y0, y1))
 
 
 @_vjit
@@ -232,12 +235,7 @@ def vsincos(x):
     s = _ksin(y0, y1)
     c = _kcos(y0, y1)
     f = _flag(x)
-    vs = c if (q & 1) == 1 else s
-    vs = -vs if (q & 2) == 2 else vs
-    qc = q + 1
-    vc = c if (qc & 1) == 1 else s
-    vc = -vc if (qc & 2) == 2 else vc
-    return vs - f, vc - f
+    return _pick(q, s, c) - f, _pick(q + 1, s, c) - f
 
 
 @_vjit
