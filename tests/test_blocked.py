@@ -49,7 +49,8 @@ def _arguments(lo_exp, hi_exp, n=200_000, seed=0):
 
 
 def test_cos_sin_ulp_bound_over_the_whole_range():
-    """<= 2 ulp (measured 1.5) against the long-double C library, from 1e-300 to 1e300."""
+    """<= 2 ulp (measured 1.71 cos, 1.64 sin) against the long-double C library, from 1e-300 to 1e300;
+    the noise generator's sine-cosine pair too (1.41 measured, on its angles [0, 2 pi))."""
     for which, ref in ((0, np.cos), (1, np.sin)):
         a = np.concatenate([_arguments(-300, 0), _arguments(0, 6.2), _arguments(6.2, 300, 20_000),
                             np.arange(-2000, 2000) * (np.pi / 2)])          # near multiples of pi/2
@@ -61,6 +62,20 @@ def test_cos_sin_ulp_bound_over_the_whole_range():
         out = np.empty(1)
         _apply(0, np.array([special]), out)
         assert np.isnan(out[0])
+    out = np.empty(1)
+    _apply(1, np.array([-0.0]), out)
+    assert out[0] == 0.0 and np.signbit(out[0])                       # sin(-0.0) = -0.0
+    a = np.random.default_rng(2).uniform(0.0, 2 * np.pi, 200_000)
+    s, c = np.empty_like(a), np.empty_like(a)
+    _pair(a, s, c)
+    assert np.max(_ulp_error(s, np.sin(a.astype(np.longdouble)))) <= 2.0
+    assert np.max(_ulp_error(c, np.cos(a.astype(np.longdouble)))) <= 2.0
+
+
+@numba.njit(error_model="numpy")
+def _pair(a, s, c):
+    for i in range(a.shape[0]):
+        s[i], c[i] = vmath.vsincos(a[i])
 
 
 def test_log_ulp_bound_over_the_whole_range():
@@ -217,13 +232,15 @@ def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
     np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)
 
 
-def test_a_diverging_sample_does_not_rerun_the_batch():
-    """Infinities in a diverging lane raise the invalid flag, never the one that triggers the safe rerun."""
+@pytest.mark.parametrize("limit", [1e6, 1e100])
+def test_a_diverging_sample_does_not_rerun_the_batch(limit):
+    """A diverging lane is stopped at the divergence limit, long before anything in it overflows (the
+    flag that triggers the safe rerun); its infinities and divisions by zero raise other flags."""
     import importlib
     sim = importlib.import_module("robustctl.engine.simulate")     # the module (the package exports the function)
     plants = [Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 10
     ctrls = [RiseQuadrotor()] * 9 + [RiseQuadrotor(k1=(1e5, 6, 3, 3))]
-    kw = dict(KW, noise=None, divergence_limit=1e300)
+    kw = dict(KW, noise=None, divergence_limit=limit)
     rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is RiseQuadrotor][0]
     fast, make_safe, layouts = sim._BLOCKED[memo]

@@ -33,10 +33,7 @@ SWITCHING = tuple(m.name.lower() for m in Switching)
 @njit(inline="always")
 def switch(s, eps, kind):
     if kind == Switching.SIGN:
-        # + 0.0 * eps (nothing, eps being finite) reads eps on both branches: LLVM's vectorised form of a
-        # branch loads what only that branch reads as 0 in the lanes that skip it, and s / 0 there would
-        # raise the divide-by-zero flag the blocked kernel reads (a needless safe rerun)
-        return (1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)) + 0.0 * eps
+        return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
     w = s / eps
     return min(1.0, max(-1.0, w))
 

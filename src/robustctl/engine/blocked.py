@@ -12,11 +12,12 @@ as per-lane tables (:class:`.lanes.Layout`): ``F_p`` (floats) and ``I_p`` (ints)
 
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
-(DIVERGED, NONFINITE) keeps its lane until the block ends, with its state reset to zero and
-nothing more recorded. With ``check``, a lane function that raises the processor's divide-by-zero
-flag (an argument of cos or sin outside the arithmetic reduction range; rarely a division by
-zero in the component code) stops the block and returns True: the engine then reruns that
-block with the kernel of the *safe* lane functions (see :mod:`.lanes`), built only when needed.
+(DIVERGED, NONFINITE) keeps its lane until the block ends, its plant and controller state reset
+to zero every period (so it stays finite) and nothing more recorded. With ``check``, a lane
+function that raises the processor's overflow flag (an argument of cos or sin outside the
+arithmetic reduction range; rarely a value beyond 1e308 in the component code) stops the block
+and returns True: the engine then reruns that block with the kernel of the *safe* lane functions
+(see :mod:`.lanes`), built only when needed.
 """
 import math
 from collections import namedtuple
@@ -51,6 +52,8 @@ BLOCK = _blockgen_source.W
 #: per-lane parameter tables (float, int) of the plant, controller, disturbance and actuator
 Tables = namedtuple("Tables", ["F_p", "I_p", "F_c", "I_c", "F_q", "I_q", "F_a", "I_a"])
 _MSEED = np.uint64(0x5DEECE66D)
+#: dtype witnesses for _zeros64 (one-element arrays: numba types a dtype argument awkwardly)
+_F64, _I64, _U64 = np.zeros(1), np.zeros(1, np.int64), np.zeros(1, np.uint64)
 
 # <slots> the builder replaces this block with the reference function, the lane functions and run_block
 ref_eval = None
@@ -64,6 +67,16 @@ def tabulate(R, cfg):
     for k in range(cfg.nsteps + 1):
         ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
     return rtab
+
+
+@njit
+def _zeros64(n, like):
+    """Zeros of ``like``'s dtype, n of them, starting on a 64-byte boundary (a cache line). numba aligns
+    arrays to 32 bytes only: a block's rows at an odd 32 would split every 512-bit load and store
+    across two lines (measured: up to a third slower, varying from process to process)."""
+    raw = np.zeros(n + 8, like.dtype)
+    off = ((64 - raw.ctypes.data % 64) % 64) // raw.itemsize
+    return raw[off:off + n]
 
 
 @njit(forceinline=True)
@@ -93,7 +106,7 @@ def _normals(seeds, k, out, n):
         if n % 2 == 1:
             a = _u01(mix64(base + np.uint64(n)))
             b = _u01(mix64(base + np.uint64(n + 1)))
-            out[(n - 1) * BLOCK + l] = vsqrt(-2.0 * vlog(a)) * vcos(_TWO_PI * b)
+            out[(n - 1) * BLOCK + l] = vsqrt(-2.0 * vlog(a)) * vsincos(_TWO_PI * b)[1]
 
 
 @njit
@@ -110,6 +123,6 @@ def _kill(l, S, ybuf, alive, xrow, nx, zrow, nz):
 
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch, without the GIL (the engine runs ranges of blocks on
-    threads); flagged[b]: block b stopped on the divide-by-zero flag."""
+    threads); flagged[b]: block b stopped on the overflow flag."""
     for b in range(b0, b1):
         flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)

@@ -7,7 +7,7 @@ calls each slot's loop-form lane function (``lanes_<slot>``, :func:`.lanes.gener
 ``wrap_all``) once per stage over the lanes of a block, on 2-D block arrays with run-time sizes.
 Same closed loop and order of operations as :mod:`.loop` and :mod:`.blocked`; the differences from
 the scalar loop are those of :mod:`.blocked` (arithmetic cos/sin/log, a stopped sample keeps its
-lane, a block that raises the divide-by-zero flag reruns with the safe lane functions).
+lane, a block that raises the overflow flag reruns with the safe lane functions).
 """
 import math
 
@@ -20,7 +20,7 @@ from robustctl.engine.blocked import _FAST, _MSEED, BLOCK, Tables  # noqa: F401 
 from robustctl.engine.loop import any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
-from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsqrt
+from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
 #: the component function a kernel binds directly (the reference, tabulated once); the lane
@@ -74,16 +74,16 @@ def _normals(seeds, k, out, nb):
             a = _u01(mix64(base + c1))
             b = _u01(mix64(base + c2))
             r = vsqrt(-2.0 * vlog(a))
-            th = _TWO_PI * b
-            out[2 * p, l] = r * vcos(th)
-            out[2 * p + 1, l] = r * vsin(th)
+            s, c = vsincos(_TWO_PI * b)
+            out[2 * p, l] = r * c
+            out[2 * p + 1, l] = r * s
     if n % 2 == 1:
         c1, c2 = np.uint64(n), np.uint64(n + 1)
         for l in range(nb):
             base = mix64(seeds[l] ^ kk)
             a = _u01(mix64(base + c1))
             b = _u01(mix64(base + c2))
-            out[n - 1, l] = vsqrt(-2.0 * vlog(a)) * vcos(_TWO_PI * b)
+            out[n - 1, l] = vsqrt(-2.0 * vlog(a)) * vsincos(_TWO_PI * b)[1]
 
 
 def _kill(l, x, z, ybuf, alive):
@@ -98,7 +98,7 @@ def _kill(l, x, z, ybuf, alive):
 
 
 def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
-    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the divide-by-zero flag."""
+    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the overflow flag."""
     N, nx = X0.shape[0], X0.shape[1]
     i0 = b * BLOCK
     nb = min(BLOCK, N - i0)
@@ -304,6 +304,6 @@ def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
 
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch, without the GIL (the engine runs ranges of blocks on
-    threads); flagged[b]: block b stopped on the divide-by-zero flag."""
+    threads); flagged[b]: block b stopped on the overflow flag."""
     for b in range(b0, b1):
         flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)

@@ -90,8 +90,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim")
     e("    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate")
     e("    nr = rtab.shape[1]")
-    e(f"    S = np.zeros({max(R.n, 1) * W})")
-    e(f"    Si = np.zeros({max(Ri.n, 1) * W}, np.int64)")
+    e(f"    S = _zeros64({max(R.n, 1) * W}, _F64)")
+    e(f"    Si = _zeros64({max(Ri.n, 1) * W}, _I64)")
     for name in R.at:
         e("    " + R.view("S", name))
     for name in Ri.at:
@@ -99,15 +99,15 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     for r in "pcqa":
         e(f"    _fill(tab.F_{r}, F{r}, i0, nb)")
         e(f"    _fill(tab.I_{r}, I{r}, i0, nb)")
-    e(f"    sd = np.empty({W}, np.uint64)")
-    e(f"    msd = np.empty({W}, np.uint64)")
+    e(f"    sd = _zeros64({W}, _U64)")
+    e(f"    msd = _zeros64({W}, _U64)")
     e(f"    for l in range({W}):")
     e("        li = i0 + min(l, nb - 1)")
     e("        sd[l] = seeds[li]")
     e("        msd[l] = seeds[li] ^ _MSEED")
     for j in range(nx):
         e(f"        x[{j * W} + l] = X0[li, {j}]")
-    e(f"    ybuf = np.zeros((delay + 1) * {nx * W})")
+    e(f"    ybuf = _zeros64((delay + 1) * {nx * W}, _F64)")
     e(f"    alive = np.ones({W}, np.bool_)")
     e(f"    n_alive = {W}")
     e("    any_dnoise = any_positive(noise_std)")
@@ -153,9 +153,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("        fp_flag_clear()")
     e(f"        for l in range({W}):")
     e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, l)")
-    for j in range(nz):
-        e(f"            z[{j * W} + l] = znew[{j * W} + l]")
     e("            al = alive[l]")
+    for j in range(nz):        # a stopped lane restarts from zero every period: it stays finite and quiet
+        e(f"            z[{j * W} + l] = znew[{j * W} + l] if al else 0.0")
     for j in range(nu):
         e(f"            uj = u[{j * W} + l]")
         e("            a = abs(uj)")
@@ -195,8 +195,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("            rec += 1")
     e("        nbad = 0")
     e(f"        for l in range({W}):")
+    e("            al = alive[l]")
     for j in range(nu):
-        e(f"            nbad += 0 if abs(v[{j * W} + l]) < math.inf else 1")
+        e(f"            nbad += 0 if abs(v[{j * W} + l]) < math.inf or not al else 1")
     e("        if nbad > 0:")
     e(f"            for l in range({W}):")
     e("                if alive[l]:")
@@ -245,8 +246,11 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("        # ---- status ----")
     e("        nbad = 0")
     e(f"        for l in range({W}):")
+    e("            al = alive[l]")
     for j in range(nx):
-        e(f"            nbad += 0 if abs(x[{j * W} + l]) <= div_lim else 1")
+        e(f"            xj = x[{j * W} + l]")
+        e(f"            x[{j * W} + l] = xj if al else 0.0")
+        e(f"            nbad += 0 if abs(xj) <= div_lim or not al else 1")
     e("        if nbad > 0:")
     e(f"            for l in range({W}):")
     e("                if alive[l]:")

@@ -316,7 +316,7 @@ _BLOCKED: dict = {}
 
 
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> bool:
-    """Run the fast blocked kernel; a block that raised the divide-by-zero flag runs again with the safe one
+    """Run the fast blocked kernel; a block that raised the overflow flag runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a block).
     False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
     tableau = Tableau.of(cfg.TA, cfg.TB, cfg.TC)
@@ -396,7 +396,9 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             raise Unsupported("the plant declares outputs y = h(t, x, u) (the blocked template measures the "
                               "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
-        if allocating(slots, layouts, sizes, _blocked.BLOCK):     # the generic loop (see blocked_generic)
+        # the generic loop (see blocked_generic) when a function of the time loop makes arrays; the
+        # controller's init runs once per sample (at k = 0) and may allocate in the generated loop too
+        if allocating(slots, layouts, sizes, _blocked.BLOCK) - {"ctrl_init"}:
             template, loop_src, wrap = _blocked_generic, "", True
         else:
             template, wrap = _blocked, False

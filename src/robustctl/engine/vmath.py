@@ -7,20 +7,24 @@ on the IEEE bit pattern (no branches in the common path, selects instead), adapt
 fdlibm/FreeBSD msun (Sun Microsystems, freely redistributable), so a block of 8 samples runs
 them in one 512-bit register.
 
-Accuracy (tested over the whole double range in ``tests/test_vmath.py`` against the long-double
+Accuracy (tested over the whole double range in ``tests/test_blocked.py`` against the long-double
 C library, whose error is below 1e-3 ulp of a double):
 
 * :func:`vlog`: at most 1 ulp for every finite x > 0 (subnormals included); log(0) = -inf,
   log(x < 0) = nan, log(inf) = inf, log(nan) = nan.
-* :func:`vsin`, :func:`vcos`: at most 2 ulp (1.5 measured) for abs(x) < 2**20 * pi / 2 (about
-  1.6e6 rad), the range of the 3-part Cody-Waite reduction; beyond it they return nan and raise
-  the divide-by-zero flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range)
-  return the C library's value there (a branch that is not vectorised); inf and nan give nan.
+* :func:`vsin`, :func:`vcos` (the component code's): at most 2 ulp (1.71 measured) for abs(x) <
+  2**20 (REDUCTION_LIMIT), SLEEF's 3.5-ulp-class kernels (a four-part reduction by pi in fused
+  multiply-adds, one degree-19 polynomial); beyond the limit they return nan and raise the
+  overflow flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return
+  the C library's value there (a branch that is not vectorised); inf and nan give nan.
+* :func:`vsincos` (the noise generator's): at most 2 ulp (1.5 measured), fdlibm's kernels (a
+  three-part reduction by pi/2, both polynomials), the noise's bits since the first release.
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
 
 Every result depends on its argument alone, never on the lane or block it runs in, so a sample
-gives the same bits alone, in a block of 64 or in a batch of any size (no fast-math, no
-contraction into fused multiply-adds).
+gives the same bits alone, in a block of 64 or in a batch of any size. They compile with
+``contract`` (mul + add into fused multiply-adds where the processor has them) and nothing else
+of fast-math; the reductions use explicit fused multiply-adds.
 """
 import math
 
@@ -116,7 +120,121 @@ def vlog(x):
     return r if x == x else x                            # nan -> nan
 
 
-# ------------------------------------------------------------------ sin / cos (FreeBSD k_sin.c, k_cos.c, e_rem_pio2.c)
+# ------------------------------------------------------------------ sin / cos of the component code (SLEEF's u35 kernels)
+#: pi in four parts (SLEEF's PI_A .. PI_D: the first three end in 28 zero bits, so q * part is exact
+#: for q < 2**28) and the minimax coefficients of sin on [-pi/2, pi/2] (SLEEF 3.x, Boost licence)
+_PI_A = 3.1415926218032836914
+_PI_B = 3.1786509424591713469e-08
+_PI_C = 1.2246467864107188502e-16
+_PI_D = 1.2736634327021899816e-24
+_M_1_PI = 0.318309886183790671537767526745028724
+_P1 = -0.166666666666666657414808
+_P2 = 0.00833333333333332974823815
+_P3 = -0.000198412698412696162806809
+_P4 = 2.75573192239198747630416e-06
+_P5 = -2.50521083763502045810755e-08
+_P6 = 1.60590430605664501629054e-10
+_P7 = -7.64712219118158833288484e-13
+_P8 = 2.81009972710863200091251e-15
+_P9 = -7.97255955009037868891952e-18
+_ROUND = 6755399441055744.0               # 1.5 * 2**52: x + _ROUND - _ROUND rounds to the nearest integer
+#: abs(x) below which sin and cos reduce in arithmetic (2**20: every reduction here is exact far beyond)
+REDUCTION_LIMIT = 1048576.0
+#: abs(x) * _OVERFLOW overflows (raising the processor's overflow flag) exactly when abs(x) >= REDUCTION_LIMIT
+_OVERFLOW = 2.0 ** 1004
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """a * b + c with one rounding (``llvm.fma``: one instruction where the processor has FMA)."""
+    if not (a == b == c == types.float64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.DoubleType(), [ir.DoubleType()] * 3)
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.fma.f64")
+        return builder.call(fn, args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
+@_vjit
+def _sin_poly(d):
+    """sin(d) for abs(d) <= pi/2 (a little beyond is fine): SLEEF's degree-19 odd polynomial, Estrin's scheme."""
+    s = d * d
+    s2 = s * s
+    s4 = s2 * s2
+    u = (((_P9 * s + _P8) * s2 + (_P7 * s + _P6)) * s4 + ((_P5 * s + _P4) * s2 + (_P3 * s + _P2))) * s + _P1
+    return s * (u * d) + d
+
+
+@_vjit
+def _reduce_pi(q, x):
+    """x - q pi, exactly for the integers q = abs(x) / pi < 2**28 that arise here (four fused steps)."""
+    d = _fma(q, -_PI_A, x)
+    d = _fma(q, -_PI_B, d)
+    d = _fma(q, -_PI_C, d)
+    return _fma(q, -_PI_D, d)
+
+
+@_vjit
+def _range_flag(x):
+    """A signed zero, or nan with the overflow flag raised when abs(x) >= REDUCTION_LIMIT (nan for inf and nan).
+
+    The overflow flag, rather than divide-by-zero or invalid-operation: a component's own division
+    by zero (a branch LLVM vectorises may even divide lanes that skip it) raises the one, arithmetic
+    on the infinities of a diverging sample the other; a state that diverges is stopped (at the
+    divergence limit) long before anything reaches 1e308. A multiply, where a division cost as much
+    as the whole cosine."""
+    return 0.0 * (x * _OVERFLOW)
+
+
+@_vjit
+def _cos_in_range(x):
+    xc = x if abs(x) < REDUCTION_LIMIT else 0.0              # keeps the arithmetic finite on the other path
+    q = (_fma(xc, _M_1_PI, -0.5) + _ROUND) - _ROUND          # cos(x) = -sin(x - (q + 1/2) pi) (-1)**q
+    d = 0.5 * _reduce_pi(2.0 * q + 1.0, 2.0 * xc)
+    return _sin_poly(-d if (int(q) & 1) == 0 else d)
+
+
+@_vjit
+def _sin_in_range(x):
+    xc = x if abs(x) < REDUCTION_LIMIT else 0.0
+    q = (xc * _M_1_PI + _ROUND) - _ROUND                     # sin(x) = sin(x - q pi) (-1)**q
+    d = _reduce_pi(q, xc)
+    r = _sin_poly(-d if (int(q) & 1) == 1 else d)
+    return x if x == 0.0 else r                              # sin(-0.0) = -0.0
+
+
+@_vjit
+def vsin(x):
+    """sin(x) in arithmetic, <= 2 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the overflow
+    flag raised (:func:`fp_flag_clear`) so the caller reruns with :func:`vsin_safe`."""
+    return _sin_in_range(x) + _range_flag(x)
+
+
+@_vjit
+def vcos(x):
+    """cos(x) in arithmetic, <= 2 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the overflow flag."""
+    return _cos_in_range(x) + _range_flag(x)
+
+
+@_vjit
+def vsin_safe(x):
+    """:func:`vsin` where it is accurate, the C library's sin beyond (a branch: not vectorised)."""
+    if not abs(x) < REDUCTION_LIMIT:                      # also inf and nan
+        return math.sin(x)
+    return _sin_in_range(x)                               # the fast variant's bits in range (its flag adds a zero of x's sign)
+
+
+@_vjit
+def vcos_safe(x):
+    """:func:`vcos` where it is accurate, the C library's cos beyond."""
+    if not abs(x) < REDUCTION_LIMIT:
+        return math.cos(x)
+    return _cos_in_range(x)
+
+
+# ------------------------------------------------------------------ sine and cosine together, for the noise (FreeBSD k_sin.c, k_cos.c, e_rem_pio2.c)
 _S1 = -1.66666666666666324348e-01
 _S2 = 8.33333333332248946124e-03
 _S3 = -1.98412698298579493134e-04
@@ -136,9 +254,6 @@ _PIO2_2 = 6.07710050630396597660e-11      # second 33 bits
 _PIO2_2T = 2.02226624879595063154e-21
 _PIO2_3 = 2.02226624871116645580e-21      # third 33 bits
 _PIO2_3T = 8.47842766036889956997e-32
-_ROUND = 6755399441055744.0               # 1.5 * 2**52: x + _ROUND - _ROUND rounds to the nearest integer
-#: abs(x) up to which sin and cos reduce in arithmetic (n * _PIO2_1 exact for n < 2**20)
-REDUCTION_LIMIT = 1647099.3291652855
 
 
 @_vjit
@@ -162,8 +277,8 @@ def _kcos(x, y):
 
 @_vjit
 def _reduce(x):
-    """(n mod 4, y0, y1): x = n pi/2 + y0 + y1, abs(y0 + y1) <= pi/4 (for abs(x) <= REDUCTION_LIMIT)."""
-    xc = x if abs(x) <= REDUCTION_LIMIT else 0.0           # keeps the arithmetic finite on the other path
+    """(n mod 4, y0, y1): x = n pi/2 + y0 + y1, abs(y0 + y1) <= pi/4 (for abs(x) < REDUCTION_LIMIT)."""
+    xc = x if abs(x) < REDUCTION_LIMIT else 0.0             # keeps the arithmetic finite on the other path
     fn = (xc * _INVPIO2 + _ROUND) - _ROUND
     r = xc - fn * _PIO2_1
     w = fn * _PIO2_1T
@@ -190,60 +305,15 @@ def _pick(q, s, c):
 
 
 @_vjit
-def _sincos(x, cos):
-    q, y0, y1 = _reduce(x)
-    return _pick(q + 1 if cos else q, _ksin(y0, y1), _kcos(y0, y1))
-
-
-@_vjit
-def _flag(x):
-    """0.0, or nan with the processor's divide-by-zero flag raised when abs(x) >= REDUCTION_LIMIT (or inf).
-
-    Divide-by-zero rather than invalid-operation: arithmetic on infinities in a diverging sample
-    raises the invalid flag, almost never this one (nor the divide-by-zero flag, which a state
-    decaying towards zero raises). The division is in single precision (a quarter of the cost of a
-    double one in a vector; the margin it divides by is at least 1e-10 in range, far from float32's
-    smallest number, so it is zero exactly when the double margin is)."""
-    return 0.0 * (np.float32(1.0) / np.float32(max(REDUCTION_LIMIT - abs(x), 0.0)))
-
-
-@_vjit
-def vsin(x):
-    """sin(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan, with the divide-by-zero
-    flag raised (:func:`fp_flag_clear`) so the caller reruns with :func:`vsin_safe`."""
-    return _sincos(x, False) - _flag(x)
-
-
-@_vjit
-def vcos(x):
-    """cos(x) in arithmetic, <= 1 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the divide-by-zero flag."""
-    return _sincos(x, True) - _flag(x)
-
-
-@_vjit
-def vsin_safe(x):
-    """:func:`vsin` where it is accurate, the C library's sin beyond (a branch: not vectorised)."""
-    if not abs(x) <= REDUCTION_LIMIT:                     # also inf and nan
-        return math.sin(x)
-    return _sincos(x, False) - 0.0
-
-
-@_vjit
 def vsincos(x):
-    """(vsin(x), vcos(x)) with one reduction and one pair of polynomials: the same bits as the two calls."""
+    """(sin(x), cos(x)), <= 2 ulp (1.5 measured) for abs(x) < REDUCTION_LIMIT, with one reduction and
+    one pair of polynomials (fdlibm's); beyond it nan and the overflow flag. The noise generator's
+    (its angles lie in [0, 2 pi)); its bits are the noise's since the first release."""
     q, y0, y1 = _reduce(x)
     s = _ksin(y0, y1)
     c = _kcos(y0, y1)
-    f = _flag(x)
+    f = _range_flag(x)                                      # +0.0 for x >= 0: the bits of the first release
     return _pick(q, s, c) - f, _pick(q + 1, s, c) - f
-
-
-@_vjit
-def vcos_safe(x):
-    """:func:`vcos` where it is accurate, the C library's cos beyond."""
-    if not abs(x) <= REDUCTION_LIMIT:
-        return math.cos(x)
-    return _sincos(x, True) - 0.0
 
 
 @_vjit
@@ -259,8 +329,8 @@ vsqrt_safe = vsqrt
 
 @intrinsic
 def fp_flag_clear(typingctx):
-    """Whether the processor's divide-by-zero flag (x86 MXCSR bit 2) is raised; clears every
-    exception flag. Called around a block's component calls to detect an out-of-range argument."""
+    """Whether the processor's overflow flag (x86 MXCSR bit 3) is raised; clears every exception
+    flag. Called around a block's component calls to detect an out-of-range argument of sin or cos."""
     def codegen(context, builder, signature, args):
         i32 = ir.IntType(32)
         slot = cgutils.alloca_once(builder, i32)
@@ -271,5 +341,5 @@ def fp_flag_clear(typingctx):
         v = builder.load(slot)
         builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)
         builder.call(ld, [slot])
-        return builder.icmp_unsigned("!=", builder.and_(v, i32(4)), i32(0))
+        return builder.icmp_unsigned("!=", builder.and_(v, i32(8)), i32(0))
     return types.boolean(), codegen
