@@ -13,7 +13,7 @@ as per-lane tables (:class:`.lanes.Layout`): ``F_p`` (floats) and ``I_p`` (ints)
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
 (DIVERGED, NONFINITE) keeps its lane until the block ends, its plant and controller state reset
-to zero every period (so it stays finite) and nothing more recorded. With ``check``, a lane
+to zero (again whenever it goes on diverging, so it never overflows) and nothing more recorded. With ``check``, a lane
 function that raises the processor's overflow flag (an argument of cos or sin outside the
 arithmetic reduction range; rarely a value beyond 1e308 in the component code) stops the block
 and returns True: the engine then reruns that block with the kernel of the *safe* lane functions

@@ -168,15 +168,6 @@ def _sin_poly(d):
 
 
 @_vjit
-def _reduce_pi(q, x):
-    """x - q pi, exactly for the integers q = abs(x) / pi < 2**28 that arise here (four fused steps)."""
-    d = _fma(q, -_PI_A, x)
-    d = _fma(q, -_PI_B, d)
-    d = _fma(q, -_PI_C, d)
-    return _fma(q, -_PI_D, d)
-
-
-@_vjit
 def _range_flag(x):
     """A signed zero, or nan with the overflow flag raised when abs(x) >= REDUCTION_LIMIT (nan for inf and nan).
 
@@ -189,20 +180,30 @@ def _range_flag(x):
 
 
 @_vjit
+def _odd_reduced(x, half, flip):
+    """(-1)**(q + flip) (x - (q + half) pi) for the nearest integer q to x / pi - half (half 0 or 0.5): a four-part
+    reduction in fused multiply-adds, exact for abs(x) < 2**27 (q pi's parts are exact products), and
+    the sign from q's last bit, read off the rounding sum (no conversion to an integer). Beyond the
+    range it is meaningless but finite or nan, and the caller's flag asks for the safe variant."""
+    t = _fma(x, _M_1_PI, -half) + _ROUND                     # q + 1.5 * 2**52: q in the low bits
+    q = t - _ROUND
+    n = 2.0 * q + 2.0 * half                                 # 2 (q + half), an integer
+    d = _fma(n, -0.5 * _PI_A, x)
+    d = _fma(n, -0.5 * _PI_B, d)
+    d = _fma(n, -0.5 * _PI_C, d)
+    d = _fma(n, -0.5 * _PI_D, d)
+    return _from_bits(_bits(d) ^ (((_bits(t) ^ flip) & 1) << 63))    # (-1)**(q + flip) d
+
+
+@_vjit
 def _cos_in_range(x):
-    xc = x if abs(x) < REDUCTION_LIMIT else 0.0              # keeps the arithmetic finite on the other path
-    q = (_fma(xc, _M_1_PI, -0.5) + _ROUND) - _ROUND          # cos(x) = -sin(x - (q + 1/2) pi) (-1)**q
-    d = 0.5 * _reduce_pi(2.0 * q + 1.0, 2.0 * xc)
-    return _sin_poly(-d if (int(q) & 1) == 0 else d)
+    return _sin_poly(_odd_reduced(x, 0.5, 1))               # cos(x) = (-1)**(q + 1) sin(x - (q + 1/2) pi)
 
 
 @_vjit
 def _sin_in_range(x):
-    xc = x if abs(x) < REDUCTION_LIMIT else 0.0
-    q = (xc * _M_1_PI + _ROUND) - _ROUND                     # sin(x) = sin(x - q pi) (-1)**q
-    d = _reduce_pi(q, xc)
-    r = _sin_poly(-d if (int(q) & 1) == 1 else d)
-    return x if x == 0.0 else r                              # sin(-0.0) = -0.0
+    r = _sin_poly(_odd_reduced(x, 0.0, 0))                  # sin(x) = (-1)**q sin(x - q pi)
+    return x if x == 0.0 else r                             # sin(-0.0) = -0.0 (the polynomial gives +0.0)
 
 
 @_vjit
