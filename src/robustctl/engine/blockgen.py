@@ -59,9 +59,10 @@ class _Rows:
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
 
 
-def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
+def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
     """Python source of ``run_block(b, tab, X0, seeds, cfg, rtab, out, check)`` for these sizes,
-    tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a)."""
+    tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a), with the
+    reciprocal rows ``recips[root]`` (float-table offsets, see :func:`.lanes.generate`)."""
     nx, nu, nz, nd = sizes["nx"], sizes["nu"], sizes["nz"], sizes["nd"]
     ns = len(tableau.b)
     R, Ri = _Rows(), _Rows()
@@ -74,6 +75,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
         R.add(name, n)
     for r in "pcqa":
         R.add(f"F{r}", nF[r])
+        R.add(f"R{r}", max(len(recips.get(r, ())), 1))
         Ri.add(f"I{r}", nI[r])
     # lane l stops: zero its state x and controller state z (their first rows and counts)
     kill = f"_kill(l, S, ybuf, alive, {R.at['x'][0]}, {nx}, {R.at['z'][0]}, {nz})"
@@ -99,6 +101,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     for r in "pcqa":
         e(f"    _fill(tab.F_{r}, F{r}, i0, nb)")
         e(f"    _fill(tab.I_{r}, I{r}, i0, nb)")
+        for i, off in enumerate(recips.get(r, ())):      # 1 / field, once per block (x / field -> x * this)
+            e(f"    for l in range({W}):")
+            e(f"        R{r}[{i * W} + l] = 1.0 / F{r}[{off * W} + l]")
     e(f"    sd = _zeros64({W}, _U64)")
     e(f"    msd = _zeros64({W}, _U64)")
     e(f"    for l in range({W}):")
@@ -129,7 +134,11 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----")
     e("        if any_mnoise:")
     e(f"            _normals(msd, k, mn, {nx})")
-    e("        if delay == 0:")
+    e("        if delay == 0 and not any_mnoise:")
+    e(f"            for l in range({W}):")
+    for j in range(nx):
+        e(f"                y[{j * W} + l] = x[{j * W} + l]")
+    e("        elif delay == 0:")
     e(f"            for l in range({W}):")
     for j in range(nx):
         e(f"                y[{j * W} + l] = x[{j * W} + l] + ms{j} * mn[{j * W} + l]")
@@ -147,12 +156,12 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e("        if k == 0:")
     e("            fp_flag_clear()")
     e(f"            for l in range({W}):")
-    e("                lane_ctrl_init(t, y, r, z, Fc, Ic, l)")
+    e("                lane_ctrl_init(t, y, r, z, Fc, Ic, Rc, l)")
     e("            if fp_flag_clear() and check:")
     e("                return True")
     e("        fp_flag_clear()")
     e(f"        for l in range({W}):")
-    e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, l)")
+    e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
     for j in range(nz):
         e(f"            z[{j * W} + l] = znew[{j * W} + l]")
     e("            al = alive[l]")
@@ -175,7 +184,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
     e(f"        for l in range({W}):")
     for j in range(nu):
         e(f"            uprev[{j * W} + l] = ulim[{j * W} + l]")
-    e("            lane_act_eval(ulim, v, Fa, Ia, l)")
+    e("            lane_act_eval(ulim, v, Fa, Ia, Ra, l)")
     e("        if fp_flag_clear() and check:")
     e("            return True")
     e("        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----")
@@ -235,10 +244,10 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict) -> str:
         for j in range(nx):
             terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s) if tableau.A[s][q] != 0.0)
             e(f"                xs[{j * W} + l] = x[{j * W} + l]{terms}")     # x + a_s0 K0 + ... (nonzero a only)
-        e(f"                lane_dist_eval(ts{s}, xs, dd, Fq, Iq, l)")
+        e(f"                lane_dist_eval(ts{s}, xs, dd, Fq, Iq, Rq, l)")
         for j in range(nd):
             e(f"                d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
-        e(f"                lane_plant_deriv(ts{s}, xs, v, d, K{s}, Fp, Ip, l)")
+        e(f"                lane_plant_deriv(ts{s}, xs, v, d, K{s}, Fp, Ip, Rp, l)")
     for j in range(nx):          # x + h (b0 K0 + b1 K1 + ...), nonzero b only
         acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
         e(f"                x[{j * W} + l] += h * ({acc or '0.0'})")

@@ -165,6 +165,13 @@ class _Gen:
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
         self.loop_form = loop_form        # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
+        #: root -> {float-table offset of a scalar field some code divides by: its row in ``_rc_R_<root>``}
+        #: (the generated loop: reciprocals computed once per block; the generic loop divides)
+        self.recips: dict = {}
+
+    def tables(self, root: str) -> list:
+        """The per-lane tables a function of record ``root`` takes: floats, ints (and reciprocals)."""
+        return [f"_rc_F_{root}", f"_rc_I_{root}"] + ([] if self.loop_form else [f"_rc_R_{root}"])
 
     # -- globals
     def alias(self, obj, hint: str) -> str:
@@ -220,7 +227,7 @@ class _Gen:
         body = ft.stmts(body)
         self.allocates[gname] = ft.allocates
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
-        extra = [f"_rc_F_{r}" for r in roots] + [f"_rc_I_{r}" for r in roots]
+        extra = [t for r in roots for t in self.tables(r)]
         args = keep + extra + ["_rc_j"]
         if slot and self.loop_form:
             body = [ast.For(target=_name("_rc_j", ast.Store()),
@@ -253,6 +260,21 @@ def _breaks(body) -> bool:
             if isinstance(getattr(s, f, None), list) and _breaks(getattr(s, f)):
                 return True
     return False
+
+
+_STORED: dict = {}
+
+
+def _stored_params(py) -> list:
+    """For each parameter of ``py``: whether its body assigns to it (then a field it gets is copied)."""
+    if id(py) not in _STORED:
+        try:
+            fdef = ast.parse(textwrap.dedent(inspect.getsource(py))).body[0]
+            names = {n.id for n in ast.walk(fdef) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+            _STORED[id(py)] = [x.arg in names for x in fdef.args.args]
+        except (OSError, TypeError, SyntaxError, IndexError, AttributeError):
+            _STORED[id(py)] = []
+    return _STORED[id(py)]
 
 
 def _assigns(body, v) -> bool:
@@ -318,8 +340,16 @@ class _FunctionTransform:
                 if isinstance(v, ast.Constant) and self.stores.get(n) == 1 and n not in self.binds:
                     self.consts[n] = v.value
                 return ast.Assign(targets=[s.targets[0]], value=v)
-            v = self.expr(s.value)
             t = s.targets[0] if len(s.targets) == 1 else None
+            if (isinstance(t, ast.Tuple) and isinstance(s.value, ast.Tuple) and len(t.elts) == len(s.value.elts)
+                    and all(isinstance(n, ast.Name) and self.stores.get(n.id) == 1 and n.id not in self.binds
+                            for n in t.elts)):
+                bs = [self.binding_of(c) for c in s.value.elts]
+                if all(x is not None and x.kind in ("rec", "field") for x in bs):
+                    for n, x in zip(t.elts, bs):        # a, b = p.a, p.b: aliases, as one at a time
+                        self.binds[n.id] = x
+                    return None
+            v = self.expr(s.value)
             if (isinstance(t, ast.Tuple) and isinstance(v, ast.Tuple) and len(t.elts) == len(v.elts)
                     and all(isinstance(n, ast.Name) for n in t.elts)):
                 for n, c in zip(t.elts, v.elts):
@@ -480,6 +510,10 @@ class _FunctionTransform:
             return self.global_name(e.id)
         if isinstance(e, ast.Call):
             return self.call(e)
+        if isinstance(e, ast.BinOp) and isinstance(e.op, ast.Div) and not self.gen.loop_form:
+            r = self.reciprocal(e.right)
+            if r is not None:                   # x / p.m -> x * (1 / p.m), the reciprocal made once per block
+                return ast.BinOp(left=self.expr(e.left), op=ast.Mult(), right=r)
         if isinstance(e, (ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp, ast.Await,
                           ast.Yield, ast.YieldFrom, ast.NamedExpr, ast.Starred, ast.JoinedStr)):
             self.no(f"a {type(e).__name__} expression")
@@ -492,6 +526,24 @@ class _FunctionTransform:
             else:
                 setattr(new, f, v)
         return _fold(new)
+
+    def reciprocal(self, e):
+        """The load of 1 / e from the block's reciprocal rows when e is a scalar float field (or a
+        conditional choice between such fields); else None."""
+        if isinstance(e, ast.IfExp):
+            a, c = self.reciprocal(e.body), self.reciprocal(e.orelse)
+            if a is None or c is None:
+                return None
+            return ast.IfExp(test=self.expr(e.test), body=a, orelse=c)
+        b = self.binding_of(e)
+        if b is None or b.kind != "field":
+            return None
+        leaf = self.gen.layouts[b.root].leaves[b.path]
+        if leaf.shape or leaf.table != "F":
+            return None
+        rows = self.gen.recips.setdefault(b.root, {})
+        row = rows.setdefault(leaf.offset, len(rows))
+        return ast.Subscript(value=_name(f"_rc_R_{b.root}"), slice=self.flat(_const(row)), ctx=ast.Load())
 
     def field_index(self, b: B, sl):
         shape = self.gen.layouts[b.root].leaves[b.path].shape
@@ -552,10 +604,12 @@ class _FunctionTransform:
         py, _ = python_function(obj)
         if py is not None:                              # a user function: rewrite it for these bindings
             binds, args = [], []
-            for a in e.args:
+            stored = _stored_params(py)
+            for i, a in enumerate(e.args):
                 b = self.binding_of(a)
-                if b is not None and b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape:
-                    b = None                            # a scalar field is a plain value
+                if (b is not None and b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape
+                        and (self.gen.loop_form or i >= len(stored) or stored[i])):
+                    b = None                            # a scalar field the callee reassigns: a plain value
                 if b is None:
                     binds.append(PLAIN)
                     args.append(self.expr(a))
@@ -566,7 +620,7 @@ class _FunctionTransform:
             name = self.gen._function(py, binds)
             self.allocates |= self.gen.allocates.get(name, True)
             roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
-            args += [_name(f"_rc_F_{r}") for r in roots] + [_name(f"_rc_I_{r}") for r in roots] + [_name("_rc_j")]
+            args += [_name(t) for r in roots for t in self.gen.tables(r)] + [_name("_rc_j")]
             return ast.Call(func=_name(name), args=args, keywords=[])
         for a in e.args:
             b = self.binding_of(a)
@@ -601,7 +655,11 @@ def _shapes(n: dict) -> dict:
 
 def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast",
              wrap_all: bool = False) -> tuple[str, dict]:
-    """(source, globals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
+    """(source, globals, reciprocals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
+
+    ``reciprocals``: per record root, the float-table offsets of the scalar fields the code divides
+    by, in the order of their rows in ``_rc_R_<root>`` (which the generated loop fills with 1 / field
+    once per block: ``x / p.m`` becomes ``x * _rc_R_p[...]``; the loop form divides as written).
 
     ``variant``: "fast" (vectorised cos/sin that flag an out-of-range argument) or "safe" (the same
     arithmetic, the C library beyond the range); ``layouts`` maps a
@@ -616,7 +674,7 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     for slot, fn in slots.items():
         if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])
-    return "\n".join(gen.funcs), gen.globals
+    return "\n".join(gen.funcs), gen.globals, {r: sorted(rows, key=rows.get) for r, rows in gen.recips.items()}
 
 
 def allocating(slots: dict, layouts: dict, sizes: dict, width: int) -> frozenset:

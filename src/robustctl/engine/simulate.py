@@ -399,15 +399,17 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
         # the generic loop (see blocked_generic) when a function of the time loop makes arrays; the
         # controller's init runs once per sample (at k = 0) and may allocate in the generated loop too
         if allocating(slots, layouts, sizes, _blocked.BLOCK) - {"ctrl_init"}:
-            template, loop_src, wrap = _blocked_generic, "", True
+            template, wrap = _blocked_generic, True
         else:
             template, wrap = _blocked, False
-            loop_src = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
-                                       {r: max(lay.nI, 1) for r, lay in layouts.items()})
 
         def generated(variant):
-            text, glob = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap)
-            return text + "\n" + loop_src, glob
+            text, glob, recips = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap)
+            if wrap:
+                return text, glob
+            loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
+                                   {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips)
+            return text + "\n" + loop, glob
         fast = build(template, slots, desc, generated=generated("fast"))
         safe_text = generated("safe")
         got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
