@@ -423,3 +423,48 @@ def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
     ref = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="scalar", **kw)
     assert (ref.status == batch.status).all()
     np.testing.assert_allclose(batch.x, ref.x, rtol=1e-6, atol=1e-9)
+
+
+def _scaled(v, m):
+    m = 2.0 * m                      # reassigns its parameter: the field arrives as a plain value
+    return v / m
+
+
+def _spring(x, k, c, j):
+    return -(k if j == 0 else c) * x[j] / (k if j == 1 else c)
+
+
+def recip_deriv(t, x, u, d, p, dx):
+    k, c = p.k, p.c                  # tuple alias of fields
+    dx[0] = x[1]
+    dx[1] = _spring(x, k, c, 0) + _spring(x, k, c, 1) + (u[0] + d[1]) / p.m + _scaled(x[0], p.m)
+
+
+@dataclass(frozen=True)
+class RecipPlant(rc.Plant):
+    """Divisions by fields: directly, through helper arguments and aliases, in a choice between
+    fields, and in a helper that reassigns its parameter."""
+
+    m: float = 2.0
+    k: float = 3.0
+    c: float = 0.5
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(recip_deriv)
+
+
+def test_divisions_by_parameters_become_reciprocal_rows():
+    text, _, recips = lanes.generate({"plant_deriv": recip_deriv}, {"p": lanes.Layout(RecipPlant().record_dtype())},
+                                     {"nx": 2, "nu": 1, "nz": 0, "nd": 2}, 64)
+    assert sorted(recips["p"]) == [0, 1, 2]                        # m, k, c: the float table's offsets
+    assert "_rc_R_p" in text and "/ _rc_F_p" not in text
+    assert "v / m" in text                                         # the reassigned parameter still divides
+    law = StateFeedback(K=[[1.0, 2.0]])
+    plants = [RecipPlant(m=m) for m in np.linspace(0.5, 3.0, 70)]
+    kw = dict(t_final=2.0, Ts=1e-3, noise=rc.GaussianNoise(std=(0.0, 0.3)), seed=3, record_every=100)
+    a = rc.simulate(plants, law, [1.0, 0.0], kernel="scalar", **kw)
+    b = rc.simulate(plants, law, [1.0, 0.0], kernel="blocked", **kw)
+    assert b.info["kernel"] == "blocked" and (a.status == b.status).all()
+    np.testing.assert_allclose(b.x, a.x, rtol=1e-12, atol=1e-14)   # one more rounding per division, no more
+    one = rc.simulate(plants[41], law, [1.0, 0.0], kernel="blocked", seeds=[b.seeds[41]], **{**kw, "seed": 0})
+    np.testing.assert_array_equal(one.x[0], b.x[41])               # and a sample's bits alone = in the batch
