@@ -52,8 +52,6 @@ BLOCK = _blockgen_source.W
 #: per-lane parameter tables (float, int) of the plant, controller, disturbance and actuator
 Tables = namedtuple("Tables", ["F_p", "I_p", "F_c", "I_c", "F_q", "I_q", "F_a", "I_a"])
 _MSEED = np.uint64(0x5DEECE66D)
-#: dtype witnesses for _zeros64 (one-element arrays: numba types a dtype argument awkwardly)
-_F64, _I64, _U64 = np.zeros(1), np.zeros(1, np.int64), np.zeros(1, np.uint64)
 
 # <slots> the builder replaces this block with the reference function, the lane functions and run_block
 ref_eval = None
@@ -67,16 +65,6 @@ def tabulate(R, cfg):
     for k in range(cfg.nsteps + 1):
         ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
     return rtab
-
-
-@njit
-def _zeros64(n, like):
-    """Zeros of ``like``'s dtype, n of them, starting on a 64-byte boundary (a cache line). numba aligns
-    arrays to 32 bytes only: a block's rows at an odd 32 would split every 512-bit load and store
-    across two lines (measured: up to a third slower, varying from process to process)."""
-    raw = np.zeros(n + 8, like.dtype)
-    off = ((64 - raw.ctypes.data % 64) % 64) // raw.itemsize
-    return raw[off:off + n]
 
 
 @njit(forceinline=True)

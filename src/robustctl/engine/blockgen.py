@@ -11,8 +11,8 @@ is a constant in the generated code:
   stages, the commands. LLVM then sees one base pointer and constant distances, so it proves
   the rows apart and vectorises every loop over the lanes without run-time overlap checks;
 * the lane functions of :mod:`.lanes` (one lane ``_rc_j`` each) are inlined into a few loops over
-  all 64 lanes per period: the controller tick with the limits, the actuator, and one loop per
-  plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
+  all 64 lanes per period: the controller tick with the limits, the rate limit and the actuator,
+  and one loop per plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
   lane's values stay in registers from stage to stage;
 * a block of fewer than 64 samples fills its spare lanes with copies of its last sample (same
   parameters, state and seed: the same arithmetic, so nothing new can raise a flag); only the
@@ -59,6 +59,16 @@ class _Rows:
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
 
 
+def _aligned_zeros(name: str, n: int, dtype: str) -> list:
+    """Lines making ``name``: n zeros starting on a 64-byte boundary (a cache line). numba aligns arrays
+    to 32 bytes only: a block's rows at an odd 32 would split every 512-bit load and store across two
+    lines (measured: up to a third slower, varying from process to process). Written out rather than
+    a helper, which numba would compile once per constant size."""
+    return [f"    {name}_raw = np.zeros({n + 8}, {dtype})",
+            f"    {name}_at = ((64 - {name}_raw.ctypes.data % 64) % 64) // 8",
+            f"    {name} = {name}_raw[{name}_at:{name}_at + {n}]"]
+
+
 def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
     """Python source of ``run_block(b, tab, X0, seeds, cfg, rtab, out, check)`` for these sizes,
     tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a), with the
@@ -92,8 +102,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim")
     e("    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate")
     e("    nr = rtab.shape[1]")
-    e(f"    S = _zeros64({max(R.n, 1) * W}, _F64)")
-    e(f"    Si = _zeros64({max(Ri.n, 1) * W}, _I64)")
+    L.extend(_aligned_zeros("S", max(R.n, 1) * W, "np.float64"))
+    L.extend(_aligned_zeros("Si", max(Ri.n, 1) * W, "np.int64"))
     for name in R.at:
         e("    " + R.view("S", name))
     for name in Ri.at:
@@ -104,15 +114,15 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         for i, off in enumerate(recips.get(r, ())):      # 1 / field, once per block (x / field -> x * this)
             e(f"    for l in range({W}):")
             e(f"        R{r}[{i * W} + l] = 1.0 / F{r}[{off * W} + l]")
-    e(f"    sd = _zeros64({W}, _U64)")
-    e(f"    msd = _zeros64({W}, _U64)")
+    e(f"    sd = np.empty({W}, np.uint64)")
+    e(f"    msd = np.empty({W}, np.uint64)")
     e(f"    for l in range({W}):")
     e("        li = i0 + min(l, nb - 1)")
     e("        sd[l] = seeds[li]")
     e("        msd[l] = seeds[li] ^ _MSEED")
     for j in range(nx):
         e(f"        x[{j * W} + l] = X0[li, {j}]")
-    e(f"    ybuf = _zeros64((delay + 1) * {nx * W}, _F64)")
+    e(f"    ybuf = np.zeros((delay + 1) * {nx * W})")
     e(f"    alive = np.ones({W}, np.bool_)")
     e(f"    n_alive = {W}")
     e("    any_dnoise = any_positive(noise_std)")
@@ -127,6 +137,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         e(f"    ms{j} = meas_std[{j}]")
     for j in range(nu):
         e(f"    lo{j}, hi{j} = umin[{j}], umax[{j}]")
+        e(f"    du{j} = rate[{j}] * Ts                          # the rate limit's step (inf: none)")
     e("    rec = 0")
     e("    fp_flag_clear()")
     e("    for k in range(nsteps + 1):")
@@ -159,8 +170,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("                lane_ctrl_init(t, y, r, z, Fc, Ic, Rc, l)")
     e("            if fp_flag_clear() and check:")
     e("                return True")
+    e("        rl = any_rate and k > 0")
     e("        fp_flag_clear()")
-    e(f"        for l in range({W}):")
+    e(f"        for l in range({W}):")       # one loop: the law, its limits, the rate limit, the actuator
     e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
     for j in range(nz):
         e(f"            z[{j * W} + l] = znew[{j * W} + l]")
@@ -170,20 +182,11 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         e("            a = abs(uj)")
         e(f"            if al and (a > peak[{j * W} + l] or not (a == a)):")
         e(f"                peak[{j * W} + l] = a")
-        e(f"            ulim[{j * W} + l] = min(max(uj, lo{j}), hi{j})")
-    e("        if fp_flag_clear() and check:")
-    e("            return True")
-    e("        if any_rate and k > 0:")
-    for j in range(nu):
-        e(f"            du{j} = rate[{j}] * Ts")
-    e(f"            for l in range({W}):")
-    for j in range(nu):
-        e(f"                ulim[{j * W} + l] = min(max(ulim[{j * W} + l], uprev[{j * W} + l] - du{j}), "
-          f"uprev[{j * W} + l] + du{j})")
-    e("        fp_flag_clear()")
-    e(f"        for l in range({W}):")
-    for j in range(nu):
-        e(f"            uprev[{j * W} + l] = ulim[{j * W} + l]")
+        e(f"            uj = min(max(uj, lo{j}), hi{j})")
+        e(f"            up = uprev[{j * W} + l]")
+        e(f"            uj = min(max(uj, up - du{j}), up + du{j}) if rl else uj")
+        e(f"            ulim[{j * W} + l] = uj")
+        e(f"            uprev[{j * W} + l] = uj")
     e("            lane_act_eval(ulim, v, Fa, Ia, Ra, l)")
     e("        if fp_flag_clear() and check:")
     e("            return True")
