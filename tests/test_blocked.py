@@ -115,7 +115,7 @@ def test_blocked_matches_scalar_on_the_chapter4_loop():
 def test_sample_is_bit_identical_alone_in_a_block_and_in_a_batch():
     plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(4).uniform(0.5, 1.0, (150, 4))]
     batch = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="blocked", **KW)
-    for i in (0, 63, 64, 149):
+    for i in (0, 31, 32, 63, 64, 149):
         alone = rc.simulate(plants[i], RiseQuadrotor(), X0_Q, kernel="blocked", seeds=[batch.seeds[i]],
                             **{k: v for k, v in KW.items() if k != "seed"})
         assert np.array_equal(alone.x[0], batch.x[i], equal_nan=True)
@@ -339,17 +339,18 @@ def test_unknown_kernel_in_the_environment_is_refused(monkeypatch):
 
 def test_only_the_flagged_block_reruns_with_the_safe_variant():
     """A far cos argument in block 1 of 3: that block runs safe, blocks 0 and 2 keep the fast kernel's bits."""
+    from robustctl.engine.blocked import BLOCK as B
     law = StateFeedback(K=[[1.0, 2.0]])
     kw = dict(t_final=0.05, Ts=1e-3, seed=1, kernel="blocked")
-    ws = [1.0] * 64 + [1.0] * 10 + [1e7] + [1.0] * 53 + [1.0] * 20
+    ws = [1.0] * B + [1.0] * 10 + [1e7] + [1.0] * (B - 11) + [1.0] * 20
     x0 = np.tile([[0.3, 0.0]], (len(ws), 1))
     batch = rc.simulate([FarCos(w=w) for w in ws], law, x0, **kw)
     assert np.isfinite(batch.x).all()
-    near = rc.simulate([FarCos(w=1.0)] * 64, law, x0[:64], seeds=batch.seeds[:64], **{**kw, "seed": None})
-    assert np.array_equal(batch.x[:64], near.x) and np.array_equal(batch.x[128:], near.x[:20])
-    far = rc.simulate([FarCos(w=w) for w in ws[64:128]], law, x0[64:128], seeds=batch.seeds[64:128],
+    near = rc.simulate([FarCos(w=1.0)] * B, law, x0[:B], seeds=batch.seeds[:B], **{**kw, "seed": None})
+    assert np.array_equal(batch.x[:B], near.x) and np.array_equal(batch.x[2 * B:], near.x[:20])
+    far = rc.simulate([FarCos(w=w) for w in ws[B:2 * B]], law, x0[B:2 * B], seeds=batch.seeds[B:2 * B],
                       **{**kw, "seed": None})
-    assert np.array_equal(batch.x[64:128], far.x)
+    assert np.array_equal(batch.x[B:2 * B], far.x)
 
 
 def test_the_sign_law_does_not_trigger_the_safe_rerun():

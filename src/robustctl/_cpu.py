@@ -1,7 +1,7 @@
 """512-bit vectors for the compiled kernels on a processor with AVX-512 (set before numba compiles).
 
 LLVM's tuning for Intel processors with AVX-512 prefers 256-bit vectors (the ``prefer-256-bit``
-feature; wider ones lowered the clock on early parts). The blocked kernel runs 64 samples per block
+feature; wider ones lowered the clock on early parts). The blocked kernel runs 32 samples per block
 in straight-line arithmetic, where 8 lanes per instruction instead of 4 measured 1.1-1.25x faster
 on this project's benchmark (``benchmarks/bench_ch4.py``). numba chooses its processor features once
 per process, when it first compiles, from ``NUMBA_CPU_FEATURES`` or the host; this module, run by

@@ -7,14 +7,14 @@ is a constant in the generated code:
 
 * the sizes (nx, nu, nz, nd), the lanes of a block (64) and the tableau's coefficients;
 * every per-sample quantity of a block lives in **one** flat float buffer ``S`` (and one int
-  buffer ``Si``), rows of 64 lanes at constant offsets: the parameter tables, the state, the RK
+  buffer ``Si``), rows of 32 lanes at constant offsets: the parameter tables, the state, the RK
   stages, the commands. LLVM then sees one base pointer and constant distances, so it proves
   the rows apart and vectorises every loop over the lanes without run-time overlap checks;
 * the lane functions of :mod:`.lanes` (one lane ``_rc_j`` each) are inlined into a few loops over
-  all 64 lanes per period: the controller tick with the limits, the rate limit and the actuator,
+  all 32 lanes per period: the controller tick with the limits, the rate limit and the actuator,
   and one loop per plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
   lane's values stay in registers from stage to stage;
-* a block of fewer than 64 samples fills its spare lanes with copies of its last sample (same
+* a block of fewer than 32 samples fills its spare lanes with copies of its last sample (same
   parameters, state and seed: the same arithmetic, so nothing new can raise a flag); only the
   first ``nb`` lanes are written out.
 
@@ -25,7 +25,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-W = 64     #: lanes per block
+#: lanes per block: 32 keeps a block's buffer (about 40 KB for the Chapter 4 loop) in the 48 KB L1 data
+#: cache; 64 (twice that) ran the same loop at 0.37-0.54 of the C yardstick against 0.56-0.69 with
+#: noise off, 0.54-0.71 against 0.76-0.81 with noise on (benchmarks/bench_ch4.py, back to back); 16
+#: was slower again (loop overhead)
+W = 32
 
 
 @dataclass(frozen=True)
@@ -57,16 +61,6 @@ class _Rows:
     def view(self, buf: str, name: str) -> str:
         a, n = self.at[name]
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
-
-
-def _aligned_zeros(name: str, n: int, dtype: str) -> list:
-    """Lines making ``name``: n zeros starting on a 64-byte boundary (a cache line). numba aligns arrays
-    to 32 bytes only: a block's rows at an odd 32 would split every 512-bit load and store across two
-    lines (measured: up to a third slower, varying from process to process). Written out rather than
-    a helper, which numba would compile once per constant size."""
-    return [f"    {name}_raw = np.zeros({n + 8}, {dtype})",
-            f"    {name}_at = ((64 - {name}_raw.ctypes.data % 64) % 64) // 8",
-            f"    {name} = {name}_raw[{name}_at:{name}_at + {n}]"]
 
 
 def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
@@ -102,8 +96,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim")
     e("    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate")
     e("    nr = rtab.shape[1]")
-    L.extend(_aligned_zeros("S", max(R.n, 1) * W, "np.float64"))
-    L.extend(_aligned_zeros("Si", max(Ri.n, 1) * W, "np.int64"))
+    e(f"    S = _zeros64({max(R.n, 1) * W}, _F64)")
+    e(f"    Si = _zeros64({max(Ri.n, 1) * W}, _I64)")
     for name in R.at:
         e("    " + R.view("S", name))
     for name in Ri.at:

@@ -1,20 +1,20 @@
 """Source-to-source transform of component slot functions into *lane* form, for the blocked kernel.
 
 The scalar engine calls a slot once per sample: ``deriv(t, x, u, d, p, dx)`` with 1-D arrays and
-one parameter record. The blocked engine (:mod:`.blocked`) advances a block of up to 64 samples
+one parameter record. The blocked engine (:mod:`.blocked`) advances a block of up to 32 samples
 together, with its state stored structure-of-arrays: ``x[k, j]`` is state ``k`` of lane ``j``.
 This module rewrites the Python source of each slot function, and of every function it calls,
 into a function of one lane ``_rc_j`` of a block, which the generated kernel (:mod:`.blockgen`)
-inlines into its loops over the 64 lanes (LLVM then vectorises each loop across the lanes):
+inlines into its loops over the 32 lanes (LLVM then vectorises each loop across the lanes):
 
 * the slot ``deriv`` becomes ``lane_plant_deriv(t, x, u, d, dx, _rc_F_p, _rc_I_p, _rc_j)``, and so on;
 * a loop over a constant range (at most 16 iterations) is unrolled, its index a constant in each copy,
   and the length of a per-sample vector (``x.shape[0]``) is the constant it has in this combination;
-* a per-sample array argument indexed ``x[k]`` becomes ``x[k * 64 + _rc_j]``: the block passes flat
-  arrays of rows of 64 lanes, and a constant row stride lets LLVM prove the rows apart (no run-time
+* a per-sample array argument indexed ``x[k]`` becomes ``x[k * 32 + _rc_j]``: the block passes flat
+  arrays of rows of 32 lanes, and a constant row stride lets LLVM prove the rows apart (no run-time
   overlap checks), so the lane loop vectorises;
 * a record field ``p.m`` (any nesting, ``p.params.m``) becomes a load from the block's parameter
-  table, ``_rc_F_p[3 * 64 + _rc_j]`` (floats) or ``_rc_I_p[_rc_j]`` (ints, flags, enumerations);
+  table, ``_rc_F_p[3 * 32 + _rc_j]`` (floats) or ``_rc_I_p[_rc_j]`` (ints, flags, enumerations);
   a vector or matrix field ``p.K[i, j]`` becomes row ``5 + i * 4 + j`` of that table and
   ``p.K.shape[0]`` its declared size;
 * a function it calls (a plain Python or numba function) is rewritten the same way, once per

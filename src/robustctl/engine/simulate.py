@@ -130,7 +130,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         the process). ``"scalar"``: one sample at a time, the reference path, bit-identical to earlier
         releases. Both kernels run a batch of at least ``PARALLEL_MIN_WORK`` (2 x 10^6) sample-substeps
         on ``NUMBA_NUM_THREADS`` threads (default one per CPU), a smaller one in the calling thread;
-        a sample's bits depend on neither. ``"blocked"``: 64 samples at a time in
+        a sample's bits depend on neither. ``"blocked"``: 32 samples at a time in
         vectorised code generated from the components' functions (see ``docs/performance.md``);
         results agree with the scalar path to the last bits (cos, sin, log are computed in
         arithmetic), and a combination the generator cannot rewrite runs scalar, with one

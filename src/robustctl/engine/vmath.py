@@ -22,7 +22,7 @@ C library, whose error is below 1e-3 ulp of a double):
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
 
 Every result depends on its argument alone, never on the lane or block it runs in, so a sample
-gives the same bits alone, in a block of 64 or in a batch of any size. They compile with
+gives the same bits alone, in a block of 32 or in a batch of any size. They compile with
 ``contract`` (mul + add into fused multiply-adds where the processor has them) and nothing else
 of fast-math; the reductions use explicit fused multiply-adds.
 """
