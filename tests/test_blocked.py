@@ -321,7 +321,8 @@ def test_one_thread_and_ranges_on_threads_give_the_same_bits(monkeypatch, kernel
     run = sim._on_threads
     monkeypatch.setattr(sim, "_on_threads", lambda call, n, per: ranges.append((n, per)) or run(call, n, per))
     many = rc.simulate(plants, RiseQuadrotor(), x0, kernel=kernel, **kw)
-    assert ranges == ([(150, 13)] if kernel == "scalar" else [(3, 1)])
+    from robustctl.engine.blocked import BLOCK
+    assert ranges == ([(150, 13)] if kernel == "scalar" else [(-(-150 // BLOCK), 1)])    # ranges of samples, or blocks
     assert set(calls) == {"tabulate", "run_range" if kernel == "scalar" else "run_blocks"}
     assert one.status[149] != 0 and (one.status[:149] == 0).all()
     for name in ("x", "u", "v", "z", "u_peak", "status", "t_fail"):
