@@ -53,7 +53,7 @@ BLOCK = _blockgen_source.W
 Tables = namedtuple("Tables", ["F_p", "I_p", "F_c", "I_c", "F_q", "I_q", "F_a", "I_a"])
 _MSEED = np.uint64(0x5DEECE66D)
 #: dtype witnesses for _zeros64 (one-element arrays: numba types a dtype argument awkwardly)
-_F64, _I64, _U64 = np.zeros(1), np.zeros(1, np.int64), np.zeros(1, np.uint64)
+_F64, _I64 = np.zeros(1), np.zeros(1, np.int64)
 
 # <slots> the builder replaces this block with the reference function, the lane functions and run_block
 ref_eval = None

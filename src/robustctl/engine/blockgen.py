@@ -5,7 +5,7 @@ as the blocked kernel has always given), written out for one combination of comp
 record layouts and integration tableau, so that everything the generic loop looked up at run time
 is a constant in the generated code:
 
-* the sizes (nx, nu, nz, nd), the lanes of a block (64) and the tableau's coefficients;
+* the sizes (nx, nu, nz, nd), the lanes of a block (``W``) and the tableau's coefficients;
 * every per-sample quantity of a block lives in **one** flat float buffer ``S`` (and one int
   buffer ``Si``), rows of 32 lanes at constant offsets: the parameter tables, the state, the RK
   stages, the commands. LLVM then sees one base pointer and constant distances, so it proves
@@ -63,6 +63,16 @@ class _Rows:
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
 
 
+def _stop(ind: str, status: str, t_fail: str, kill: str) -> list:
+    """Lines (indented ``ind``) that stop lane l of the slow-path loop over its rows, then ``break``:
+    a lane already stopped that went on diverging is only zeroed again; a live one gets its status
+    and time (written for real samples only), is zeroed and counted out."""
+    return [f"{ind}if not alive[l]:            # a stopped lane that went on diverging: zero it again",
+            f"{ind}    {kill}", f"{ind}    break",
+            f"{ind}if l < nb:", f"{ind}    out.status[i0 + l] = {status}", f"{ind}    out.t_fail[i0 + l] = {t_fail}",
+            f"{ind}{kill}", f"{ind}n_alive -= 1", f"{ind}break"]
+
+
 def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
     """Python source of ``run_block(b, tab, X0, seeds, cfg, rtab, out, check)`` for these sizes,
     tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a), with the
@@ -87,7 +97,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e = L.append
     e("@_rc_njit_block")
     e("def run_block(b, tab, X0, seeds, cfg, rtab, out, check):")
-    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the denormal-operand flag.')
+    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the overflow flag.')
     e(f"    Generated for nx={nx}, nu={nu}, nz={nz}, nd={nd}, a {ns}-stage tableau; see robustctl.engine.blockgen.\"\"\"")
     e("    N = X0.shape[0]")
     e(f"    i0 = b * {W}")
@@ -207,15 +217,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e(f"            for l in range({W}):")
     e(f"                for j in range({nu}):")
     e(f"                    if not math.isfinite(v[j * {W} + l]):")
-    e("                        if not alive[l]:        # a stopped lane that went on diverging: zero it again")
-    e("                            " + kill)
-    e("                            break")
-    e("                        if l < nb:")
-    e("                            out.status[i0 + l] = Status.NONFINITE")
-    e("                            out.t_fail[i0 + l] = t")
-    e("                        " + kill)
-    e("                        n_alive -= 1")
-    e("                        break")
+    L.extend(_stop(" " * 24, "Status.NONFINITE", "t", kill))
     e("            if n_alive == 0:")
     e("                break")
     e("        if k == nsteps:")
@@ -265,15 +267,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("                        st = Status.DIVERGED")
     e("                    else:")
     e("                        continue")
-    e("                    if not alive[l]:            # a stopped lane that went on diverging: zero it again")
-    e("                        " + kill)
-    e("                        break")
-    e("                    if l < nb:")
-    e("                        out.status[i0 + l] = st")
-    e("                        out.t_fail[i0 + l] = t + Ts")
-    e("                    " + kill)
-    e("                    n_alive -= 1")
-    e("                    break")
+    L.extend(_stop(" " * 20, "st", "t + Ts", kill))
     e("            if n_alive == 0:")
     e("                break")
     e("    for l in range(nb):")

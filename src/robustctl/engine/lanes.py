@@ -262,19 +262,13 @@ def _breaks(body) -> bool:
     return False
 
 
-_STORED: dict = {}
-
-
-def _stored_params(py) -> list:
-    """For each parameter of ``py``: whether its body assigns to it (then a field it gets is copied)."""
-    if id(py) not in _STORED:
-        try:
-            fdef = ast.parse(textwrap.dedent(inspect.getsource(py))).body[0]
-            names = {n.id for n in ast.walk(fdef) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
-            _STORED[id(py)] = [x.arg in names for x in fdef.args.args]
-        except (OSError, TypeError, SyntaxError, IndexError, AttributeError):
-            _STORED[id(py)] = []
-    return _STORED[id(py)]
+def _stores(py) -> dict:
+    """Name -> how many times the source of ``py`` assigns it."""
+    stores: dict = {}
+    for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
+        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            stores[node.id] = stores.get(node.id, 0) + 1
+    return stores
 
 
 def _assigns(body, v) -> bool:
@@ -298,15 +292,9 @@ class _FunctionTransform:
     def __init__(self, gen: _Gen, py, where: str, binds: dict, slot: bool):
         self.gen, self.py, self.where, self.slot = gen, py, where, slot
         self.binds = dict(binds)
-        self.locals = set(binds)
-        for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
-            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
-                self.locals.add(node.id)
+        self.stores = _stores(py)
+        self.locals = set(binds) | set(self.stores)
         self.loop_depth = 0
-        self.stores: dict = {}
-        for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
-            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
-                self.stores[node.id] = self.stores.get(node.id, 0) + 1
         self.consts: dict = {}                 # locals assigned once, to a constant
         self.allocates = False                 # calls a NumPy function (which may make an array)
 
@@ -604,11 +592,15 @@ class _FunctionTransform:
         py, _ = python_function(obj)
         if py is not None:                              # a user function: rewrite it for these bindings
             binds, args = [], []
-            stored = _stored_params(py)
+            try:
+                stores = _stores(py)
+            except (OSError, TypeError):
+                stores = None                           # no source: _function says so
+            params = py.__code__.co_varnames[:py.__code__.co_argcount]
             for i, a in enumerate(e.args):
                 b = self.binding_of(a)
                 if (b is not None and b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape
-                        and (self.gen.loop_form or i >= len(stored) or stored[i])):
+                        and (self.gen.loop_form or stores is None or i >= len(params) or params[i] in stores)):
                     b = None                            # a scalar field the callee reassigns: a plain value
                 if b is None:
                     binds.append(PLAIN)

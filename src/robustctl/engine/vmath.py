@@ -3,9 +3,10 @@
 numba lowers ``math.cos``, ``math.sin`` and ``math.log`` to calls into the C math library, one
 value at a time; a loop over the samples of a block that calls them is not vectorised (the
 llvmlite wheels have no vector math library). The functions here are straight-line arithmetic
-on the IEEE bit pattern (no branches in the common path, selects instead), adapted from
-fdlibm/FreeBSD msun (Sun Microsystems, freely redistributable), so a block of 8 samples runs
-them in one 512-bit register.
+on the IEEE bit pattern (no branches in the common path, selects instead), adapted from SLEEF
+(sine and cosine of the component code; Boost licence) and fdlibm/FreeBSD msun (the logarithm and
+the noise's sine-cosine pair; Sun Microsystems, freely redistributable), so a block of 8 samples
+runs them in one 512-bit register.
 
 Accuracy (tested over the whole double range in ``tests/test_blocked.py`` against the long-double
 C library, whose error is below 1e-3 ulp of a double):
