@@ -401,8 +401,8 @@ def test_vector_width_changes_no_bits(tmp_path):
         env = {**os.environ, "ROBUSTCTL_VECTOR_WIDTH": width, "ROBUSTCTL_CACHE_DIR": str(tmp_path / width)}
         env.pop("NUMBA_CPU_FEATURES", None)
         out = subprocess.run([sys.executable, "-c", _WIDTH, str(tmp_path / f"{width}.npy")], env=env, check=True,
-                             capture_output=True, text=True).stdout.split()
-        states.append(out[-1])
+                             capture_output=True, text=True).stdout.splitlines()
+        states.append(out[-1].strip())       # robustctl._cpu.STATE: a line that may hold spaces
         got.append(np.load(tmp_path / f"{width}.npy"))
     assert states[0] == "ROBUSTCTL_VECTOR_WIDTH=256" and states[1] in ("512", "no AVX-512")
     assert np.array_equal(got[0], got[1])

@@ -112,15 +112,25 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
     ts, xs, ws, ss, events, segments = [], [], [], [], [], []
     sliding = np.zeros(m, bool)
     hit = set()                                           # surfaces whose crossing event ended the last segment
+    left = {}                                             # surface -> edge whose leave event ended the last segment
+    stalled = 0                                           # segments in a row that ended where they began
     status, message = 0, "reached t_final"
     while t < t_final:
         if len(events) > max_events:
             status, message = 1, f"more than {max_events} events (a Zeno sequence or a repulsive surface)"
             break
+        if stalled > 2:
+            status, message = 1, f"no progress at t = {t:.12g} (an event that fires where its segment begins)"
+            break
         s = sw.sigma(t, x)
         w = np.where(s >= 0, 1.0, -1.0)
         on = list(np.flatnonzero(np.abs(s) <= tol_surface))
-        S = list(on)
+        # a surface whose w_eq has just reached the edge +-1 leaves on that side: the located event time
+        # can fall a rounding error before the edge, where |w_eq| <= 1 would keep it sliding (and its
+        # leave event would fire again at once)
+        for j, edge in left.items():
+            w[j] = edge
+        S = [j for j in on if j not in left]
         while S:                                          # the attractive subset of the surfaces we are on
             weq = loop.w_eq(t, x, w, S)
             bad = [j for j in S if not (abs(weq[j]) <= 1.0)]
@@ -146,7 +156,7 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
         def rhs(tt, xx):
             return loop.f(tt, xx, loop.w_eq(tt, xx, wfix, S_now))
 
-        evs, owner = [], []
+        evs, owner, edges = [], [], []
         for j in range(m):
             if sliding[j]:
                 for edge in (1.0, -1.0):
@@ -155,6 +165,7 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
                     leave.terminal = True
                     evs.append(leave)
                     owner.append(j)
+                    edges.append(edge)
             else:
                 def cross(tt, xx, j=j):
                     return sw.sigma(tt, xx)[j]
@@ -162,6 +173,7 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
                 cross.direction = -1.0 if wfix[j] > 0 else 1.0
                 evs.append(cross)
                 owner.append(j)
+                edges.append(0.0)
         sol = solve_ivp(rhs, (t, t_final), x, method=method, rtol=rtol, atol=atol, events=evs, dense_output=True)
         if sol.status < 0:
             status, message = 2, f"solve_ivp failed at t = {t:.6g}: {sol.message}"
@@ -173,8 +185,10 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
             ws.append(loop.w_eq(sol.t[k], sol.y[:, k], wfix, S_now))
             ss.append(sw.sigma(sol.t[k], sol.y[:, k]))
         if sol.status == 1:                               # an event: classify the surfaces again from here
+            stalled = stalled + 1 if float(sol.t[-1]) <= t else 0
             t, x = float(sol.t[-1]), sol.y[:, -1].copy()
             hit = {owner[i] for i, te in enumerate(sol.t_events) if te.size and not sliding[owner[i]]}
+            left = {owner[i]: edges[i] for i, te in enumerate(sol.t_events) if te.size and sliding[owner[i]]}
         else:
             t = float(t_final)
     return IdealResult(np.array(ts), np.array(xs).reshape(-1, plant.nx), np.array(ws).reshape(-1, m),
