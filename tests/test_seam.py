@@ -169,9 +169,10 @@ def test_main_and_stdin_components_build_in_memory_and_agree_with_a_module(tmp_p
     assert main.stdout.startswith("__main__:") and stdin.stdout.startswith("__main__:")
     strip = lambda s: s.split(":", 1)[1]
     assert strip(mod.stdout) == strip(main.stdout) == strip(stdin.stdout)
-    built = {d.name.split("-")[0] for d in (cache / "kernels").iterdir()}
-    assert built == {"loop"}                      # only the module run wrote a kernel file
-    assert len(list((cache / "kernels").iterdir())) == 1
+    built = sorted(d.name.split("-")[0] for d in (cache / "kernels").iterdir())
+    # only the module run wrote a closed-loop kernel; the library reference's own kernel (its tabulation)
+    # is cached once and shared by the three runs
+    assert built == ["calls", "loop"]
 
 
 # ------------------------------------------------------------------ identity, not names
@@ -327,7 +328,8 @@ def test_one_compile_per_combination():
     rc.simulate([plant, _OnlyHere(a=2.0)], law, [1.0, 0.0], t_final=0.1, Ts=0.01, seeds=[5])  # one seed, broadcast
     k = kernels.build(loop, *_slots(plant, law))
     assert len(k.run_range.signatures) == 1               # any batch size, one thread or several
-    assert len(k._ns["run_sample"].signatures) <= 1       # 0 when run_range came from the disk cache
+    from robustctl.references import Zero
+    assert len(kernels.component_calls(Zero).tabulate.signatures) == 1    # the reference's own kernel
 
 
 def _slots(*components):

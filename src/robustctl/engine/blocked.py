@@ -27,26 +27,28 @@ from numba import njit
 
 from robustctl.engine import blockgen as _blockgen_source, lanes as _lanes_source, rng as _rng_source, \
     vmath as _vmath_source
+from robustctl.engine.linker import INNER as _INNER
 from robustctl.engine.loop import any_positive  # noqa: F401 (generated code)
 from robustctl.engine.result import Status  # noqa: F401 (generated code)
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
-#: the component function a kernel binds directly (the reference, tabulated once); the lane
-#: functions ``lane_<slot>`` and the loop ``run_block`` are generated into the kernel module
-SLOTS = ("ref_eval",)
+#: no component function is bound directly (the reference is tabulated by its own kernel,
+#: :func:`.calls.tabulate`); the lane functions ``lane_<slot>`` and the loop ``run_block`` are
+#: generated into the kernel module
+SLOTS = ()
 LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval", "lane_act_eval")
 GENERATED = LANES + ("run_block",)
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blockgen_source, _lanes_source, _rng_source, _vmath_source)
 _FAST = {"arcp", "contract"}
 #: decorators of the generated functions: lane functions inlined into the lane loops, the loop itself
-_rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
-_rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
-_rc_njit_block = njit(error_model="numpy", fastmath=_FAST)
+_rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
+_rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST, **_INNER)
+_rc_njit_block = njit(error_model="numpy", fastmath=_FAST, **_INNER)
 #: numba options of the functions the builder compiles
-JIT = {"run_blocks": {"error_model": "numpy", "nogil": True}, "tabulate": {}}
+JIT = {"run_blocks": {"error_model": "numpy", "nogil": True}}
 #: samples per block (a multiple of the 8 lanes of an AVX-512 register)
 BLOCK = _blockgen_source.W
 #: per-lane parameter tables (float, int) of the plant, controller, disturbance and actuator
@@ -55,18 +57,9 @@ _MSEED = np.uint64(0x5DEECE66D)
 #: dtype witnesses for _zeros64 (one-element arrays: numba types a dtype argument awkwardly)
 _F64, _I64 = np.zeros(1), np.zeros(1, np.int64)
 
-# <slots> the builder replaces this block with the reference function, the lane functions and run_block
-ref_eval = None
+# <slots> the builder replaces this block with the lane functions and run_block
 lane_plant_deriv = lane_ctrl_init = lane_ctrl_step = lane_dist_eval = lane_act_eval = run_block = None
 # </slots>
-
-
-def tabulate(R, cfg):
-    """The reference on the period grid (nsteps + 1, nr), from its scalar function (as :mod:`.loop`)."""
-    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
-    for k in range(cfg.nsteps + 1):
-        ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
-    return rtab
 
 
 @njit

@@ -16,40 +16,31 @@ from numba import njit
 
 from robustctl.engine import blocked as _blocked_source, lanes as _lanes_source, rng as _rng_source, \
     vmath as _vmath_source
-from robustctl.engine.blocked import _FAST, _MSEED, BLOCK, Tables  # noqa: F401 (one definition of each)
+from robustctl.engine.blocked import _FAST, _INNER, _MSEED, BLOCK, Tables  # noqa: F401 (one definition of each)
 from robustctl.engine.loop import any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 
-#: the component function a kernel binds directly (the reference, tabulated once); the lane
-#: functions ``lanes_<slot>`` are generated into the kernel module
-SLOTS = ("ref_eval",)
+#: no component function is bound directly (the reference is tabulated by its own kernel,
+#: :func:`.calls.tabulate`); the lane functions ``lanes_<slot>`` are generated into the kernel module
+SLOTS = ()
 LANES = ("lanes_plant_deriv", "lanes_ctrl_init", "lanes_ctrl_step", "lanes_dist_eval", "lanes_act_eval")
 GENERATED = LANES
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blocked_source, _lanes_source, _rng_source, _vmath_source)
 #: decorators of the generated functions: helpers inlined into the lane loop, one function per slot
-_rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST)
-_rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST)
-_rc_njit_slot = njit(error_model="numpy", _nrt=False, fastmath=_FAST)
-_rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST)
+_rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
+_rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST, **_INNER)
+_rc_njit_slot = njit(error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
+_rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST, **_INNER)
 #: numba options of the functions the builder compiles
-JIT = {"run_block": {"error_model": "numpy"}, "run_blocks": {"error_model": "numpy", "nogil": True}, "tabulate": {}}
+JIT = {"run_block": {"error_model": "numpy", "no_cpython_wrapper": True}, "run_blocks": {"error_model": "numpy", "nogil": True}}
 
-# <slots> the builder replaces this block with the reference function and the lane functions
-ref_eval = None
+# <slots> the builder replaces this block with the lane functions
 lanes_plant_deriv = lanes_ctrl_init = lanes_ctrl_step = lanes_dist_eval = lanes_act_eval = None
 # </slots>
-
-
-def tabulate(R, cfg):
-    """The reference on the period grid (nsteps + 1, nr), from its scalar function (as :mod:`.loop`)."""
-    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
-    for k in range(cfg.nsteps + 1):
-        ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
-    return rtab
 
 
 def _table(src, i0, nb):

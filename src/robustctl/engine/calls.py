@@ -2,10 +2,14 @@
 
 Compiled by :mod:`robustctl.engine.kernels` like :mod:`.loop`, with the slots bound to one
 component's functions; parameters arrive as the one-element record array of
-:meth:`robustctl.component.Declared.pack`.
+:meth:`robustctl.component.Declared.pack`. :func:`tabulate` evaluates a reference on the period
+grid of a run for every kernel (the reference's own kernel: cached once per reference, shared by
+every plant and law it is run with).
 """
+import numpy as np
+
 SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
-JIT = {"call_deriv": {}, "call_output": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}}
+JIT = {"call_deriv": {}, "call_output": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}, "tabulate": {}}
 
 # <slots> the builder replaces this block with the component functions
 plant_deriv = plant_output = ctrl_init = ctrl_step = ref_eval = dist_eval = act_eval = None
@@ -38,3 +42,12 @@ def call_dist(t, x, P, out):
 
 def call_act(u, P, v):
     act_eval(u, P[0], v)
+
+
+def tabulate(R, cfg):
+    """The reference (one record ``R``, shared by all samples) on the period grid (nsteps + 1, nr) of
+    ``cfg`` (:class:`robustctl.engine.loop.Config`)."""
+    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
+    for k in range(cfg.nsteps + 1):
+        ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
+    return rtab

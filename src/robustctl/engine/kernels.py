@@ -245,7 +245,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
     ns = mod.__dict__
     ns.update(helpers)
     for fn, opts in template.JIT.items():
-        ns[fn] = numba.njit(cache=folder is not None, **opts)(ns[fn])
+        ns[fn] = numba.njit(cache=folder is not None, no_cfunc_wrapper=True, **opts)(ns[fn])   # none is a C callback
     if folder is not None:
         sys.modules[name] = mod          # numba's cached environments re-import the module by name
     k = Kernel(name, template, ns, folder, descriptions, bound, dict(slots), generated)

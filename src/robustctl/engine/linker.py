@@ -114,11 +114,14 @@ def _value_bytes(v) -> bytes | None:
 
 #: how compiled functions are named (part of every key: a kernel cached under an older scheme is rebuilt)
 SYMBOLS = "qualname__k<key>"
+#: numba options of every fresh copy: it is only ever called from compiled code (a kernel's entries, which
+#: have the wrappers), so it gets no CPython or C wrapper of its own (about 0.3 CPU s of a first compile)
+INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 
 def versions() -> bytes:
     return repr((sys.version_info[:3], np.__version__, numba.__version__, llvmlite.__version__,
-                 platform.machine(), os.environ.get("ROBUSTCTL_BOUNDSCHECK", ""), SYMBOLS)).encode()
+                 platform.machine(), os.environ.get("ROBUSTCTL_BOUNDSCHECK", ""), SYMBOLS, sorted(INNER))).encode()
 
 
 class Linker:
@@ -163,7 +166,7 @@ class Linker:
         fresh.__kwdefaults__ = py.__kwdefaults__
         if self.boundscheck:
             opts = {**opts, "boundscheck": True}
-        disp = numba.njit(**opts)(fresh)
+        disp = numba.njit(**opts, **INNER)(fresh)
         self._done[key] = disp
         self._order.append(py)
         self._hash.update(repr((py.__module__, py.__qualname__, sorted(opts.items()))).encode())

@@ -24,8 +24,8 @@ from robustctl.engine.rng import normals
 
 #: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`)
 SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
-#: numba options of the functions the builder compiles
-JIT = {"any_positive": {}, "run_sample": {}, "tabulate": {}, "run_range": {"nogil": True}}
+#: numba options of the functions the builder compiles (``run_range`` the entry, called from Python)
+JIT = {"any_positive": {"no_cpython_wrapper": True}, "run_range": {"nogil": True}}
 
 #: Everything about a run that is the same for all samples. Arrays are float64 and C-contiguous.
 Config = namedtuple("Config", [
@@ -50,15 +50,19 @@ def any_positive(a):
     return False
 
 
-def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
-    """Sample ``i``: parameter records P (plant), C (controller), Q (disturbance), AP (actuator),
-    each of length 1 (shared) or N; reference tabulated on the period grid ``rtab`` (nsteps + 1, nr)."""
+
+
+def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
+    """Samples ``i0 .. i1 - 1`` of the batch, one after another, without the GIL: parameter records P
+    (plant), C (controller), Q (disturbance), AP (actuator), each of length 1 (shared) or N; the
+    reference tabulated on the period grid ``rtab`` (nsteps + 1, nr). The engine runs ranges of one
+    batch on several threads (:func:`robustctl.engine.simulate`), one compile serving any batch size
+    and thread count; a sample's bits do not depend on its range.
+
+    One function, the sample loop written out in it: a per-sample function called from here would be
+    optimised by LLVM twice, once on its own and again inside this one (about a second of a first
+    compile)."""
     zero = np.int64(0)
-    p = P[i if P.shape[0] > 1 else zero]
-    c = C[i if C.shape[0] > 1 else zero]
-    q = Q[i if Q.shape[0] > 1 else zero]
-    ap = AP[i if AP.shape[0] > 1 else zero]
-    seed = seeds[i]
     nx = X0.shape[1]
     nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
     delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
@@ -69,23 +73,6 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
     ny, nyrec = meas_std.shape[0], out_y.shape[2]
     status, t_fail, u_peak = out.status, out.t_fail, out.u_peak
     ns = TB.shape[0]
-    x = X0[i].copy()
-    xs = np.empty(nx)
-    K = np.empty((ns, nx))
-    ybuf = np.empty((delay + 1, ny))
-    y = np.empty(ny)
-    yo = np.empty(ny)
-    r = np.zeros(nr)
-    z = np.zeros(nz)
-    znew = np.zeros(nz)
-    u = np.zeros(nu)
-    ulim = np.zeros(nu)
-    uprev = np.zeros(nu)
-    v = np.zeros(nu)
-    dn = np.zeros(nd)
-    dd = np.zeros(nd)
-    d = np.zeros(nd)
-    mnoise = np.zeros(ny)
     any_dnoise = any_positive(noise_std)
     any_mnoise = any_positive(meas_std)
     any_rate = False
@@ -93,109 +80,122 @@ def run_sample(i, P, C, Q, AP, X0, seeds, cfg, rtab, out):
         if rate[j] < np.inf:
             any_rate = True
     h = Ts / nsub
-    rec = 0
-    for k in range(nsteps + 1):
-        t = t0 + k * Ts
-        # ---- measurement: y_k = h(t_k, x_k, v_{k-1}) + noise, seen after `delay` periods ----
-        if any_mnoise:
-            normals(seed ^ np.uint64(0x5DEECE66D), k, mnoise)
-        slot = k % (delay + 1)
-        plant_output(t, x, v, p, yo)
-        for j in range(ny):
-            ybuf[slot, j] = yo[j] + meas_std[j] * mnoise[j]
-        src = (k - delay) % (delay + 1) if k >= delay else 0
-        for j in range(ny):
-            y[j] = ybuf[src, j]
-        for j in range(nr):
-            r[j] = rtab[k, j]
-        # ---- controller tick ----
-        if k == 0:
-            ctrl_init(t, y, r, c, z)
-        ctrl_step(t, Ts, y, r, c, z, u, znew)
-        for j in range(nz):
-            z[j] = znew[j]
-        for j in range(nu):
-            a = abs(u[j])
-            if a > u_peak[i, j] or not (a == a):
-                u_peak[i, j] = a
-            uj = min(max(u[j], umin[j]), umax[j])
-            if any_rate and k > 0:
-                du = rate[j] * Ts
-                uj = min(max(uj, uprev[j] - du), uprev[j] + du)
-            ulim[j] = uj
-            uprev[j] = uj
-        act_eval(ulim, ap, v)
-        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
-        if k % rec_every == 0:
-            for j in range(nx):
-                out_x[i, rec, j] = x[j]
-            for j in range(nu):
-                out_u[i, rec, j] = ulim[j]
-                out_v[i, rec, j] = v[j]
-            for j in range(nr):
-                out_r[i, rec, j] = r[j]
-            for j in range(nz):
-                out_z[i, rec, j] = z[j]
-            for j in range(nyrec):
-                out_y[i, rec, j] = yo[j]
-            rec += 1
-        bad = False
-        for j in range(nu):
-            if not math.isfinite(v[j]):
-                bad = True
-        if bad:
-            status[i] = Status.NONFINITE
-            t_fail[i] = t
-            return
-        if k == nsteps:
-            break
-        # ---- disturbance noise, held over `noise_every` periods ----
-        if any_dnoise and k % noise_every == 0:
-            normals(seed, k // noise_every, dn)
-            for j in range(nd):
-                dn[j] *= noise_std[j]
-        # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
-        for m in range(nsub):
-            tm = t + m * h
-            for s in range(ns):
-                for j in range(nx):
-                    acc = x[j]
-                    for l in range(s):
-                        acc += h * TA[s, l] * K[l, j]
-                    xs[j] = acc
-                ts = tm + TC[s] * h
-                dist_eval(ts, xs, q, dd)
-                for j in range(nd):
-                    d[j] = dd[j] + dn[j]
-                plant_deriv(ts, xs, v, d, p, K[s])
-            for j in range(nx):
-                acc = 0.0
-                for s in range(ns):
-                    acc += TB[s] * K[s, j]
-                x[j] += h * acc
-        # ---- status ----
-        for j in range(nx):
-            if not math.isfinite(x[j]):
-                status[i] = Status.NONFINITE
-                t_fail[i] = t + Ts
-                return
-            if abs(x[j]) > div_lim:
-                status[i] = Status.DIVERGED
-                t_fail[i] = t + Ts
-                return
-
-
-def tabulate(R, cfg):
-    """The reference (one record ``R``, shared by all samples) on the period grid (nsteps + 1, nr)."""
-    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
-    for k in range(cfg.nsteps + 1):
-        ref_eval(cfg.t0 + k * cfg.Ts, R[0], rtab[k])
-    return rtab
-
-
-def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
-    """Samples ``i0 .. i1 - 1`` of the batch, one after another, without the GIL: the engine runs
-    ranges of one batch on several threads (:func:`robustctl.engine.simulate`), one compile serving
-    any batch size and thread count; a sample's bits do not depend on its range."""
     for i in range(i0, i1):
-        run_sample(np.int64(i), P, C, Q, AP, X0, seeds, cfg, rtab, out)
+        # ---- sample i: its records, its state, from k = 0 ----
+        p = P[i if P.shape[0] > 1 else zero]
+        c = C[i if C.shape[0] > 1 else zero]
+        q = Q[i if Q.shape[0] > 1 else zero]
+        ap = AP[i if AP.shape[0] > 1 else zero]
+        seed = seeds[i]
+        x = X0[i].copy()
+        xs = np.empty(nx)
+        K = np.empty((ns, nx))
+        ybuf = np.empty((delay + 1, ny))
+        y = np.empty(ny)
+        yo = np.empty(ny)
+        r = np.zeros(nr)
+        z = np.zeros(nz)
+        znew = np.zeros(nz)
+        u = np.zeros(nu)
+        ulim = np.zeros(nu)
+        uprev = np.zeros(nu)
+        v = np.zeros(nu)
+        dn = np.zeros(nd)
+        dd = np.zeros(nd)
+        d = np.zeros(nd)
+        mnoise = np.zeros(ny)
+        rec = 0
+        for k in range(nsteps + 1):
+            t = t0 + k * Ts
+            # ---- measurement: y_k = h(t_k, x_k, v_{k-1}) + noise, seen after `delay` periods ----
+            if any_mnoise:
+                normals(seed ^ np.uint64(0x5DEECE66D), k, mnoise)
+            slot = k % (delay + 1)
+            plant_output(t, x, v, p, yo)
+            for j in range(ny):
+                ybuf[slot, j] = yo[j] + meas_std[j] * mnoise[j]
+            src = (k - delay) % (delay + 1) if k >= delay else 0
+            for j in range(ny):
+                y[j] = ybuf[src, j]
+            for j in range(nr):
+                r[j] = rtab[k, j]
+            # ---- controller tick ----
+            if k == 0:
+                ctrl_init(t, y, r, c, z)
+            ctrl_step(t, Ts, y, r, c, z, u, znew)
+            for j in range(nz):
+                z[j] = znew[j]
+            for j in range(nu):
+                a = abs(u[j])
+                if a > u_peak[i, j] or not (a == a):
+                    u_peak[i, j] = a
+                uj = min(max(u[j], umin[j]), umax[j])
+                if any_rate and k > 0:
+                    du = rate[j] * Ts
+                    uj = min(max(uj, uprev[j] - du), uprev[j] + du)
+                ulim[j] = uj
+                uprev[j] = uj
+            act_eval(ulim, ap, v)
+            # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
+            if k % rec_every == 0:
+                for j in range(nx):
+                    out_x[i, rec, j] = x[j]
+                for j in range(nu):
+                    out_u[i, rec, j] = ulim[j]
+                    out_v[i, rec, j] = v[j]
+                for j in range(nr):
+                    out_r[i, rec, j] = r[j]
+                for j in range(nz):
+                    out_z[i, rec, j] = z[j]
+                for j in range(nyrec):
+                    out_y[i, rec, j] = yo[j]
+                rec += 1
+            bad = False
+            for j in range(nu):
+                if not math.isfinite(v[j]):
+                    bad = True
+            if bad:
+                status[i] = Status.NONFINITE
+                t_fail[i] = t
+                break                          # sample i stops here
+            if k == nsteps:
+                break
+            # ---- disturbance noise, held over `noise_every` periods ----
+            if any_dnoise and k % noise_every == 0:
+                normals(seed, k // noise_every, dn)
+                for j in range(nd):
+                    dn[j] *= noise_std[j]
+            # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
+            for m in range(nsub):
+                tm = t + m * h
+                for s in range(ns):
+                    for j in range(nx):
+                        acc = x[j]
+                        for l in range(s):
+                            acc += h * TA[s, l] * K[l, j]
+                        xs[j] = acc
+                    ts = tm + TC[s] * h
+                    dist_eval(ts, xs, q, dd)
+                    for j in range(nd):
+                        d[j] = dd[j] + dn[j]
+                    plant_deriv(ts, xs, v, d, p, K[s])
+                for j in range(nx):
+                    acc = 0.0
+                    for s in range(ns):
+                        acc += TB[s] * K[s, j]
+                    x[j] += h * acc
+            # ---- status ----
+            failed = False
+            for j in range(nx):
+                if not math.isfinite(x[j]):
+                    status[i] = Status.NONFINITE
+                    t_fail[i] = t + Ts
+                    failed = True
+                    break
+                if abs(x[j]) > div_lim:
+                    status[i] = Status.DIVERGED
+                    t_fail[i] = t + Ts
+                    failed = True
+                    break
+            if failed:
+                break                          # sample i stops here

@@ -20,7 +20,7 @@ from . import blocked as _blocked
 from . import blocked_generic as _blocked_generic
 from . import blockgen, loop
 from .blockgen import Tableau
-from .kernels import BlockedFallback, KernelBuildError, build, component_slots
+from .kernels import BlockedFallback, KernelBuildError, build, component_calls, component_slots
 from .lanes import Layout, Unsupported, allocating, generate
 from .loop import Config, Outputs
 from .result import SimResult
@@ -239,7 +239,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     ran = "blocked" if kind != "scalar" and _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs,
                                                           warn=kind == "blocked") else "scalar"
     if ran == "scalar":
-        _run_scalar(_closed_loop_kernel(*classes), recs, X0, seed_arr, cfg, outs, N * nsteps * substeps)
+        _run_scalar(_closed_loop_kernel(*classes), classes[2], recs, X0, seed_arr, cfg, outs, N * nsteps * substeps)
     t = t0 + np.arange(nt) * record_every * Ts
     return SimResult(t=t, x=out["x"], u=out["u"], v=out["v"], r=out["r"], z=out["z"], status=status,
                      t_fail=t_fail, u_peak=u_peak, seeds=seed_arr, root_seed=root, Ts=Ts, substeps=substeps,
@@ -299,11 +299,17 @@ def _on_threads(call, n: int, per_task: int) -> None:
             pass
 
 
-def _run_scalar(kernel, recs, X0, seed_arr, cfg, outs, work: int) -> None:
+def _reference_table(ref_cls, R, cfg) -> np.ndarray:
+    """The reference on the period grid (nsteps + 1, nr): its own kernel (:func:`.calls.tabulate`),
+    compiled once per reference class and shared by every plant and law it runs with."""
+    return component_calls(ref_cls).prepare("tabulate", R, cfg)(R, cfg)
+
+
+def _run_scalar(kernel, ref_cls, recs, X0, seed_arr, cfg, outs, work: int) -> None:
     """The scalar kernel over the batch: one range below ``PARALLEL_MIN_WORK`` sample-substeps, else
     ranges of about a quarter of a thread's share (samples that stop early leave room for others)."""
     N = X0.shape[0]
-    rtab = kernel.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
+    rtab = _reference_table(ref_cls, recs[2], cfg)
     P, C, _, Q, AP = recs
     args = (P, C, Q, AP, X0, seed_arr, cfg, rtab, outs, 0, N)
     entry = kernel.prepare("run_range", *args)
@@ -332,7 +338,7 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     nblocks = (N + _blocked.BLOCK - 1) // _blocked.BLOCK
     flagged = np.zeros(nblocks, dtype=np.bool_)
     try:
-        rtab = fast.prepare("tabulate", recs[2], cfg)(recs[2], cfg)
+        rtab = _reference_table(classes[2], recs[2], cfg)
         entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
         _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn, tableau)
