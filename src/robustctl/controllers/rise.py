@@ -28,7 +28,7 @@ def sgn(x):
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
-@njit
+@njit(inline="always")
 def rise_init(y, r, k1, beta, a1, a2, gu0, z):
     """z = [I = 0, e2(0), g_o(x0) u0]; ``y`` = [q, qdot], ``r`` = [q_d, qd_d]."""
     n = k1.shape[0]

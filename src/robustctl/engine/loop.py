@@ -25,7 +25,7 @@ from robustctl.engine.rng import normals
 #: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`)
 SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
 #: numba options of the functions the builder compiles (``run_range`` the entry, called from Python)
-JIT = {"any_positive": {"no_cpython_wrapper": True}, "run_range": {"nogil": True}}
+JIT = {"any_positive": {"inline": "always", "no_cpython_wrapper": True}, "run_range": {"nogil": True}}
 
 #: Everything about a run that is the same for all samples. Arrays are float64 and C-contiguous.
 Config = namedtuple("Config", [
