@@ -128,8 +128,9 @@ def simulate_ideal(plant, law, x0, *, t_final: float, t0: float = 0.0, reference
         # a surface whose w_eq has just reached the edge +-1 leaves on that side: the located event time
         # can fall a rounding error before the edge, where |w_eq| <= 1 would keep it sliding (and its
         # leave event would fire again at once)
-        for j, edge in left.items():
-            w[j] = edge
+        for j in on:
+            if j in left:
+                w[j] = left[j]
         S = [j for j in on if j not in left]
         while S:                                          # the attractive subset of the surfaces we are on
             weq = loop.w_eq(t, x, w, S)
