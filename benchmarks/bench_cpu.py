@@ -27,11 +27,8 @@ for _ in range(3):
     c = time.process_time()
     res = rc.simulate(plants, RiseQuadrotor(), x0, **kw)
     rates.append(N * 30000 / (time.process_time() - c))
-SINGLE = ("import robustctl as rc\nfrom robustctl.plants.quadrotor import Quadrotor\n"
-          "from robustctl.controllers.rise_quadrotor import RiseQuadrotor\n"
-          "from robustctl.references.ramp_sine import quadrotor_trajectory\n"
-          "rc.simulate(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0], t_final=1.0,"
-          " Ts=1e-3, reference=quadrotor_trajectory())\n")
+from bench_compile import CHILD   # the same fresh-process run of a new pair (one definition of it)
+SINGLE = CHILD.format(kernel="auto")
 def child_cpu(env):
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-c", SINGLE], env=env, check=True, capture_output=True)
