@@ -121,7 +121,7 @@ INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
 
 def versions() -> bytes:
     return repr((sys.version_info[:3], np.__version__, numba.__version__, llvmlite.__version__,
-                 platform.machine(), os.environ.get("ROBUSTCTL_BOUNDSCHECK", ""), SYMBOLS, sorted(INNER))).encode()
+                 platform.machine(), os.environ.get("ROBUSTCTL_BOUNDSCHECK", ""), SYMBOLS, sorted(INNER.items()))).encode()
 
 
 class Linker:
