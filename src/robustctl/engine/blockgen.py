@@ -1,4 +1,4 @@
-"""The blocked kernel's time loop, generated per combination (the ``run_block`` of :mod:`.blocked`).
+"""The blocked kernel's time loop, generated per combination (the ``run_blocks`` of :mod:`.blocked`).
 
 The closed loop is the one of :mod:`.loop` (same order of operations, so the same bits per sample
 as the blocked kernel has always given), written out for one combination of component classes,
@@ -74,7 +74,7 @@ def _stop(ind: str, status: str, t_fail: str, kill: str) -> list:
 
 
 def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
-    """Python source of ``run_block(b, tab, X0, seeds, cfg, rtab, out, check)`` for these sizes,
+    """Python source of ``run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1)`` for these sizes,
     tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a), with the
     reciprocal rows ``recips[root]`` (float-table offsets, see :func:`.lanes.generate`)."""
     nx, nu, nz, nd = sizes["nx"], sizes["nu"], sizes["nz"], sizes["nd"]
@@ -93,13 +93,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         Ri.add(f"I{r}", nI[r])
     # lane l stops: zero its state x and controller state z (their first rows and counts)
     kill = f"_kill(l, S, ybuf, alive, {R.at['x'][0]}, {nx}, {R.at['z'][0]}, {nz})"
-    L = []
+    L = []              # the body for block b, at the indentation of a function body (indented once more below)
     e = L.append
-    e("@_rc_njit_block")
-    e("def run_block(b, tab, X0, seeds, cfg, rtab, out, check):")
-    e(f'    """Block ``b`` (samples b * {W} .. min(N, (b + 1) * {W}) - 1); True: stopped by the overflow flag.')
-    e(f"    Generated for nx={nx}, nu={nu}, nz={nz}, nd={nd}, a {ns}-stage tableau; see robustctl.engine.blockgen.\"\"\"")
-    e("    N = X0.shape[0]")
     e(f"    i0 = b * {W}")
     e(f"    nb = min({W}, N - i0)")
     e("    delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub")
@@ -143,6 +138,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         e(f"    lo{j}, hi{j} = umin[{j}], umax[{j}]")
         e(f"    du{j} = rate[{j}] * Ts                          # the rate limit's step (inf: none)")
     e("    rec = 0")
+    e("    stopped = False")
     e("    fp_flag_clear()")
     e("    for k in range(nsteps + 1):")
     e("        t = t0 + k * Ts")
@@ -173,7 +169,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e(f"            for l in range({W}):")
     e("                lane_ctrl_init(t, y, r, z, Fc, Ic, Rc, l)")
     e("            if fp_flag_clear() and check:")
-    e("                return True")
+    e("                stopped = True")
+    e("                break")
     e("        rl = any_rate and k > 0")
     e("        fp_flag_clear()")
     e(f"        for l in range({W}):")       # one loop: the law, its limits, the rate limit, the actuator
@@ -193,7 +190,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         e(f"            uprev[{j * W} + l] = uj")
     e("            lane_act_eval(ulim, v, Fa, Ia, Ra, l)")
     e("        if fp_flag_clear() and check:")
-    e("            return True")
+    e("            stopped = True")
+    e("            break")
     e("        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----")
     e("        if k % rec_every == 0:")
     e("            for l in range(nb):")
@@ -251,7 +249,10 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
         e(f"                x[{j * W} + l] += h * ({acc or '0.0'})")
     e("            if fp_flag_clear() and check:")
-    e("                return True")
+    e("                stopped = True")
+    e("                break")
+    e("        if stopped:")
+    e("            break")
     e("        # ---- status ----")
     e("        nbad = 0")
     e(f"        for l in range({W}):")
@@ -270,8 +271,17 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     L.extend(_stop(" " * 20, "st", "t + Ts", kill))
     e("            if n_alive == 0:")
     e("                break")
+    e("    flagged[b] = stopped")
+    e("    if stopped:")
+    e("        continue")
     e("    for l in range(nb):")
     for j in range(nu):
         e(f"        out.u_peak[i0 + l, {j}] = peak[{j * W} + l]")
-    e("    return False")
-    return "\n".join(L) + "\n"
+    head = ["def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):",
+            f'    """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * {W} .. min(N, (b + 1) * {W}) - 1);',
+            "    flagged[b]: block b stopped on the overflow flag (with ``check``). Generated for "
+            f"nx={nx}, nu={nu}, nz={nz}, nd={nd},",
+            f'    a {ns}-stage tableau; see robustctl.engine.blockgen."""',
+            "    N = X0.shape[0]",
+            "    for b in range(b0, b1):"]
+    return "\n".join(head + ["    " + line for line in L]) + "\n"

@@ -211,7 +211,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
         linker.link(slots[s], descriptions.get(s, s))        # rewritten into `generated`: keyed, not bound
     helpers = {}                                   # what the template itself reads (noise generator, Status)
     own = set(template.SLOTS) | set(template.JIT) | set(getattr(template, "GENERATED", ()))
-    codes = [getattr(template, fn).__code__ for fn in template.JIT]
+    codes = [getattr(template, fn).__code__ for fn in template.JIT if fn not in getattr(template, "GENERATED", ())]
     if generated is not None:                      # a generated loop reads the template's helpers too
         codes += [co for co in compile(generated[0], "<generated>", "exec").co_consts
                   if isinstance(co, types.CodeType) and co.co_name in getattr(template, "GENERATED", ())
