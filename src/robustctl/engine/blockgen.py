@@ -11,8 +11,9 @@ is a constant in the generated code:
   stages, the commands. LLVM then sees one base pointer and constant distances, so it proves
   the rows apart and vectorises every loop over the lanes without run-time overlap checks;
 * the lane functions of :mod:`.lanes` (one lane ``_rc_j`` each) are inlined into a few loops over
-  all 32 lanes per period: the controller tick with the limits, the rate limit and the actuator,
-  and one loop per plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
+  all 32 lanes per period: the controller tick, then the limits, the rate limit and the actuator
+  (a loop of their own: the conditional update of the peak is a masked store on AVX2, and sharing
+  the law's loop cost that loop 6-8 % on the AMD machine of session 7), and one loop per plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
   lane's values stay in registers from stage to stage;
 * a block of fewer than 32 samples fills its spare lanes with copies of its last sample (same
   parameters, state and seed: the same arithmetic, so nothing new can raise a flag); only the
@@ -173,10 +174,11 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("                break")
     e("        rl = any_rate and k > 0")
     e("        fp_flag_clear()")
-    e(f"        for l in range({W}):")       # one loop: the law, its limits, the rate limit, the actuator
+    e(f"        for l in range({W}):")       # the law; then, in a loop of their own, its limits and the actuator
     e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
     for j in range(nz):
         e(f"            z[{j * W} + l] = znew[{j * W} + l]")
+    e(f"        for l in range({W}):")
     e("            al = alive[l]")
     for j in range(nu):
         e(f"            uj = u[{j * W} + l]")
