@@ -13,8 +13,9 @@ is a constant in the generated code:
 * the lane functions of :mod:`.lanes` (one lane ``_rc_j`` each) are inlined into a few loops over
   all 32 lanes per period: the controller tick, then the limits, the rate limit and the actuator
   (a loop of their own: the conditional update of the peak is a masked store on AVX2, and sharing
-  the law's loop cost that loop 6-8 % on the AMD machine of session 7), and one loop per plant substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a
-  lane's values stay in registers from stage to stage;
+  the law's loop cost that loop 6-8 % on the AMD machine of session 7), and one loop per plant
+  substep holding every RK stage (disturbance, derivative, stage sums) and the update, so a lane's
+  values stay in registers from stage to stage;
 * a block of fewer than 32 samples fills its spare lanes with copies of its last sample (same
   parameters, state and seed: the same arithmetic, so nothing new can raise a flag); only the
   first ``nb`` lanes are written out.

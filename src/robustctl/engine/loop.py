@@ -50,8 +50,6 @@ def any_positive(a):
     return False
 
 
-
-
 def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
     """Samples ``i0 .. i1 - 1`` of the batch, one after another, without the GIL: parameter records P
     (plant), C (controller), Q (disturbance), AP (actuator), each of length 1 (shared) or N; the
