@@ -36,7 +36,7 @@ _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST
 _rc_njit_slot = njit(error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
 _rc_njit_slot_nrt = njit(error_model="numpy", fastmath=_FAST, **_INNER)
 #: numba options of the functions the builder compiles
-JIT = {"run_block": {"error_model": "numpy", "no_cpython_wrapper": True}, "run_blocks": {"error_model": "numpy", "nogil": True}}
+JIT = {"run_blocks": {"error_model": "numpy", "nogil": True}}
 
 # <slots> the builder replaces this block with the lane functions
 lanes_plant_deriv = lanes_ctrl_init = lanes_ctrl_step = lanes_dist_eval = lanes_act_eval = None
@@ -88,213 +88,222 @@ def _kill(l, x, z, ybuf, alive):
             ybuf[s, j, l] = 0.0
 
 
-def run_block(b, tab, X0, seeds, cfg, rtab, out, check):
-    """Block ``b``: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1. True: stopped by the overflow flag."""
+def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
+    """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1),
+    without the GIL (the engine runs ranges of blocks on threads); flagged[b]: block b stopped on the
+    overflow flag. One function, the block's time loop written out in it: a per-block function called
+    from here would be optimised by LLVM twice, once on its own and again inside this one."""
     N, nx = X0.shape[0], X0.shape[1]
-    i0 = b * BLOCK
-    nb = min(BLOCK, N - i0)
-    nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
-    delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
-    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim
-    TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
-    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
-    ns = TB.shape[0]
-    W = BLOCK
-    # every array a lane function reads or writes is flat (rows of W lanes), with a 2-D view for this loop
-    Fp, Ip = _table(tab.F_p, i0, nb), _table(tab.I_p, i0, nb)
-    Fc, Ic = _table(tab.F_c, i0, nb), _table(tab.I_c, i0, nb)
-    Fq, Iq = _table(tab.F_q, i0, nb), _table(tab.I_q, i0, nb)
-    Fa, Ia = _table(tab.F_a, i0, nb), _table(tab.I_a, i0, nb)
-    sd = np.empty(W, np.uint64)
-    msd = np.empty(W, np.uint64)
-    x = np.zeros((nx, W))
-    for l in range(nb):
-        sd[l] = seeds[i0 + l]
-        msd[l] = seeds[i0 + l] ^ _MSEED
-        for j in range(nx):
-            x[j, l] = X0[i0 + l, j]
-    xs_f = np.zeros(nx * W)
-    xs = xs_f.reshape((nx, W))
-    K_f = np.zeros(ns * nx * W)
-    K = K_f.reshape((ns, nx, W))
-    ybuf = np.zeros((delay + 1, nx, W))
-    y_f = np.zeros(nx * W)
-    y = y_f.reshape((nx, W))
-    z_f = np.zeros(nz * W)
-    z = z_f.reshape((nz, W))
-    znew_f = np.zeros(nz * W)
-    znew = znew_f.reshape((nz, W))
-    u_f = np.zeros(nu * W)
-    u = u_f.reshape((nu, W))
-    ulim_f = np.zeros(nu * W)
-    ulim = ulim_f.reshape((nu, W))
-    uprev = np.zeros((nu, W))
-    v_f = np.zeros(nu * W)
-    v = v_f.reshape((nu, W))
-    dn = np.zeros((nd, W))
-    dd_f = np.zeros(nd * W)
-    dd = dd_f.reshape((nd, W))
-    d_f = np.zeros(nd * W)
-    d = d_f.reshape((nd, W))
-    mnoise = np.zeros((nx, W))
-    peak = np.zeros((nu, W))
-    acc = np.zeros(W)
-    alive = np.ones(W, np.bool_)
-    n_alive = nb
-    any_dnoise = any_positive(noise_std)
-    any_mnoise = any_positive(meas_std)
-    any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)
-    h = Ts / nsub
-    rec = 0
-    fp_flag_clear()
-    for k in range(nsteps + 1):
-        t = t0 + k * Ts
-        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
-        if any_mnoise:
-            _normals(msd, k, mnoise, nb)
-        slot = k % (delay + 1)
-        for j in range(nx):
-            ms = meas_std[j]
-            for l in range(nb):
-                ybuf[slot, j, l] = x[j, l] + ms * mnoise[j, l]
-        src = (k - delay) % (delay + 1) if k >= delay else 0
-        for j in range(nx):
-            for l in range(nb):
-                y[j, l] = ybuf[src, j, l]
-        r = rtab[k]
-        # ---- controller tick ----
-        if k == 0:
-            fp_flag_clear()
-            lanes_ctrl_init(t, y_f, r, z_f, Fc, Ic, nb)
-            if fp_flag_clear() and check:
-                return True
+    for b in range(b0, b1):
+        i0 = b * BLOCK
+        nb = min(BLOCK, N - i0)
+        nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
+        delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
+        t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim
+        TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
+        noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
+        ns = TB.shape[0]
+        W = BLOCK
+        # every array a lane function reads or writes is flat (rows of W lanes), with a 2-D view for this loop
+        Fp, Ip = _table(tab.F_p, i0, nb), _table(tab.I_p, i0, nb)
+        Fc, Ic = _table(tab.F_c, i0, nb), _table(tab.I_c, i0, nb)
+        Fq, Iq = _table(tab.F_q, i0, nb), _table(tab.I_q, i0, nb)
+        Fa, Ia = _table(tab.F_a, i0, nb), _table(tab.I_a, i0, nb)
+        sd = np.empty(W, np.uint64)
+        msd = np.empty(W, np.uint64)
+        x = np.zeros((nx, W))
+        for l in range(nb):
+            sd[l] = seeds[i0 + l]
+            msd[l] = seeds[i0 + l] ^ _MSEED
+            for j in range(nx):
+                x[j, l] = X0[i0 + l, j]
+        xs_f = np.zeros(nx * W)
+        xs = xs_f.reshape((nx, W))
+        K_f = np.zeros(ns * nx * W)
+        K = K_f.reshape((ns, nx, W))
+        ybuf = np.zeros((delay + 1, nx, W))
+        y_f = np.zeros(nx * W)
+        y = y_f.reshape((nx, W))
+        z_f = np.zeros(nz * W)
+        z = z_f.reshape((nz, W))
+        znew_f = np.zeros(nz * W)
+        znew = znew_f.reshape((nz, W))
+        u_f = np.zeros(nu * W)
+        u = u_f.reshape((nu, W))
+        ulim_f = np.zeros(nu * W)
+        ulim = ulim_f.reshape((nu, W))
+        uprev = np.zeros((nu, W))
+        v_f = np.zeros(nu * W)
+        v = v_f.reshape((nu, W))
+        dn = np.zeros((nd, W))
+        dd_f = np.zeros(nd * W)
+        dd = dd_f.reshape((nd, W))
+        d_f = np.zeros(nd * W)
+        d = d_f.reshape((nd, W))
+        mnoise = np.zeros((nx, W))
+        peak = np.zeros((nu, W))
+        acc = np.zeros(W)
+        alive = np.ones(W, np.bool_)
+        n_alive = nb
+        any_dnoise = any_positive(noise_std)
+        any_mnoise = any_positive(meas_std)
+        any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)
+        h = Ts / nsub
+        rec = 0
+        stopped = False
         fp_flag_clear()
-        lanes_ctrl_step(t, Ts, y_f, r, z_f, u_f, znew_f, Fc, Ic, nb)
-        if fp_flag_clear() and check:
-            return True
-        for j in range(nz):
-            for l in range(nb):
-                z[j, l] = znew[j, l]
-        for j in range(nu):
-            lo, hi = umin[j], umax[j]
-            for l in range(nb):
-                a = abs(u[j, l])
-                if alive[l] and (a > peak[j, l] or not (a == a)):
-                    peak[j, l] = a
-                ulim[j, l] = min(max(u[j, l], lo), hi)
-            if any_rate and k > 0:
-                du = rate[j] * Ts
+        for k in range(nsteps + 1):
+            t = t0 + k * Ts
+            # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----
+            if any_mnoise:
+                _normals(msd, k, mnoise, nb)
+            slot = k % (delay + 1)
+            for j in range(nx):
+                ms = meas_std[j]
                 for l in range(nb):
-                    ulim[j, l] = min(max(ulim[j, l], uprev[j, l] - du), uprev[j, l] + du)
-            for l in range(nb):
-                uprev[j, l] = ulim[j, l]
-        fp_flag_clear()
-        lanes_act_eval(ulim_f, v_f, Fa, Ia, nb)
-        if fp_flag_clear() and check:
-            return True
-        # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
-        if k % rec_every == 0:
-            for l in range(nb):
-                if alive[l]:
-                    i = i0 + l
+                    ybuf[slot, j, l] = x[j, l] + ms * mnoise[j, l]
+            src = (k - delay) % (delay + 1) if k >= delay else 0
+            for j in range(nx):
+                for l in range(nb):
+                    y[j, l] = ybuf[src, j, l]
+            r = rtab[k]
+            # ---- controller tick ----
+            if k == 0:
+                fp_flag_clear()
+                lanes_ctrl_init(t, y_f, r, z_f, Fc, Ic, nb)
+                if fp_flag_clear() and check:
+                    stopped = True
+                    break
+            fp_flag_clear()
+            lanes_ctrl_step(t, Ts, y_f, r, z_f, u_f, znew_f, Fc, Ic, nb)
+            if fp_flag_clear() and check:
+                stopped = True
+                break
+            for j in range(nz):
+                for l in range(nb):
+                    z[j, l] = znew[j, l]
+            for j in range(nu):
+                lo, hi = umin[j], umax[j]
+                for l in range(nb):
+                    a = abs(u[j, l])
+                    if alive[l] and (a > peak[j, l] or not (a == a)):
+                        peak[j, l] = a
+                    ulim[j, l] = min(max(u[j, l], lo), hi)
+                if any_rate and k > 0:
+                    du = rate[j] * Ts
+                    for l in range(nb):
+                        ulim[j, l] = min(max(ulim[j, l], uprev[j, l] - du), uprev[j, l] + du)
+                for l in range(nb):
+                    uprev[j, l] = ulim[j, l]
+            fp_flag_clear()
+            lanes_act_eval(ulim_f, v_f, Fa, Ia, nb)
+            if fp_flag_clear() and check:
+                stopped = True
+                break
+            # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
+            if k % rec_every == 0:
+                for l in range(nb):
+                    if alive[l]:
+                        i = i0 + l
+                        for j in range(nx):
+                            out.x[i, rec, j] = x[j, l]
+                        for j in range(nu):
+                            out.u[i, rec, j] = ulim[j, l]
+                            out.v[i, rec, j] = v[j, l]
+                        for j in range(nr):
+                            out.r[i, rec, j] = r[j]
+                        for j in range(nz):
+                            out.z[i, rec, j] = z[j, l]
+                rec += 1
+            nbad = 0
+            for j in range(nu):
+                for l in range(nb):
+                    nbad += 0 if abs(v[j, l]) < math.inf else 1
+            if nbad > 0:
+                for l in range(nb):
+                    if alive[l]:
+                        for j in range(nu):
+                            if not math.isfinite(v[j, l]):
+                                out.status[i0 + l] = Status.NONFINITE
+                                out.t_fail[i0 + l] = t
+                                _kill(l, x, z, ybuf, alive)
+                                n_alive -= 1
+                                break
+                if n_alive == 0:
+                    break
+            if k == nsteps:
+                break
+            # ---- disturbance noise, held over `noise_every` periods ----
+            if any_dnoise and k % noise_every == 0:
+                _normals(sd, k // noise_every, dn, nb)
+                for j in range(nd):
+                    sj = noise_std[j]
+                    for l in range(nb):
+                        dn[j, l] *= sj
+            # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
+            for m in range(nsub):
+                tm = t + m * h
+                for s in range(ns):
                     for j in range(nx):
-                        out.x[i, rec, j] = x[j, l]
-                    for j in range(nu):
-                        out.u[i, rec, j] = ulim[j, l]
-                        out.v[i, rec, j] = v[j, l]
-                    for j in range(nr):
-                        out.r[i, rec, j] = r[j]
-                    for j in range(nz):
-                        out.z[i, rec, j] = z[j, l]
-            rec += 1
-        nbad = 0
-        for j in range(nu):
-            for l in range(nb):
-                nbad += 0 if abs(v[j, l]) < math.inf else 1
-        if nbad > 0:
-            for l in range(nb):
-                if alive[l]:
-                    for j in range(nu):
-                        if not math.isfinite(v[j, l]):
-                            out.status[i0 + l] = Status.NONFINITE
-                            out.t_fail[i0 + l] = t
+                        for l in range(nb):
+                            xs[j, l] = x[j, l]
+                        for q in range(s):
+                            a = h * TA[s, q]
+                            for l in range(nb):
+                                xs[j, l] += a * K[q, j, l]
+                    ts = tm + TC[s] * h
+                    fp_flag_clear()
+                    lanes_dist_eval(ts, xs_f, dd_f, Fq, Iq, nb)
+                    if fp_flag_clear() and check:
+                        stopped = True
+                        break
+                    for j in range(nd):
+                        for l in range(nb):
+                            d[j, l] = dd[j, l] + dn[j, l]
+                    Ks = K_f[s * nx * W:(s + 1) * nx * W]
+                    fp_flag_clear()
+                    lanes_plant_deriv(ts, xs_f, v_f, d_f, Ks, Fp, Ip, nb)
+                    if fp_flag_clear() and check:
+                        stopped = True
+                        break
+                if stopped:
+                    break
+                for j in range(nx):                    # per lane: 0 + TB[0] K[0] + TB[1] K[1] + ..., as loop.py
+                    for l in range(nb):
+                        acc[l] = 0.0
+                    for s in range(ns):
+                        tb = TB[s]
+                        for l in range(nb):
+                            acc[l] += tb * K[s, j, l]
+                    for l in range(nb):
+                        x[j, l] += h * acc[l]
+            if stopped:
+                break
+            # ---- status ----
+            nbad = 0
+            for j in range(nx):
+                for l in range(nb):
+                    nbad += 0 if abs(x[j, l]) <= div_lim else 1
+            if nbad > 0:
+                for l in range(nb):
+                    if alive[l]:
+                        for j in range(nx):
+                            xj = x[j, l]
+                            if not math.isfinite(xj):
+                                out.status[i0 + l] = Status.NONFINITE
+                            elif abs(xj) > div_lim:
+                                out.status[i0 + l] = Status.DIVERGED
+                            else:
+                                continue
+                            out.t_fail[i0 + l] = t + Ts
                             _kill(l, x, z, ybuf, alive)
                             n_alive -= 1
                             break
-            if n_alive == 0:
-                break
-        if k == nsteps:
-            break
-        # ---- disturbance noise, held over `noise_every` periods ----
-        if any_dnoise and k % noise_every == 0:
-            _normals(sd, k // noise_every, dn, nb)
-            for j in range(nd):
-                sj = noise_std[j]
-                for l in range(nb):
-                    dn[j, l] *= sj
-        # ---- plant: nsub explicit RK substeps with v held (zero-order hold) ----
-        for m in range(nsub):
-            tm = t + m * h
-            for s in range(ns):
-                for j in range(nx):
-                    for l in range(nb):
-                        xs[j, l] = x[j, l]
-                    for q in range(s):
-                        a = h * TA[s, q]
-                        for l in range(nb):
-                            xs[j, l] += a * K[q, j, l]
-                ts = tm + TC[s] * h
-                fp_flag_clear()
-                lanes_dist_eval(ts, xs_f, dd_f, Fq, Iq, nb)
-                if fp_flag_clear() and check:
-                    return True
-                for j in range(nd):
-                    for l in range(nb):
-                        d[j, l] = dd[j, l] + dn[j, l]
-                Ks = K_f[s * nx * W:(s + 1) * nx * W]
-                fp_flag_clear()
-                lanes_plant_deriv(ts, xs_f, v_f, d_f, Ks, Fp, Ip, nb)
-                if fp_flag_clear() and check:
-                    return True
-            for j in range(nx):                    # per lane: 0 + TB[0] K[0] + TB[1] K[1] + ..., as loop.py
-                for l in range(nb):
-                    acc[l] = 0.0
-                for s in range(ns):
-                    tb = TB[s]
-                    for l in range(nb):
-                        acc[l] += tb * K[s, j, l]
-                for l in range(nb):
-                    x[j, l] += h * acc[l]
-        # ---- status ----
-        nbad = 0
-        for j in range(nx):
-            for l in range(nb):
-                nbad += 0 if abs(x[j, l]) <= div_lim else 1
-        if nbad > 0:
-            for l in range(nb):
-                if alive[l]:
-                    for j in range(nx):
-                        xj = x[j, l]
-                        if not math.isfinite(xj):
-                            out.status[i0 + l] = Status.NONFINITE
-                        elif abs(xj) > div_lim:
-                            out.status[i0 + l] = Status.DIVERGED
-                        else:
-                            continue
-                        out.t_fail[i0 + l] = t + Ts
-                        _kill(l, x, z, ybuf, alive)
-                        n_alive -= 1
-                        break
-            if n_alive == 0:
-                break
-    for l in range(nb):
-        for j in range(nu):
-            out.u_peak[i0 + l, j] = peak[j, l]
-    return False
-
-
-def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
-    """Blocks ``b0 .. b1 - 1`` of the batch, without the GIL (the engine runs ranges of blocks on
-    threads); flagged[b]: block b stopped on the overflow flag."""
-    for b in range(b0, b1):
-        flagged[b] = run_block(b, tab, X0, seeds, cfg, rtab, out, check)
+                if n_alive == 0:
+                    break
+        flagged[b] = stopped
+        if stopped:
+            continue
+        for l in range(nb):
+            for j in range(nu):
+                out.u_peak[i0 + l, j] = peak[j, l]
