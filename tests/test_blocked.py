@@ -101,6 +101,47 @@ def test_fast_cos_flags_an_argument_beyond_the_reduction_range():
     assert run(np.array([0.0, 1e7, 1.0]), out) and np.isnan(out[1])
 
 
+@numba.njit(error_model="numpy")
+def _apply_small(which, a, out):
+    vmath.fp_flag_clear()
+    for i in range(a.shape[0]):
+        out[i] = vmath.vcos_small(a[i]) if which == 0 else vmath.vsin_small(a[i])
+    return vmath.fp_flag_clear()
+
+
+@numba.njit(error_model="numpy")
+def _apply_full(which, a, out):
+    for i in range(a.shape[0]):
+        out[i] = vmath.vcos(a[i]) if which == 0 else vmath.vsin(a[i])
+
+
+def test_small_cos_sin_give_the_fast_bits_within_three_radians_and_flag_beyond():
+    """vcos_small / vsin_small: bit for bit vcos / vsin for abs(x) <= 3 (random arguments, zeros, the
+    smallest subnormals, and 20,000 ulp either side of the places where the reduction's quotient or the
+    sine's branch changes: pi/4, pi/2, 1, 2, 3); beyond 3 nan and the overflow flag, up to 3 none."""
+    rng = np.random.default_rng(11)
+    parts = [rng.uniform(-3.0, 3.0, 2_000_000), rng.uniform(-1e-3, 1e-3, 200_000),
+             10.0 ** rng.uniform(-320, 0, 100_000) * rng.choice([-1.0, 1.0], 100_000),
+             np.array([0.0, -0.0, 5e-324, -5e-324, 3.0, -3.0, np.nextafter(3.0, 0.0)])]
+    for p0 in (np.pi / 4, np.pi / 2, 1.0, 2.0, np.nextafter(3.0, 0.0)):
+        v = p0 + np.arange(-20000, 1 if p0 > 2.9 else 20001) * np.spacing(p0)
+        parts += [v, -v]
+    a = np.concatenate(parts)
+    assert np.abs(a).max() <= 3.0
+    for which in (0, 1):
+        small, full = np.empty_like(a), np.empty_like(a)
+        assert not _apply_small(which, a, small)
+        _apply_full(which, a, full)
+        assert np.array_equal(small.view(np.int64), full.view(np.int64))
+        out, ref = np.empty(3), np.empty(3)
+        args = np.array([0.5, np.nextafter(3.0, 4.0) * (1 + 1e-15), 1.0])
+        assert _apply_small(which, args, out)                        # just beyond 3: the flag
+        _apply_full(which, args, ref)
+        assert np.isnan(out[1]) and out[0] == ref[0] and out[2] == ref[2]
+        assert _apply_small(which, np.array([-7.0]), out[:1]) and np.isnan(out[0])
+        assert not _apply_small(which, np.array([np.inf, np.nan]), out[:2]) and np.isnan(out[:2]).all()
+
+
 def test_blocked_matches_scalar_on_the_chapter4_loop():
     """Same statuses; states within 1e-9 relative: only cos/sin/log differ in the last bits."""
     plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(3).uniform(0.3, 1.0, (70, 4))]
@@ -232,6 +273,15 @@ def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
     np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)
 
 
+def _count_reruns(sim, memo, calls):
+    """Wrap the builder of the safe kernel of a blocked combination: ``calls`` gets a 1 each time a rerun
+    asks for it."""
+    kernels, layouts = sim._BLOCKED[memo]
+    wrapped = tuple((lambda make=make, level=level: calls.append(level) or make())
+                    for level, make in enumerate(kernels[1:], 1))
+    sim._BLOCKED[memo] = ((kernels[0],) + wrapped, layouts)
+
+
 @pytest.mark.parametrize("limit", [1e6, 1e100])
 def test_a_diverging_sample_does_not_rerun_the_batch(limit):
     """A diverging lane is stopped at the divergence limit, long before anything in it overflows (the
@@ -243,9 +293,7 @@ def test_a_diverging_sample_does_not_rerun_the_batch(limit):
     kw = dict(KW, noise=None, divergence_limit=limit)
     rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is RiseQuadrotor][0]
-    fast, make_safe, layouts = sim._BLOCKED[memo]
-    calls = []
-    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
+    _count_reruns(sim, memo, calls := [])
     res = rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
     assert res.status[9] != 0 and (res.status[:9] == 0).all()
     assert not calls
@@ -338,6 +386,34 @@ def test_unknown_kernel_in_the_environment_is_refused(monkeypatch):
 
 # -- the generated loop (engine/blockgen.py): per-block safe reruns, every tableau, the vector width --
 
+def test_a_sample_keeps_its_bits_whichever_form_of_cos_its_block_ran():
+    """Block 0 within +-3 rad (the small forms throughout), block 1 with one sample at 6 rad (its
+    periods run again with the full reduction), block 2 with one at 3e6 rad (the safe kernel's
+    rerun): each block the same bits as alone, each sample as alone, and only block 2 reruns."""
+    from robustctl.engine.blocked import BLOCK as B
+    sim = _sim_module()
+    law = StateFeedback(K=[[1.0, 2.0]])
+    kw = dict(t_final=0.05, Ts=1e-3, seed=1, kernel="blocked")
+    ws = [1.0] * B + [1.0] * 5 + [20.0] + [1.0] * (B - 6) + [1.0] * 3 + [1e7] + [1.0] * 6
+    x0 = np.tile([[0.3, 0.0]], (len(ws), 1))
+    plants = [FarCos(w=w) for w in ws]
+    rc.simulate(plants[:B], law, x0[:B], **kw)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is FarCos][0]
+    _count_reruns(sim, memo, calls := [])
+    rc.simulate(plants[:B], law, x0[:B], **kw)
+    assert calls == []
+    batch = rc.simulate(plants, law, x0, **kw)
+    assert calls == [1] and np.isfinite(batch.x).all() and batch.info["reruns"] == {"safe": 1}
+    for b in range(3):
+        part = slice(b * B, (b + 1) * B)
+        alone = rc.simulate(plants[part], law, x0[part], seeds=batch.seeds[part], **{**kw, "seed": None})
+        assert np.array_equal(batch.x[part], alone.x), b
+    one = rc.simulate(plants[B + 5], law, x0[B + 5], seeds=batch.seeds[B + 5:B + 6], **{**kw, "seed": None})
+    assert np.array_equal(batch.x[B + 5], one.x[0])          # the 6 rad sample alone
+    near = rc.simulate(plants[B + 6], law, x0[B + 6], seeds=batch.seeds[B + 6:B + 7], **{**kw, "seed": None})
+    assert np.array_equal(batch.x[B + 6], near.x[0])         # its neighbour, alone: the small forms throughout
+
+
 def test_only_the_flagged_block_reruns_with_the_safe_variant():
     """A far cos argument in block 1 of 3: that block runs safe, blocks 0 and 2 keep the fast kernel's bits."""
     from robustctl.engine.blocked import BLOCK as B
@@ -360,9 +436,7 @@ def test_the_sign_law_does_not_trigger_the_safe_rerun():
     plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(6).uniform(0.5, 1.0, (70, 4))]
     rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is SmcQuadrotor][0]
-    fast, make_safe, layouts = sim._BLOCKED[memo]
-    calls = []
-    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
+    _count_reruns(sim, memo, calls := [])
     res = rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
     assert not calls and res.info["kernel"] == "blocked"
     ref = rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="scalar", **KW)
@@ -418,7 +492,7 @@ def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
     kw = dict(t_final=1.0, Ts=1e-3, record_every=10, seed=2)
     batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="blocked", **kw)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is CartPole][0]
-    assert sim._BLOCKED[memo][0].template.__name__ == "robustctl.engine.blocked_generic"
+    assert sim._BLOCKED[memo][0][0]().template.__name__ == "robustctl.engine.blocked_generic"
     alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], kernel="blocked", seeds=[batch.seeds[66]],
                         **{k: v for k, v in kw.items() if k != "seed"})
     assert np.array_equal(alone.x[0], batch.x[66], equal_nan=True)
@@ -456,7 +530,7 @@ class RecipPlant(rc.Plant):
 
 
 def test_divisions_by_parameters_become_reciprocal_rows():
-    text, _, recips = lanes.generate({"plant_deriv": recip_deriv}, {"p": lanes.Layout(RecipPlant().record_dtype())},
+    text, _, recips, _ = lanes.generate({"plant_deriv": recip_deriv}, {"p": lanes.Layout(RecipPlant().record_dtype())},
                                      {"nx": 2, "nu": 1, "nz": 0, "nd": 2}, 64)
     assert sorted(recips["p"]) == [0, 1, 2]                        # m, k, c: the float table's offsets
     assert "_rc_R_p" in text and "/ _rc_F_p" not in text

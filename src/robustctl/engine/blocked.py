@@ -18,7 +18,9 @@ to zero (again whenever it goes on diverging, so it never overflows) and nothing
 function that raises the processor's overflow flag (an argument of cos or sin outside the
 arithmetic reduction range; rarely a value beyond 1e308 in the component code) stops the block
 and returns True: the engine then reruns that block with the kernel of the *safe* lane functions
-(see :mod:`.lanes`), built only when needed.
+(see :mod:`.lanes`), built only when needed. Where the plant's derivative or the law's step calls
+sin or cos, the loop first runs their *small* forms (arguments within +-3 rad, half the work, the
+same bits) and a period whose angles leave that range again with the full ones (see :mod:`.blockgen`).
 """
 import math
 from collections import namedtuple
@@ -34,12 +36,14 @@ from robustctl.engine.result import Status  # noqa: F401 (generated code)
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
+from robustctl.engine.vmath import vcos_small, vsin_small  # noqa: F401 (generated code)
 
 #: no component function is bound directly (the reference is tabulated by its own kernel,
 #: :func:`.calls.tabulate`); the lane functions ``lane_<slot>`` and the loop ``run_blocks`` are
 #: generated into the kernel module
 SLOTS = ()
-LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval", "lane_act_eval")
+LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval", "lane_act_eval",
+         "small_plant_deriv", "small_ctrl_step")
 GENERATED = LANES + ("run_blocks",)
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blockgen_source, _lanes_source, _rng_source, _vmath_source)
@@ -60,6 +64,7 @@ _F64, _I64 = np.zeros(1), np.zeros(1, np.int64)
 
 # <slots> the builder replaces this block with the lane functions and run_blocks
 lane_plant_deriv = lane_ctrl_init = lane_ctrl_step = lane_dist_eval = lane_act_eval = run_blocks = None
+small_plant_deriv = small_ctrl_step = None
 # </slots>
 
 

@@ -75,14 +75,22 @@ def _stop(ind: str, status: str, t_fail: str, kill: str) -> list:
             f"{ind}{kill}", f"{ind}n_alive -= 1", f"{ind}break"]
 
 
-def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> str:
+def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, small: tuple = ()) -> str:
     """Python source of ``run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1)`` for these sizes,
     tableau and parameter-table rows (``nF[root]``, ``nI[root]`` for roots p, c, q, a), with the
-    reciprocal rows ``recips[root]`` (float-table offsets, see :func:`.lanes.generate`)."""
+    reciprocal rows ``recips[root]`` (float-table offsets, see :func:`.lanes.generate`).
+
+    ``small``: the slots ("plant_deriv", "ctrl_step") that also have a ``small_<slot>`` form (sin and cos
+    for arguments within +-3 rad, see :func:`.vmath.vcos_small`). A block tries that form first: the
+    law's loop, or a whole plant substep (its state saved first); if it raised the overflow flag the
+    same loop runs again with ``lane_<slot>`` (the substep from the saved state), and the block keeps
+    the full form until one of its lanes stops. Both forms give the same bits where both are defined,
+    so a sample's result does not depend on which ran."""
     nx, nu, nz, nd = sizes["nx"], sizes["nu"], sizes["nz"], sizes["nd"]
     ns = len(tableau.b)
     R, Ri = _Rows(), _Rows()
-    for name, n in (("x", nx), ("y", nx), ("mn", nx), ("xs", nx)):
+    sp, sc = "plant_deriv" in small, "ctrl_step" in small
+    for name, n in (("x", nx), ("y", nx), ("mn", nx), ("xs", nx)) + ((("xk", nx),) if sp else ()):
         R.add(name, n)
     for s in range(ns):
         R.add(f"K{s}", nx)
@@ -141,6 +149,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
         e(f"    du{j} = rate[{j}] * Ts                          # the rate limit's step (inf: none)")
     e("    rec = 0")
     e("    stopped = False")
+    if small:
+        e("    full = False                                     # the small forms first")
     e("    fp_flag_clear()")
     e("    for k in range(nsteps + 1):")
     e("        t = t0 + k * Ts")
@@ -175,11 +185,24 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     e("                break")
     e("        rl = any_rate and k > 0")
     e("        fp_flag_clear()")
-    e(f"        for l in range({W}):")       # the law; then, in a loop of their own, its limits and the actuator
-    e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
-    for j in range(nz):
-        e(f"            z[{j * W} + l] = znew[{j * W} + l]")
+    if sc:                                 # the small form; again with the full one where it flagged
+        e("        if not full:")
+        e(f"            for l in range({W}):")
+        e("                small_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
+        e("            if fp_flag_clear():")
+        e("                full = True")
+        e("        if full:")
+        e(f"            for l in range({W}):")
+        e("                lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
+    else:
+        e(f"        for l in range({W}):")   # the law; then, in a loop of their own, its limits and the actuator
+        e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
+        for j in range(nz):
+            e(f"            z[{j * W} + l] = znew[{j * W} + l]")
     e(f"        for l in range({W}):")
+    if sc:
+        for j in range(nz):
+            e(f"            z[{j * W} + l] = znew[{j * W} + l]")
     e("            al = alive[l]")
     for j in range(nu):
         e(f"            uj = u[{j * W} + l]")
@@ -221,6 +244,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     L.extend(_stop(" " * 24, "Status.NONFINITE", "t", kill))
     e("            if n_alive == 0:")
     e("                break")
+    if small:
+        e("            full = False                             # a lane stopped: the small forms again")
     e("        if k == nsteps:")
     e("            break")
     e("        # ---- disturbance noise, held over `noise_every` periods ----")
@@ -239,18 +264,35 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     for s in range(ns):
         e(f"            ts{s} = tm + {_f(tableau.c[s])} * h")
     e("            fp_flag_clear()")
-    e(f"            for l in range({W}):")
-    for s in range(ns):
+
+    def substep(ind: str, deriv: str, save: bool) -> None:
+        e(f"{ind}for l in range({W}):")
+        if save:
+            for j in range(nx):
+                e(f"{ind}    xk[{j * W} + l] = x[{j * W} + l]")
+        for s in range(ns):
+            for j in range(nx):
+                terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s) if tableau.A[s][q] != 0.0)
+                e(f"{ind}    xs[{j * W} + l] = x[{j * W} + l]{terms}")     # x + a_s0 K0 + ... (nonzero a only)
+            e(f"{ind}    lane_dist_eval(ts{s}, xs, dd, Fq, Iq, Rq, l)")
+            for j in range(nd):
+                e(f"{ind}    d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
+            e(f"{ind}    {deriv}(ts{s}, xs, v, d, K{s}, Fp, Ip, Rp, l)")
+        for j in range(nx):          # x + h (b0 K0 + b1 K1 + ...), nonzero b only
+            acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
+            e(f"{ind}    x[{j * W} + l] += h * ({acc or '0.0'})")
+    if sp:                                 # the small form from a saved state; again with the full one where it flagged
+        e("            if not full:")
+        substep(" " * 16, "small_plant_deriv", True)
+        e("                if fp_flag_clear():")
+        e("                    full = True")
+        e(f"                    for l in range({W}):")
         for j in range(nx):
-            terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s) if tableau.A[s][q] != 0.0)
-            e(f"                xs[{j * W} + l] = x[{j * W} + l]{terms}")     # x + a_s0 K0 + ... (nonzero a only)
-        e(f"                lane_dist_eval(ts{s}, xs, dd, Fq, Iq, Rq, l)")
-        for j in range(nd):
-            e(f"                d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
-        e(f"                lane_plant_deriv(ts{s}, xs, v, d, K{s}, Fp, Ip, Rp, l)")
-    for j in range(nx):          # x + h (b0 K0 + b1 K1 + ...), nonzero b only
-        acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
-        e(f"                x[{j * W} + l] += h * ({acc or '0.0'})")
+            e(f"                        x[{j * W} + l] = xk[{j * W} + l]")
+        e("            if full:")
+        substep(" " * 16, "lane_plant_deriv", False)
+    else:
+        substep(" " * 12, "lane_plant_deriv", False)
     e("            if fp_flag_clear() and check:")
     e("                stopped = True")
     e("                break")
@@ -274,6 +316,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict) -> s
     L.extend(_stop(" " * 20, "st", "t + Ts", kill))
     e("            if n_alive == 0:")
     e("                break")
+    if small:
+        e("            full = False                             # a lane stopped: the small forms again")
     e("    flagged[b] = stopped")
     e("    if stopped:")
     e("        continue")

@@ -33,7 +33,10 @@ Two variants are generated from one source: *fast* (the vectorised functions, wh
 argument outside their reduction range through the processor's overflow flag) and
 *safe* (the same arithmetic, with the C library's value outside that range). The engine runs the
 fast variant and, if a lane function raised the flag, reruns the batch with the safe one (compiled
-only then), so the result is always the safe variant's, whichever samples share a block.
+only then), so the result is always the safe variant's, whichever samples share a block. The fast
+module may also hold *small* forms of the plant's derivative and the law's step
+(``small_<slot>``: sine and cosine for arguments within +-3 rad, half the work, the same bits there,
+:func:`~robustctl.engine.vmath.vcos_small`), which the generated loop tries first in each period.
 """
 from __future__ import annotations
 
@@ -67,6 +70,8 @@ ROLES = {
 #: the record of each slot: its table names in the generated code
 ROOT = {"plant_deriv": "p", "ctrl_init": "c", "ctrl_step": "c", "dist_eval": "q", "act_eval": "a"}
 
+#: the small variant's functions (the others are the fast variant's)
+_SMALL = {"vcos": "vcos_small", "vsin": "vsin_small"}
 _VMATH = {(math, "cos"): "vcos", (math, "sin"): "vsin", (math, "log"): "vlog",
           (np, "cos"): "vcos", (np, "sin"): "vsin", (np, "log"): "vlog", (np, "sign"): "vsign",
           (math, "sqrt"): "vsqrt", (np, "sqrt"): "vsqrt"}
@@ -154,10 +159,10 @@ def _name(n, ctx=None):
 class _Gen:
     """One generated module: the lane functions of one combination, in one variant."""
 
-    def __init__(self, layouts: dict, variant: str, width: int, loop_form: bool = False):
+    def __init__(self, layouts: dict, variant: str, width: int, loop_form: bool = False, share=None, tag=None):
         self.layouts = layouts            # root -> Layout
         self.width = width                # lanes per block: the row stride of every flat lane array
-        self.variant = variant            # "fast" or "safe"
+        self.variant = variant            # "small", "fast" or "safe"
         self.funcs: list[str] = []        # generated source, in order of definition
         self.specs: dict = {}             # (id(py), bindings key) -> generated name
         self.globals: dict = {}           # alias -> object
@@ -168,6 +173,9 @@ class _Gen:
         #: root -> {float-table offset of a scalar field some code divides by: its row in ``_rc_R_<root>``}
         #: (the generated loop: reciprocals computed once per block; the generic loop divides)
         self.recips: dict = {}
+        self.tag = dict(safe="s").get(variant, "") if tag is None else tag    # in the helpers' names
+        if share is not None:             # a second variant in the same module: the same aliases and reciprocal rows
+            self.globals, self._galias, self.recips = share.globals, share._galias, share.recips
 
     def tables(self, root: str) -> list:
         """The per-lane tables a function of record ``root`` takes: floats, ints (and reciprocals)."""
@@ -183,16 +191,18 @@ class _Gen:
         return self._galias[key]
 
     def vname(self, base: str) -> str:
+        if self.variant == "small":
+            return _SMALL.get(base, base)
         return base if self.variant == "fast" else base + "_safe"
 
     # -- functions
-    def slot(self, slot: str, fn, sizes: tuple) -> str:
+    def slot(self, slot: str, fn, sizes: tuple, prefix: str = "lane") -> str:
         py, _ = python_function(fn)
         roles = ROLES[slot]
         root = ROOT[slot]
         binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
                  for r, n in zip(roles, sizes)]
-        return self._function(py, binds, slot=True, name=f"lanes_{slot}" if self.loop_form else f"lane_{slot}")
+        return self._function(py, binds, slot=True, name=f"lanes_{slot}" if self.loop_form else f"{prefix}_{slot}")
 
     def _function(self, py, binds, slot=False, name=None) -> str:
         key = (id(py), tuple(b.key() for b in binds), slot)
@@ -218,7 +228,7 @@ class _Gen:
         if len(params) != len(binds):
             raise Unsupported(f"{where} takes {len(params)} arguments, called with {len(binds)}")
         if name is None:
-            name = f"_rc_h{'s' if self.variant == 'safe' else ''}{len(self.specs)}_{py.__name__}"
+            name = f"_rc_h{self.tag}{len(self.specs)}_{py.__name__}"
         gname = name
         self.specs[key] = gname
         roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
@@ -646,15 +656,19 @@ def _shapes(n: dict) -> dict:
 
 
 def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast",
-             wrap_all: bool = False) -> tuple[str, dict]:
-    """(source, globals, reciprocals) of the lane functions ``lane_<slot>`` of ``slots`` ({slot: function}).
+             wrap_all: bool = False, small: tuple = ()) -> tuple[str, dict, dict, tuple]:
+    """(source, globals, reciprocals, small slots) of the lane functions ``lane_<slot>`` of ``slots``
+    ({slot: function}), and of ``small_<slot>`` for those of the slots ``small`` whose code calls sin
+    or cos (the fourth item: the *small* variant, the same function with
+    :func:`~robustctl.engine.vmath.vcos_small` and :func:`~robustctl.engine.vmath.vsin_small`).
 
     ``reciprocals``: per record root, the float-table offsets of the scalar fields the code divides
     by, in the order of their rows in ``_rc_R_<root>`` (which the generated loop fills with 1 / field
     once per block: ``x / p.m`` becomes ``x * _rc_R_p[...]``; the loop form divides as written).
 
-    ``variant``: "fast" (vectorised cos/sin that flag an out-of-range argument) or "safe" (the same
-    arithmetic, the C library beyond the range); ``layouts`` maps a
+    ``variant``: "small" (cos/sin for angles within +-3 rad), "fast" (vectorised cos/sin with the full
+    reduction; both flag an argument beyond their range) or "safe" (the same arithmetic, the C library
+    beyond the range); ``layouts`` maps a
     record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
     (the rows of each per-sample vector, constants in the generated code); ``width`` the lanes of a
     block (every array argument is flat: rows of ``width`` lanes); ``wrap_all``: each slot also as
@@ -666,7 +680,17 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     for slot, fn in slots.items():
         if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])
-    return "\n".join(gen.funcs), gen.globals, {r: sorted(rows, key=rows.get) for r, rows in gen.recips.items()}
+    funcs, smalls = list(gen.funcs), []
+    for i, slot in enumerate(small):
+        if slot in slots:
+            sg = _Gen(layouts, "small", width, share=gen, tag=f"m{i}_")
+            sg.slot(slot, slots[slot], shapes[slot], prefix="small")
+            text = "\n".join(sg.funcs)
+            if any(f"{v}(" in text for v in _SMALL.values()):      # no sin or cos: the one function serves
+                funcs += sg.funcs
+                smalls.append(slot)
+    return ("\n".join(funcs), gen.globals, {r: sorted(rows, key=rows.get) for r, rows in gen.recips.items()},
+            tuple(smalls))
 
 
 def allocating(slots: dict, layouts: dict, sizes: dict, width: int) -> frozenset:

@@ -139,7 +139,9 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         sample-substeps where the combination can be blocked (quietly scalar where not), scalar
         otherwise. Force one with ``kernel="scalar"`` / ``ROBUSTCTL_KERNEL=scalar``. The kernel
         that ran is ``result.info["kernel"]``: to rerun sample i of a batch alone with the same
-        bits, pass its seed and that kernel (``auto`` would run one sample scalar).
+        bits, pass its seed and that kernel (``auto`` would run one sample scalar). A block with a
+        sin or cos argument beyond 2**20 rad reruns with the C library's functions there (the same
+        bits elsewhere); ``result.info["reruns"]`` counts such blocks ({"safe": 1}).
 
     Returns
     -------
@@ -236,8 +238,9 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
             _stack("disturbance", dists), _stack("actuator", acts))
     sizes = {"nx": nx, "nu": nu, "nz": nz, "nr": nr, "nd": nd}
     kind = _kernel_kind(kernel, N, N * nsteps * substeps)
-    ran = "blocked" if kind != "scalar" and _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs,
-                                                          warn=kind == "blocked") else "scalar"
+    reruns = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked") \
+        if kind != "scalar" else None
+    ran = "scalar" if reruns is None else "blocked"
     if ran == "scalar":
         _run_scalar(_closed_loop_kernel(*classes), classes[2], recs, X0, seed_arr, cfg, outs, N * nsteps * substeps)
     t = t0 + np.arange(nt) * record_every * Ts
@@ -247,7 +250,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                      controller_state_names=tuple(c0.state_names),
                      info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
                            "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(ny).tolist(),
-                           "delay": sensor.delay, "kernel": ran},
+                           "delay": sensor.delay, "kernel": ran, "reruns": reruns or {}},
                      y=out["y"] if p0.has_output else None,
                      output_names=tuple(p0.output_names) if p0.has_output else ())
 
@@ -321,15 +324,16 @@ _WARNED: set = set()
 _BLOCKED: dict = {}
 
 
-def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> bool:
+def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> dict | None:
     """Run the fast blocked kernel; a block that raised the overflow flag runs again with the safe one
-    (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a block).
-    False (nothing run) when the combination has no blocked kernel (said once when ``warn``)."""
+    (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
+    block). Returns the number of blocks rerun ({"safe": 1}, or {}), or None (nothing run) when the
+    combination has no blocked kernel (said once when ``warn``)."""
     tableau = Tableau.of(cfg.TA, cfg.TB, cfg.TC)
     blocked = _blocked_kernel(classes, recs, sizes, tableau, warn)
     if blocked is None:
-        return False
-    fast, make_safe, layouts = blocked
+        return None
+    kernels, layouts = blocked
     tables = []
     for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
         tables += layouts[root].tables(r)
@@ -339,28 +343,33 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     flagged = np.zeros(nblocks, dtype=np.bool_)
     try:
         rtab = _reference_table(classes[2], recs[2], cfg)
-        entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
+        entry = kernels[0]().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
         _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn, tableau)
-        return False
+        return None
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
-    bad = np.flatnonzero(flagged)
-    if bad.size:                                 # those blocks again with the safe kernel (the others gave its bits)
-        B = _blocked.BLOCK
+    reruns = {}
+    for level, make in enumerate(kernels[1:], 1):
+        bad = np.flatnonzero(flagged)
+        if not bad.size:
+            break
+        reruns["safe"] = int(bad.size)
+        B = _blocked.BLOCK                      # those blocks again with the next kernel (the others gave its bits)
         for b in bad:
             i0, i1 = b * B, min(N, (b + 1) * B)
             for name in ("x", "u", "v", "r", "z", "t_fail"):
                 getattr(outs, name)[i0:i1] = np.nan
             outs.status[i0:i1] = 0
             outs.u_peak[i0:i1] = 0.0
-        safe = make_safe().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, 0, 1)
+        check = level < len(kernels) - 1        # the last kernel has no range to leave
+        again = make().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, check, flagged, 0, 1)
 
-        def rerun(a, b):
+        def rerun(a, b, again=again, bad=bad, check=check):
             for j in range(a, b):
-                safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, int(bad[j]), int(bad[j]) + 1)
+                again(ptab, X0, seed_arr, cfg, rtab, outs, check, flagged, int(bad[j]), int(bad[j]) + 1)
         _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
-    return True
+    return reruns
 
 
 def _memo(classes, recs, sizes, tableau=None) -> tuple:
@@ -382,7 +391,7 @@ def _fallback(classes, recs, sizes, why: str, stacklevel: int, warn: bool, table
 
 
 def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
-    """(fast kernel, builder of the safe kernel, layouts) of the blocked template for these classes and
+    """(builders of the fast and the safe kernel, layouts) of the blocked template for these classes and
     record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
     them or the processor is not x86-64."""
     import platform
@@ -410,15 +419,18 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             template, wrap = _blocked, False
 
         def generated(variant):
-            text, glob, recips = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap)
+            small = ("plant_deriv", "ctrl_step") if variant == "fast" and not wrap else ()
+            text, glob, recips, small = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap,
+                                                 small=small)
             if wrap:
                 return text, glob
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
-                                   {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips)
+                                   {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
             return text + "\n" + loop, glob
-        fast = build(template, slots, desc, generated=generated("fast"))
-        safe_text = generated("safe")
-        got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
+        texts = [generated(v) for v in ("fast", "safe")]
+        first = build(template, slots, desc, generated=texts[0])
+        later = [(lambda text=text: build(template, slots, desc, generated=text)) for text in texts[1:]]
+        got = ((lambda: first, *later), layouts)
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None

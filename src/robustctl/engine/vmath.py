@@ -18,6 +18,14 @@ C library, whose error is below 1e-3 ulp of a double):
   multiply-adds, one degree-19 polynomial); beyond the limit they return nan and raise the
   overflow flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return
   the C library's value there (a branch that is not vectorised); inf and nan give nan.
+* :func:`vsin_small`, :func:`vcos_small`: the same bits as :func:`vsin`, :func:`vcos` for abs(x) <=
+  SMALL_LIMIT (3.0 rad), without the reduction's quotient: there it is 0 or -1 for the cosine and
+  0 or +-1 for the sine, so ``x - (q + 1/2) pi`` is ``pi/2 - abs(x)`` summed in the same four parts
+  (plain additions that round as the fused multiply-adds with n = +-1 do). About half the
+  instructions and the latency of a cosine; beyond the limit nan and the overflow flag. The
+  generated blocked loop runs the plant's derivative and the law's step with them first and a
+  period whose angles leave +-3 rad again with the ones above (the same bits wherever both are
+  defined).
 * :func:`vsincos` (the noise generator's): at most 2 ulp (1.5 measured), fdlibm's kernels (a
   three-part reduction by pi/2, both polynomials), the noise's bits since the first release.
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
@@ -41,7 +49,7 @@ from numba.core.extending import intrinsic
 _vjit = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath={"contract"})
 
 __all__ = ["vcos", "vsin", "vsincos", "vlog", "vsign", "vcos_safe", "vsin_safe", "vlog_safe", "vsign_safe",
-           "vsqrt", "fp_flag_clear", "REDUCTION_LIMIT"]
+           "vsqrt", "fp_flag_clear", "REDUCTION_LIMIT", "vcos_small", "vsin_small", "SMALL_LIMIT"]
 
 
 @intrinsic
@@ -218,6 +226,52 @@ def vsin(x):
 def vcos(x):
     """cos(x) in arithmetic, <= 2 ulp for abs(x) < REDUCTION_LIMIT; beyond it nan and the overflow flag."""
     return _cos_in_range(x) + _range_flag(x)
+
+
+#: abs(x) up to which :func:`vsin_small` and :func:`vcos_small` hold (their formulas hold to about 3.09)
+SMALL_LIMIT = 3.0
+#: the largest double whose product with SMALL_LIMIT is finite: abs(x) * _SMALL_OVERFLOW overflows for
+#: abs(x) > SMALL_LIMIT (from one ulp above it; exactly 3.0 and below never)
+_SMALL_OVERFLOW = float.fromhex("0x1.5555555555554p+1022")
+
+
+@_vjit
+def _small_flag(x):
+    """A zero of x's sign (as :func:`_range_flag`), or nan with the overflow flag raised when abs(x) >
+    SMALL_LIMIT (nan for inf and nan)."""
+    return 0.0 * (x * _SMALL_OVERFLOW)
+
+
+@_vjit
+def vcos_small(x):
+    """:func:`vcos`'s bits for abs(x) <= SMALL_LIMIT, about half its work; beyond it nan and the overflow flag.
+
+    There :func:`_odd_reduced` has q = 0 (x >= 0) or q = -1 (x < 0), so n = 2q + 1 = +-1 and its
+    fused multiply-adds are the exact sums x -+ PI_A/2 ... rounded once each; with the sign it applies,
+    the reduced argument is pi/2 - abs(x) summed in the same order, which rounds the same
+    (rounding is symmetric in sign)."""
+    d = 0.5 * _PI_A - abs(x)
+    d = d + 0.5 * _PI_B
+    d = d + 0.5 * _PI_C
+    d = d + 0.5 * _PI_D
+    return _sin_poly(d) + _small_flag(x)
+
+
+@_vjit
+def vsin_small(x):
+    """:func:`vsin`'s bits for abs(x) <= SMALL_LIMIT, about half its work; beyond it nan and the overflow flag.
+
+    There :func:`_odd_reduced` has q = 0 (abs(x) / pi rounded to a double at most 1/2: the reduction's
+    rounding sum takes ties to even) and the reduced argument is x itself, or q = +-1 and it is
+    x -+ pi, whose sign flip gives copysign(pi - abs(x), x) summed in the same four parts."""
+    a = abs(x)
+    e = _PI_A - a
+    e = e + _PI_B
+    e = e + _PI_C
+    e = e + _PI_D
+    d = math.copysign(e, x) if a * _M_1_PI > 0.5 else x
+    r = _sin_poly(d)
+    return (x if x == 0.0 else r) + _small_flag(x)          # sin(-0.0) = -0.0 (the polynomial gives +0.0)
 
 
 @_vjit
