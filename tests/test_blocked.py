@@ -276,10 +276,8 @@ def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
 def _count_reruns(sim, memo, calls):
     """Wrap the builder of the safe kernel of a blocked combination: ``calls`` gets a 1 each time a rerun
     asks for it."""
-    kernels, layouts = sim._BLOCKED[memo]
-    wrapped = tuple((lambda make=make, level=level: calls.append(level) or make())
-                    for level, make in enumerate(kernels[1:], 1))
-    sim._BLOCKED[memo] = ((kernels[0],) + wrapped, layouts)
+    fast, make_safe, layouts = sim._BLOCKED[memo]
+    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
 
 
 @pytest.mark.parametrize("limit", [1e6, 1e100])
@@ -492,7 +490,7 @@ def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
     kw = dict(t_final=1.0, Ts=1e-3, record_every=10, seed=2)
     batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="blocked", **kw)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is CartPole][0]
-    assert sim._BLOCKED[memo][0][0]().template.__name__ == "robustctl.engine.blocked_generic"
+    assert sim._BLOCKED[memo][0].template.__name__ == "robustctl.engine.blocked_generic"
     alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], kernel="blocked", seeds=[batch.seeds[66]],
                         **{k: v for k, v in kw.items() if k != "seed"})
     assert np.array_equal(alone.x[0], batch.x[66], equal_nan=True)

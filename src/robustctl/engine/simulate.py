@@ -333,7 +333,7 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     blocked = _blocked_kernel(classes, recs, sizes, tableau, warn)
     if blocked is None:
         return None
-    kernels, layouts = blocked
+    fast, make_safe, layouts = blocked
     tables = []
     for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
         tables += layouts[root].tables(r)
@@ -343,33 +343,29 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     flagged = np.zeros(nblocks, dtype=np.bool_)
     try:
         rtab = _reference_table(classes[2], recs[2], cfg)
-        entry = kernels[0]().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
+        entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
         _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn, tableau)
         return None
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
-    reruns = {}
-    for level, make in enumerate(kernels[1:], 1):
-        bad = np.flatnonzero(flagged)
-        if not bad.size:
-            break
-        reruns["safe"] = int(bad.size)
-        B = _blocked.BLOCK                      # those blocks again with the next kernel (the others gave its bits)
-        for b in bad:
-            i0, i1 = b * B, min(N, (b + 1) * B)
-            for name in ("x", "u", "v", "r", "z", "t_fail"):
-                getattr(outs, name)[i0:i1] = np.nan
-            outs.status[i0:i1] = 0
-            outs.u_peak[i0:i1] = 0.0
-        check = level < len(kernels) - 1        # the last kernel has no range to leave
-        again = make().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, check, flagged, 0, 1)
+    bad = np.flatnonzero(flagged)
+    if not bad.size:
+        return {}
+    B = _blocked.BLOCK                          # those blocks again with the safe kernel (the others gave its bits)
+    for b in bad:
+        i0, i1 = b * B, min(N, (b + 1) * B)
+        for name in ("x", "u", "v", "r", "z", "t_fail"):
+            getattr(outs, name)[i0:i1] = np.nan
+        outs.status[i0:i1] = 0
+        outs.u_peak[i0:i1] = 0.0
+    safe = make_safe().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, 0, 1)
 
-        def rerun(a, b, again=again, bad=bad, check=check):
-            for j in range(a, b):
-                again(ptab, X0, seed_arr, cfg, rtab, outs, check, flagged, int(bad[j]), int(bad[j]) + 1)
-        _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
-    return reruns
+    def rerun(a, b):
+        for j in range(a, b):
+            safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, int(bad[j]), int(bad[j]) + 1)
+    _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
+    return {"safe": int(bad.size)}
 
 
 def _memo(classes, recs, sizes, tableau=None) -> tuple:
@@ -391,7 +387,7 @@ def _fallback(classes, recs, sizes, why: str, stacklevel: int, warn: bool, table
 
 
 def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
-    """(builders of the fast and the safe kernel, layouts) of the blocked template for these classes and
+    """(fast kernel, builder of the safe kernel, layouts) of the blocked template for these classes and
     record layouts, or None (with one warning per combination) when the lane transform cannot rewrite
     them or the processor is not x86-64."""
     import platform
@@ -427,10 +423,9 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
                                    {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
             return text + "\n" + loop, glob
-        texts = [generated(v) for v in ("fast", "safe")]
-        first = build(template, slots, desc, generated=texts[0])
-        later = [(lambda text=text: build(template, slots, desc, generated=text)) for text in texts[1:]]
-        got = ((lambda: first, *later), layouts)
+        fast = build(template, slots, desc, generated=generated("fast"))
+        safe_text = generated("safe")
+        got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None
