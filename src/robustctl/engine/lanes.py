@@ -614,7 +614,7 @@ class _FunctionTransform:
                     b = None                            # a scalar field the callee reassigns: a plain value
                 if b is None:
                     binds.append(PLAIN)
-                    args.append(self.expr(a))
+                    args.append(_unliteral(self.expr(a)))
                 else:
                     binds.append(b)
                     if b.kind == "lane":
@@ -646,6 +646,15 @@ class _FunctionTransform:
         else:
             self.no(f"calls {ast.unparse(e.func)} ({type(obj).__name__})")
         return ast.Call(func=func, args=[self.expr(a) for a in e.args], keywords=[])
+
+
+def _unliteral(e: ast.expr) -> ast.expr:
+    """An integer constant passed to a user function as ``int(c)``: numba types a bare constant as a
+    literal and compiles the callee once per value (a helper called with j = 0 .. 3 of an unrolled loop:
+    four type inferences); ``int(c)`` is an int64 that LLVM folds the same after inlining."""
+    if isinstance(e, ast.Constant) and type(e.value) is int:
+        return ast.Call(func=_name("int"), args=[e], keywords=[])
+    return e
 
 
 def _shapes(n: dict) -> dict:
