@@ -65,6 +65,17 @@ class _Rows:
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
 
 
+def _rows(ind: str, n: int, line) -> list:
+    """Lines (indented ``ind``) of ``line(o, j)`` for rows j = 0 .. n-1 at offsets o = j * W, as one loop
+    over the rows (``for j in range(n)``) where n > 1. LLVM unrolls the short row loop before it
+    vectorises the loop over the lanes around it (the same machine code as the rows written out one by
+    one), and numba types and lowers one statement instead of n: the generated loop's share of a
+    first compile."""
+    if n > 1:
+        return [f"{ind}for j in range({n}):", f"{ind}    " + line(f"j * {W}", "j")]
+    return [ind + line(str(j * W), str(j)) for j in range(n)]
+
+
 def _stop(ind: str, status: str, t_fail: str, kill: str) -> list:
     """Lines (indented ``ind``) that stop lane l of the slow-path loop over its rows, then ``break``:
     a lane already stopped that went on diverging is only zeroed again; a live one gets its status
@@ -129,8 +140,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("        li = i0 + min(l, nb - 1)")
     e("        sd[l] = seeds[li]")
     e("        msd[l] = seeds[li] ^ _MSEED")
-    for j in range(nx):
-        e(f"        x[{j * W} + l] = X0[li, {j}]")
+    L.extend(_rows(" " * 8, nx, lambda o, j: f"x[{o} + l] = X0[li, {j}]"))
     e(f"    ybuf = np.zeros((delay + 1) * {nx * W})")
     e(f"    alive = np.ones({W}, np.bool_)")
     e(f"    n_alive = {W}")
@@ -159,8 +169,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e(f"            _normals(msd, k, mn, {nx})")
     e("        if delay == 0 and not any_mnoise:")
     e(f"            for l in range({W}):")
-    for j in range(nx):
-        e(f"                y[{j * W} + l] = x[{j * W} + l]")
+    L.extend(_rows(" " * 16, nx, lambda o, j: f"y[{o} + l] = x[{o} + l]"))
     e("        elif delay == 0:")
     e(f"            for l in range({W}):")
     for j in range(nx):
@@ -172,8 +181,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     for j in range(nx):
         e(f"                ybuf[so + {j * W} + l] = x[{j * W} + l] + ms{j} * mn[{j * W} + l]")
     e(f"            for l in range({W}):")
-    for j in range(nx):
-        e(f"                y[{j * W} + l] = ybuf[si + {j * W} + l]")
+    L.extend(_rows(" " * 16, nx, lambda o, j: f"y[{o} + l] = ybuf[si + {o} + l]"))
     e("        r = rtab[k]")
     e("        # ---- controller tick, limits ----")
     e("        if k == 0:")
@@ -197,12 +205,10 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     else:
         e(f"        for l in range({W}):")   # the law; then, in a loop of their own, its limits and the actuator
         e("            lane_ctrl_step(t, Ts, y, r, z, u, znew, Fc, Ic, Rc, l)")
-        for j in range(nz):
-            e(f"            z[{j * W} + l] = znew[{j * W} + l]")
+        L.extend(_rows(" " * 12, nz, lambda o, j: f"z[{o} + l] = znew[{o} + l]"))
     e(f"        for l in range({W}):")
     if sc:
-        for j in range(nz):
-            e(f"            z[{j * W} + l] = znew[{j * W} + l]")
+        L.extend(_rows(" " * 12, nz, lambda o, j: f"z[{o} + l] = znew[{o} + l]"))
     e("            al = alive[l]")
     for j in range(nu):
         e(f"            uj = u[{j * W} + l]")
@@ -223,20 +229,16 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("            for l in range(nb):")
     e("                if alive[l]:")
     e("                    i = i0 + l")
-    for j in range(nx):
-        e(f"                    out.x[i, rec, {j}] = x[{j * W} + l]")
-    for j in range(nu):
-        e(f"                    out.u[i, rec, {j}] = ulim[{j * W} + l]")
-        e(f"                    out.v[i, rec, {j}] = v[{j * W} + l]")
+    L.extend(_rows(" " * 20, nx, lambda o, j: f"out.x[i, rec, {j}] = x[{o} + l]"))
+    L.extend(_rows(" " * 20, nu, lambda o, j: f"out.u[i, rec, {j}] = ulim[{o} + l]"))
+    L.extend(_rows(" " * 20, nu, lambda o, j: f"out.v[i, rec, {j}] = v[{o} + l]"))
     e("                    for j in range(nr):")
     e("                        out.r[i, rec, j] = r[j]")
-    for j in range(nz):
-        e(f"                    out.z[i, rec, {j}] = z[{j * W} + l]")
+    L.extend(_rows(" " * 20, nz, lambda o, j: f"out.z[i, rec, {j}] = z[{o} + l]"))
     e("            rec += 1")
     e("        nbad = 0")
     e(f"        for l in range({W}):")
-    for j in range(nu):
-        e(f"            nbad += 0 if abs(v[{j * W} + l]) < math.inf else 1")
+    L.extend(_rows(" " * 12, nu, lambda o, j: f"nbad += 0 if abs(v[{o} + l]) < math.inf else 1"))
     e("        if nbad > 0:")
     e(f"            for l in range({W}):")
     e(f"                for j in range({nu}):")
@@ -268,27 +270,24 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     def substep(ind: str, deriv: str, save: bool) -> None:
         e(f"{ind}for l in range({W}):")
         if save:
-            for j in range(nx):
-                e(f"{ind}    xk[{j * W} + l] = x[{j * W} + l]")
-        for s in range(ns):
-            for j in range(nx):
-                terms = "".join(f" + a{s}_{q} * K{q}[{j * W} + l]" for q in range(s) if tableau.A[s][q] != 0.0)
-                e(f"{ind}    xs[{j * W} + l] = x[{j * W} + l]{terms}")     # x + a_s0 K0 + ... (nonzero a only)
+            L.extend(_rows(ind + "    ", nx, lambda o, j: f"xk[{o} + l] = x[{o} + l]"))
+        for s in range(ns):          # x + a_s0 K0 + ... (nonzero a only)
+            nz_a = [q for q in range(s) if tableau.A[s][q] != 0.0]
+            L.extend(_rows(ind + "    ", nx, lambda o, j: f"xs[{o} + l] = x[{o} + l]"
+                           + "".join(f" + a{s}_{q} * K{q}[{o} + l]" for q in nz_a)))
             e(f"{ind}    lane_dist_eval(ts{s}, xs, dd, Fq, Iq, Rq, l)")
-            for j in range(nd):
-                e(f"{ind}    d[{j * W} + l] = dd[{j * W} + l] + dn[{j * W} + l]")
+            L.extend(_rows(ind + "    ", nd, lambda o, j: f"d[{o} + l] = dd[{o} + l] + dn[{o} + l]"))
             e(f"{ind}    {deriv}(ts{s}, xs, v, d, K{s}, Fp, Ip, Rp, l)")
-        for j in range(nx):          # x + h (b0 K0 + b1 K1 + ...), nonzero b only
-            acc = " + ".join(f"{_f(tableau.b[s])} * K{s}[{j * W} + l]" for s in range(ns) if tableau.b[s] != 0.0)
-            e(f"{ind}    x[{j * W} + l] += h * ({acc or '0.0'})")
+        nz_b = [s for s in range(ns) if tableau.b[s] != 0.0]    # x + h (b0 K0 + b1 K1 + ...), nonzero b only
+        L.extend(_rows(ind + "    ", nx, lambda o, j: f"x[{o} + l] += h * ("
+                       + (" + ".join(f"{_f(tableau.b[s])} * K{s}[{o} + l]" for s in nz_b) or "0.0") + ")"))
     if sp:                                 # the small form from a saved state; again with the full one where it flagged
         e("            if not full:")
         substep(" " * 16, "small_plant_deriv", True)
         e("                if fp_flag_clear():")
         e("                    full = True")
         e(f"                    for l in range({W}):")
-        for j in range(nx):
-            e(f"                        x[{j * W} + l] = xk[{j * W} + l]")
+        L.extend(_rows(" " * 24, nx, lambda o, j: f"x[{o} + l] = xk[{o} + l]"))
         e("            if full:")
         substep(" " * 16, "lane_plant_deriv", False)
     else:
@@ -301,8 +300,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("        # ---- status ----")
     e("        nbad = 0")
     e(f"        for l in range({W}):")
-    for j in range(nx):
-        e(f"            nbad += 0 if abs(x[{j * W} + l]) <= div_lim else 1")
+    L.extend(_rows(" " * 12, nx, lambda o, j: f"nbad += 0 if abs(x[{o} + l]) <= div_lim else 1"))
     e("        if nbad > 0:")
     e(f"            for l in range({W}):")
     e(f"                for j in range({nx}):")
@@ -322,8 +320,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("    if stopped:")
     e("        continue")
     e("    for l in range(nb):")
-    for j in range(nu):
-        e(f"        out.u_peak[i0 + l, {j}] = peak[{j * W} + l]")
+    L.extend(_rows(" " * 8, nu, lambda o, j: f"out.u_peak[i0 + l, {j}] = peak[{o} + l]"))
     head = ["def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):",
             f'    """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * {W} .. min(N, (b + 1) * {W}) - 1);',
             "    flagged[b]: block b stopped on the overflow flag (with ``check``). Generated for "
