@@ -7,7 +7,8 @@ calls each slot's loop-form lane function (``lanes_<slot>``, :func:`.lanes.gener
 ``wrap_all``) once per stage over the lanes of a block, on 2-D block arrays with run-time sizes.
 Same closed loop and order of operations as :mod:`.loop` and :mod:`.blocked`; the differences from
 the scalar loop are those of :mod:`.blocked` (arithmetic cos/sin/log, a stopped sample keeps its
-lane, a block that raises the overflow flag reruns with the safe lane functions).
+lane, a block that raises the range flags, overflow and invalid operation together, reruns with the
+safe lane functions).
 """
 import math
 
@@ -91,7 +92,7 @@ def _kill(l, x, z, ybuf, alive):
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1),
     without the GIL (the engine runs ranges of blocks on threads); flagged[b]: block b stopped on the
-    overflow flag. One function, the block's time loop written out in it: a per-block function called
+    range flags (:func:`.vmath.fp_flag_clear`). One function, the block's time loop written out in it: a per-block function called
     from here would be optimised by LLVM twice, once on its own and again inside this one."""
     N, nx = X0.shape[0], X0.shape[1]
     for b in range(b0, b1):

@@ -93,7 +93,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
 
     ``small``: the slots ("plant_deriv", "ctrl_step") that also have a ``small_<slot>`` form (sin and cos
     for arguments within +-3 rad, see :func:`.vmath.vcos_small`). A block tries that form first: the
-    law's loop, or a whole plant substep (its state saved first); if it raised the overflow flag the
+    law's loop, or a whole plant substep (its state saved first); if it raised the range flags the
     same loop runs again with ``lane_<slot>`` (the substep from the saved state), and the block keeps
     the full form until one of its lanes stops. Both forms give the same bits where both are defined,
     so a sample's result does not depend on which ran."""
@@ -323,7 +323,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     L.extend(_rows(" " * 8, nu, lambda o, j: f"out.u_peak[i0 + l, {j}] = peak[{o} + l]"))
     head = ["def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):",
             f'    """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * {W} .. min(N, (b + 1) * {W}) - 1);',
-            "    flagged[b]: block b stopped on the overflow flag (with ``check``). Generated for "
+            "    flagged[b]: block b stopped on the range flags (with ``check``). Generated for "
             f"nx={nx}, nu={nu}, nz={nz}, nd={nd},",
             f'    a {ns}-stage tableau; see robustctl.engine.blockgen."""',
             "    N = X0.shape[0]",

@@ -30,7 +30,8 @@ function, an assignment to a parameter, a closure, a nested function...); the en
 the scalar kernel for that combination and says so once.
 
 Two variants are generated from one source: *fast* (the vectorised functions, which flag an
-argument outside their reduction range through the processor's overflow flag) and
+argument outside their reduction range through the processor's overflow and invalid-operation
+flags, :func:`~robustctl.engine.vmath.fp_flag_clear`) and
 *safe* (the same arithmetic, with the C library's value outside that range). The engine runs the
 fast variant and, if a lane function raised the flag, reruns the batch with the safe one (compiled
 only then), so the result is always the safe variant's, whichever samples share a block. The fast

@@ -325,7 +325,7 @@ _BLOCKED: dict = {}
 
 
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> dict | None:
-    """Run the fast blocked kernel; a block that raised the overflow flag runs again with the safe one
+    """Run the fast blocked kernel; a block that raised the range flags runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
     block). Returns the number of blocks rerun ({"safe": 1}, or {}), or None (nothing run) when the
     combination has no blocked kernel (said once when ``warn``)."""

@@ -16,7 +16,7 @@ C library, whose error is below 1e-3 ulp of a double):
 * :func:`vsin`, :func:`vcos` (the component code's): at most 2 ulp (1.71 measured) for abs(x) <
   2**20 (REDUCTION_LIMIT), SLEEF's 3.5-ulp-class kernels (a four-part reduction by pi in fused
   multiply-adds, one degree-19 polynomial); beyond the limit they return nan and raise the
-  overflow flag, and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return
+  overflow and invalid-operation flags (:func:`fp_flag_clear` asks for both), and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return
   the C library's value there (a branch that is not vectorised); inf and nan give nan.
 * :func:`vsin_small`, :func:`vcos_small`: the same bits as :func:`vsin`, :func:`vcos` for abs(x) <=
   SMALL_LIMIT (3.0 rad), without the reduction's quotient: there it is 0 or -1 for the cosine and
@@ -180,10 +180,11 @@ def _sin_poly(d):
 def _range_flag(x):
     """A signed zero, or nan with the overflow flag raised when abs(x) >= REDUCTION_LIMIT (nan for inf and nan).
 
-    The overflow flag, rather than divide-by-zero or invalid-operation: a component's own division
-    by zero (a branch LLVM vectorises may even divide lanes that skip it) raises the one, arithmetic
-    on the infinities of a diverging sample the other; a state that diverges is stopped (at the
-    divergence limit) long before anything reaches 1e308. A multiply, where a division cost as much
+    The overflow flag and, from 0 * inf, the invalid-operation flag: :func:`fp_flag_clear` asks for
+    both, rather than divide-by-zero (a component's own division by zero, or that of a branch LLVM
+    vectorises for lanes that skip it) or either alone (a component's overflow to inf that it then
+    divides by; arithmetic on the infinities of a diverging sample, which is stopped at the
+    divergence limit long before anything reaches 1e308). A multiply, where a division cost as much
     as the whole cosine."""
     return 0.0 * (x * _OVERFLOW)
 
@@ -385,8 +386,12 @@ vsqrt_safe = vsqrt
 
 @intrinsic
 def fp_flag_clear(typingctx):
-    """Whether the processor's overflow flag (x86 MXCSR bit 3) is raised; clears every exception
-    flag. Called around a block's component calls to detect an out-of-range argument of sin or cos."""
+    """Whether the processor's overflow and invalid-operation flags (x86 MXCSR bits 3 and 0) are both
+    raised; clears every exception flag. Called around a block's component calls to detect an
+    out-of-range argument of sin or cos, which raises both (:func:`_range_flag`: an overflow, then
+    0 * inf). Either alone is ordinary arithmetic a component may do: a law's cosh(x) ** 2 that
+    overflows to inf and divides (the cart-pole law of Chapter 3 on a cart that runs away), or
+    arithmetic on the infinities of a diverging sample."""
     def codegen(context, builder, signature, args):
         i32 = ir.IntType(32)
         slot = cgutils.alloca_once(builder, i32)
@@ -397,5 +402,5 @@ def fp_flag_clear(typingctx):
         v = builder.load(slot)
         builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)
         builder.call(ld, [slot])
-        return builder.icmp_unsigned("!=", builder.and_(v, i32(8)), i32(0))
+        return builder.icmp_unsigned("==", builder.and_(v, i32(9)), i32(9))
     return types.boolean(), codegen
