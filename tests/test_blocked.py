@@ -428,6 +428,39 @@ def test_only_the_flagged_block_reruns_with_the_safe_variant():
     assert np.array_equal(batch.x[B:2 * B], far.x)
 
 
+def runaway_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = u[0] + d[1] - x[0] / math.cosh(p.w * x[0]) ** 2      # cosh overflows to inf: the term is 0
+
+
+@dataclass(frozen=True)
+class Runaway(rc.Plant):
+    """A plant whose own arithmetic overflows (cosh(1000 x) = inf for x > 0.71), as the Chapter 3 law's
+    cosh(z) ** 2 on a cart that runs away."""
+
+    w: float = 1000.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(runaway_deriv)
+
+
+def test_a_components_own_overflow_does_not_trigger_the_safe_rerun():
+    """The overflow flag alone (inf from cosh, then divided by) is ordinary arithmetic: only an
+    out-of-range sin or cos, which raises it with the invalid-operation flag, reruns a block."""
+    sim = _sim_module()
+    law = StateFeedback(K=[[1.0, 2.0]])
+    x0 = np.tile([[0.9, 0.0]], (40, 1))
+    kw = dict(t_final=0.05, Ts=1e-3, seed=1, kernel="blocked")
+    rc.simulate([Runaway()] * 40, law, x0, **kw)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is Runaway][0]
+    _count_reruns(sim, memo, calls := [])
+    res = rc.simulate([Runaway()] * 40, law, x0, **kw)
+    assert not calls and res.info["reruns"] == {} and res.info["kernel"] == "blocked"
+    assert np.isfinite(res.x).all() and (res.status == 0).all()
+    np.testing.assert_allclose(res.x, rc.simulate([Runaway()] * 40, law, x0, **{**kw, "kernel": "scalar"}).x,
+                               rtol=1e-12, atol=1e-15)
+
+
 def test_the_sign_law_does_not_trigger_the_safe_rerun():
     """SmcQuadrotor's sign law divides by its boundary layer only where the saturation is used."""
     sim = _sim_module()
