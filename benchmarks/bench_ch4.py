@@ -12,7 +12,8 @@ Figures, in this order (a shared machine moves wall-clock ratios; CPU seconds of
 2. the wall-clock ratio with every thread (the reference's OpenMP default and numba's pool);
 3. ``cold_single_run_s``: a fresh process (imports, kernel loaded from the on-disk cache, one
    deterministic 30 s run) with that kernel already cached; ``first_compile_s``: the same with an
-   empty cache (imports + compilation + run);
+   empty cache (imports + compilation + run); both wall clock, and ``..._cpu_s`` the process's CPU
+   seconds (the figure that holds on a shared machine: the wall clock moved 19 -> 25 s in one hour);
 4. with ``--scaling``: CPU seconds per sample-step against N (1 .. 1e5, 1 s horizon), against the
    horizon (N = 1000) and against the number of states (a chain of integrators under state feedback).
 
@@ -45,7 +46,7 @@ X0 = [0, .1, .1, .1, 0, 0, 0, 0]
 SINGLE = SETUP + """
 r = rc.simulate(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), X0, t_final=30.0, Ts=1e-3,
                 reference=quadrotor_trajectory(), record_every=10000, kernel={kernel!r})
-print(time.perf_counter() - T0, float(np.linalg.norm(r.error()[0, -1, :4])), float(r.u_peak[0, 0]))
+print(time.perf_counter() - T0, time.process_time(), float(np.linalg.norm(r.error()[0, -1, :4])), float(r.u_peak[0, 0]))
 """
 BATCH = SETUP + """
 import json, sys
@@ -100,10 +101,11 @@ def ours(n: int, noise: int, kernel: str, threads: int | None, t_final: float = 
     return json.loads(child(BATCH, n, noise, kernel, t_final, env=env))
 
 
-def fresh_single(kernel: str, env) -> tuple[float, float, float]:
+def fresh_single(kernel: str, env) -> tuple[float, float, float, float]:
+    """(wall s, CPU s, |e1(30)|, max |u1|) of the single run in a fresh process."""
     code = "import time; T0 = time.perf_counter()\n" + SINGLE.format(kernel=kernel)
-    t, e, u = map(float, child(code, env=env).split())
-    return t, e, u
+    t, c, e, u = map(float, child(code, env=env).split())
+    return t, c, e, u
 
 
 def scaling(kernel: str) -> dict:
@@ -155,11 +157,12 @@ def main() -> int:
                   f"reference {ref['sample_steps_per_s'] / 1e6:.2f} M/s, ratio {wall:.3f}")
     env = dict(os.environ)
     fresh_single(a.kernel, env)                    # make sure the single-sample kernel is cached
-    cold, e_nom, u_nom = fresh_single(a.kernel, env)
+    cold, cold_cpu, e_nom, u_nom = fresh_single(a.kernel, env)
     with tempfile.TemporaryDirectory() as d:
-        first, _, _ = fresh_single(a.kernel, {**env, "ROBUSTCTL_CACHE_DIR": d})
-    print(f"single deterministic 30 s run in a fresh process: {cold:.2f} s (kernel cached), {first:.2f} s "
-          f"(empty cache, includes compilation); |e1(30)| {e_nom:.4g}, max|u1| {u_nom:.2f} N")
+        first, first_cpu, _, _ = fresh_single(a.kernel, {**env, "ROBUSTCTL_CACHE_DIR": d})
+    print(f"single deterministic 30 s run in a fresh process: {cold:.2f} s, {cold_cpu:.2f} CPU s (kernel cached); "
+          f"{first:.2f} s, {first_cpu:.2f} CPU s (empty cache, includes compilation); |e1(30)| {e_nom:.4g}, "
+          f"max|u1| {u_nom:.2f} N")
     table = scaling(a.kernel) if a.scaling else None
     med = statistics.median
     print(json.dumps({
@@ -170,6 +173,7 @@ def main() -> int:
         "ratio_median": round(med(ratios), 4) if ratios else None,
         "two_thread_wall_ratio": round(wall, 4) if wall is not None else None,
         "cold_single_run_s": round(cold, 3), "first_compile_s": round(first, 3),
+        "cold_single_run_cpu_s": round(cold_cpu, 3), "first_compile_cpu_s": round(first_cpu, 3),
         "e1_30_nominal": e_nom, "umax1_nominal": u_nom, "scaling_ns_per_step": table}))
     return 0
 
