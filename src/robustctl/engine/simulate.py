@@ -259,7 +259,7 @@ KERNELS = ("auto", "scalar", "blocked")
 #: ``kernel="auto"`` runs the blocked kernel for batches of at least this many samples ...
 AUTO_BLOCKED_MIN_SAMPLES = 256
 #: ... and at least this many sample-substeps (samples x periods x substeps), about 4 CPU s on the scalar
-#: kernel: smaller runs stay on the scalar kernel, whose first compile is about a third of the blocked one's
+#: kernel: smaller runs stay on the scalar kernel, whose first compile is about a quarter of the blocked one's
 AUTO_BLOCKED_MIN_WORK = 10**7
 #: a batch of at least this many sample-substeps runs on threads (ranges of samples or blocks), a
 #: smaller one in the calling thread (about a second of work: starting threads would not pay)
