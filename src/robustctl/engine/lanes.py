@@ -168,6 +168,7 @@ class _Gen:
         self.specs: dict = {}             # (id(py), bindings key) -> generated name
         self.globals: dict = {}           # alias -> object
         self.allocates: dict = {}         # generated name -> whether it (or what it calls) makes arrays
+        self.trig: dict = {}              # generated name -> whether it (or what it calls) takes a sine or cosine
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
         self.loop_form = loop_form        # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
@@ -175,8 +176,12 @@ class _Gen:
         #: (the generated loop: reciprocals computed once per block; the generic loop divides)
         self.recips: dict = {}
         self.tag = dict(safe="s").get(variant, "") if tag is None else tag    # in the helpers' names
-        if share is not None:             # a second variant in the same module: the same aliases and reciprocal rows
+        #: a second variant in the same module (the small one): the same aliases and reciprocal rows, and
+        #: ``share``'s functions where they take no sine or cosine (the same code: one compile)
+        self.share = share
+        if share is not None:
             self.globals, self._galias, self.recips = share.globals, share._galias, share.recips
+            self.allocates, self.trig = share.allocates, share.trig
 
     def tables(self, root: str) -> list:
         """The per-lane tables a function of record ``root`` takes: floats, ints (and reciprocals)."""
@@ -209,6 +214,9 @@ class _Gen:
         key = (id(py), tuple(b.key() for b in binds), slot)
         if key in self.specs:
             return self.specs[key]
+        if self.share is not None and not slot and key in self.share.specs \
+                and not self.trig[self.share.specs[key]]:
+            return self.share.specs[key]
         if len(self.specs) > 200:
             raise Unsupported(f"{py.__qualname__}: more than 200 specialised functions (recursion?)")
         where = f"{py.__module__}.{py.__qualname__}"
@@ -237,6 +245,7 @@ class _Gen:
         body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
         body = ft.stmts(body)
         self.allocates[gname] = ft.allocates
+        self.trig[gname] = ft.trig
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [t for r in roots for t in self.tables(r)]
         args = keep + extra + ["_rc_j"]
@@ -308,6 +317,7 @@ class _FunctionTransform:
         self.loop_depth = 0
         self.consts: dict = {}                 # locals assigned once, to a constant
         self.allocates = False                 # calls a NumPy function (which may make an array)
+        self.trig = False                      # calls sin or cos (which have small forms)
 
     def no(self, what: str):
         raise Unsupported(f"{self.where}: {what}")
@@ -579,6 +589,7 @@ class _FunctionTransform:
 
     def module_attr(self, mod, attr):
         if (mod, attr) in _VMATH:
+            self.trig |= _VMATH[(mod, attr)] in _SMALL
             return _name(self.gen.vname(_VMATH[(mod, attr)]))
         obj = getattr(mod, attr, None)
         if python_function(obj)[0] is not None:
@@ -622,6 +633,7 @@ class _FunctionTransform:
                         args.append(a)
             name = self.gen._function(py, binds)
             self.allocates |= self.gen.allocates.get(name, True)
+            self.trig |= self.gen.trig.get(name, False)
             roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
             args += [_name(t) for r in roots for t in self.gen.tables(r)] + [_name("_rc_j")]
             return ast.Call(func=_name(name), args=args, keywords=[])
@@ -633,6 +645,7 @@ class _FunctionTransform:
         if isinstance(obj, np.ufunc) or type(obj).__module__.split(".")[0] == "numpy":
             mod = "numpy"
         if modattr is not None and modattr in _VMATH:
+            self.trig |= _VMATH[modattr] in _SMALL
             func = _name(self.gen.vname(_VMATH[modattr]))
         elif modattr is not None:
             if modattr[0].__name__.split(".")[0] not in _LIBRARY_OK:
@@ -670,7 +683,8 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     """(source, globals, reciprocals, small slots) of the lane functions ``lane_<slot>`` of ``slots``
     ({slot: function}), and of ``small_<slot>`` for those of the slots ``small`` whose code calls sin
     or cos (the fourth item: the *small* variant, the same function with
-    :func:`~robustctl.engine.vmath.vcos_small` and :func:`~robustctl.engine.vmath.vsin_small`).
+    :func:`~robustctl.engine.vmath.vcos_small` and :func:`~robustctl.engine.vmath.vsin_small`; the
+    helpers it calls that take no sine or cosine, directly or below, are the fast variant's own).
 
     ``reciprocals``: per record root, the float-table offsets of the scalar fields the code divides
     by, in the order of their rows in ``_rc_R_<root>`` (which the generated loop fills with 1 / field
@@ -694,9 +708,7 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
     for i, slot in enumerate(small):
         if slot in slots:
             sg = _Gen(layouts, "small", width, share=gen, tag=f"m{i}_")
-            sg.slot(slot, slots[slot], shapes[slot], prefix="small")
-            text = "\n".join(sg.funcs)
-            if any(f"{v}(" in text for v in _SMALL.values()):      # no sin or cos: the one function serves
+            if sg.trig[sg.slot(slot, slots[slot], shapes[slot], prefix="small")]:   # else the one function serves
                 funcs += sg.funcs
                 smalls.append(slot)
     return ("\n".join(funcs), gen.globals, {r: sorted(rows, key=rows.get) for r, rows in gen.recips.items()},
