@@ -55,6 +55,12 @@ def _table(src, i0, nb):
     return dst
 
 
+def _rows(n):
+    """n rows of BLOCK lanes, zero: the flat array a lane function takes, and its 2-D view for the loop."""
+    flat = np.zeros(n * BLOCK)
+    return flat, flat.reshape((n, BLOCK))
+
+
 def _normals(seeds, k, out, nb):
     """rng.normals(seeds[l], k, out[:, l]) for every lane l, with the arithmetic log/cos/sin."""
     kk = mix64(np.uint64(k) * _GOLDEN + np.uint64(1))
@@ -92,8 +98,9 @@ def _kill(l, x, z, ybuf, alive):
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     """Blocks ``b0 .. b1 - 1`` of the batch (block b: samples b * BLOCK .. min(N, (b + 1) * BLOCK) - 1),
     without the GIL (the engine runs ranges of blocks on threads); flagged[b]: block b stopped on the
-    range flags (:func:`.vmath.fp_flag_clear`). One function, the block's time loop written out in it: a per-block function called
-    from here would be optimised by LLVM twice, once on its own and again inside this one."""
+    range flags (:func:`.vmath.fp_flag_clear`). One function, the block's time loop written out in
+    it: a per-block function called from here would be optimised by LLVM twice, once on its own and
+    again inside this one."""
     N, nx = X0.shape[0], X0.shape[1]
     for b in range(b0, b1):
         i0 = b * BLOCK
@@ -118,29 +125,20 @@ def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
             msd[l] = seeds[i0 + l] ^ _MSEED
             for j in range(nx):
                 x[j, l] = X0[i0 + l, j]
-        xs_f = np.zeros(nx * W)
-        xs = xs_f.reshape((nx, W))
+        xs_f, xs = _rows(nx)
         K_f = np.zeros(ns * nx * W)
         K = K_f.reshape((ns, nx, W))
         ybuf = np.zeros((delay + 1, nx, W))
-        y_f = np.zeros(nx * W)
-        y = y_f.reshape((nx, W))
-        z_f = np.zeros(nz * W)
-        z = z_f.reshape((nz, W))
-        znew_f = np.zeros(nz * W)
-        znew = znew_f.reshape((nz, W))
-        u_f = np.zeros(nu * W)
-        u = u_f.reshape((nu, W))
-        ulim_f = np.zeros(nu * W)
-        ulim = ulim_f.reshape((nu, W))
+        y_f, y = _rows(nx)
+        z_f, z = _rows(nz)
+        znew_f, znew = _rows(nz)
+        u_f, u = _rows(nu)
+        ulim_f, ulim = _rows(nu)
         uprev = np.zeros((nu, W))
-        v_f = np.zeros(nu * W)
-        v = v_f.reshape((nu, W))
+        v_f, v = _rows(nu)
         dn = np.zeros((nd, W))
-        dd_f = np.zeros(nd * W)
-        dd = dd_f.reshape((nd, W))
-        d_f = np.zeros(nd * W)
-        d = d_f.reshape((nd, W))
+        dd_f, dd = _rows(nd)
+        d_f, d = _rows(nd)
         mnoise = np.zeros((nx, W))
         peak = np.zeros((nu, W))
         acc = np.zeros(W)
