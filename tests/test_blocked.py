@@ -273,6 +273,11 @@ def test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau():
     np.testing.assert_allclose(b.u_peak, a.u_peak, rtol=1e-9)
 
 
+def _blocked_memo(sim, i, cls):
+    """The key of the built blocked kernel whose component class i (0 plant, 1 controller) is ``cls``."""
+    return [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[i] is cls][0]
+
+
 def _count_reruns(sim, memo, calls):
     """Wrap the builder of the safe kernel of a blocked combination: ``calls`` gets a 1 each time a rerun
     asks for it."""
@@ -290,7 +295,7 @@ def test_a_diverging_sample_does_not_rerun_the_batch(limit):
     ctrls = [RiseQuadrotor()] * 9 + [RiseQuadrotor(k1=(1e5, 6, 3, 3))]
     kw = dict(KW, noise=None, divergence_limit=limit)
     rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
-    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is RiseQuadrotor][0]
+    memo = _blocked_memo(sim, 1, RiseQuadrotor)
     _count_reruns(sim, memo, calls := [])
     res = rc.simulate(plants, ctrls, X0_Q, kernel="blocked", **kw)
     assert res.status[9] != 0 and (res.status[:9] == 0).all()
@@ -396,7 +401,7 @@ def test_a_sample_keeps_its_bits_whichever_form_of_cos_its_block_ran():
     x0 = np.tile([[0.3, 0.0]], (len(ws), 1))
     plants = [FarCos(w=w) for w in ws]
     rc.simulate(plants[:B], law, x0[:B], **kw)
-    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is FarCos][0]
+    memo = _blocked_memo(sim, 0, FarCos)
     _count_reruns(sim, memo, calls := [])
     rc.simulate(plants[:B], law, x0[:B], **kw)
     assert calls == []
@@ -452,7 +457,7 @@ def test_a_components_own_overflow_does_not_trigger_the_safe_rerun():
     x0 = np.tile([[0.9, 0.0]], (40, 1))
     kw = dict(t_final=0.05, Ts=1e-3, seed=1, kernel="blocked")
     rc.simulate([Runaway()] * 40, law, x0, **kw)
-    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is Runaway][0]
+    memo = _blocked_memo(sim, 0, Runaway)
     _count_reruns(sim, memo, calls := [])
     res = rc.simulate([Runaway()] * 40, law, x0, **kw)
     assert not calls and res.info["reruns"] == {} and res.info["kernel"] == "blocked"
@@ -466,7 +471,7 @@ def test_the_sign_law_does_not_trigger_the_safe_rerun():
     sim = _sim_module()
     plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(6).uniform(0.5, 1.0, (70, 4))]
     rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
-    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is SmcQuadrotor][0]
+    memo = _blocked_memo(sim, 1, SmcQuadrotor)
     _count_reruns(sim, memo, calls := [])
     res = rc.simulate(plants, SmcQuadrotor(), X0_Q, kernel="blocked", **KW)
     assert not calls and res.info["kernel"] == "blocked"
@@ -522,7 +527,7 @@ def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
     x0 = np.random.default_rng(8).uniform(-0.1, 0.1, (70, 4))
     kw = dict(t_final=1.0, Ts=1e-3, record_every=10, seed=2)
     batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="blocked", **kw)
-    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is CartPole][0]
+    memo = _blocked_memo(sim, 0, CartPole)
     assert sim._BLOCKED[memo][0].template.__name__ == "robustctl.engine.blocked_generic"
     alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], kernel="blocked", seeds=[batch.seeds[66]],
                         **{k: v for k, v in kw.items() if k != "seed"})
