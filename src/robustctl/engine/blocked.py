@@ -14,14 +14,14 @@ as per-lane tables (:class:`.lanes.Layout`): ``F_p`` (floats) and ``I_p`` (ints)
 Differences from the scalar loop, none of which couples samples: cos, sin, log (component code
 and the noise generator) are the arithmetic versions of :mod:`.vmath`; a sample that stops
 (DIVERGED, NONFINITE) keeps its lane until the block ends, its plant and controller state reset
-to zero (again whenever it goes on diverging, so it never overflows) and nothing more recorded. With ``check``, a lane
-function that raises the processor's overflow and invalid-operation flags together (an argument of
-cos or sin outside the arithmetic reduction range; rarely a component's own overflow and, in the
-same period, an invalid operation) stops the block
-and returns True: the engine then reruns that block with the kernel of the *safe* lane functions
-(see :mod:`.lanes`), built only when needed. Where the plant's derivative or the law's step calls
-sin or cos, the loop first runs their *small* forms (arguments within +-3 rad, half the work, the
-same bits) and a period whose angles leave that range again with the full ones (see :mod:`.blockgen`).
+to zero (again whenever it goes on diverging, so it never overflows) and nothing more recorded.
+With ``check``, a lane function that raises the processor's overflow and invalid-operation flags
+together (an argument of cos or sin outside the arithmetic reduction range; rarely a component's
+own overflow and, in the same period, an invalid operation) stops the block and returns True: the
+engine then reruns that block with the kernel of the *safe* lane functions (see :mod:`.lanes`),
+built only when needed. Where the plant's derivative or the law's step calls sin or cos, the loop
+first runs their *small* forms (arguments within +-3 rad, half the work, the same bits) and a
+period whose angles leave that range again with the full ones (see :mod:`.blockgen`).
 """
 import math
 from collections import namedtuple

@@ -16,8 +16,9 @@ C library, whose error is below 1e-3 ulp of a double):
 * :func:`vsin`, :func:`vcos` (the component code's): at most 2 ulp (1.71 measured) for abs(x) <
   2**20 (REDUCTION_LIMIT), SLEEF's 3.5-ulp-class kernels (a four-part reduction by pi in fused
   multiply-adds, one degree-19 polynomial); beyond the limit they return nan and raise the
-  overflow and invalid-operation flags (:func:`fp_flag_clear` asks for both), and :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return
-  the C library's value there (a branch that is not vectorised); inf and nan give nan.
+  overflow and invalid-operation flags (:func:`fp_flag_clear` asks for both), and
+  :func:`vsin_safe`, :func:`vcos_safe` (the same arithmetic in range) return the C library's value
+  there (a branch that is not vectorised); inf and nan give nan.
 * :func:`vsin_small`, :func:`vcos_small`: the same bits as :func:`vsin`, :func:`vcos` for abs(x) <=
   SMALL_LIMIT (3.0 rad), without the reduction's quotient: there it is 0 or -1 for the cosine and
   0 or +-1 for the sine, so ``x - (q + 1/2) pi`` is ``pi/2 - abs(x)`` summed in the same four parts
