@@ -144,6 +144,77 @@ def test_a_damaged_cache_is_rebuilt_with_a_warning(tmp_path, built_user_cache, h
     assert clean.stdout == good and "CacheWarning" not in clean.stderr
 
 
+def _engine_files(cache: Path) -> dict:
+    [folder] = [d for d in (cache / "kernels").iterdir() if d.name.startswith("engine-")]
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in sorted((folder / "__pycache__").iterdir())}
+
+
+def test_a_new_pair_in_a_new_process_loads_the_engine_functions_and_compiles_none(tmp_path, built_user_cache):
+    import shutil
+    src, good = built_user_cache
+    shutil.copytree(src, tmp_path / "w")
+    cache = tmp_path / "w" / "cache"
+    before = _engine_files(cache)
+    assert any(n.startswith("rng.normals__e") and n.endswith(".nbi") for n in before)   # the noise generator
+    for d in (cache / "kernels").iterdir():
+        if not d.name.startswith("engine-"):
+            shutil.rmtree(d)                     # no kernel left: this run compiles its loop again
+    again = _run(RUN_USER, cache, tmp_path / "w")
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == good and "CacheWarning" not in again.stderr
+    assert _engine_files(cache) == before        # loaded, not compiled and written again
+
+
+@pytest.mark.parametrize("how", ["garbage-nbc", "truncate-nbi", "garbage-manifest", "unreadable-but-listed"])
+def test_damaged_engine_functions_are_rebuilt_with_a_warning(tmp_path, built_user_cache, how):
+    import json
+    import shutil
+    src, good = built_user_cache
+    shutil.copytree(src, tmp_path / "w")
+    cache = tmp_path / "w" / "cache"
+    for d in (cache / "kernels").iterdir():
+        if not d.name.startswith("engine-"):
+            shutil.rmtree(d)                     # the loop compiles again, so it reads the engine's files
+    [folder] = [d for d in (cache / "kernels").iterdir() if d.name.startswith("engine-")]
+    pc = folder / "__pycache__"
+    nbi = sorted(pc.glob("rng.normals__e*.nbi"))[0]
+    nbc = sorted(pc.glob("rng.normals__e*.nbc"))[0]
+    if how == "garbage-nbc":
+        nbc.write_bytes(b"\x00garbage" * 100)
+    elif how == "truncate-nbi":
+        nbi.write_bytes(nbi.read_bytes()[:20])
+    elif how == "garbage-manifest":
+        (folder / "manifest.json").write_text("{not json")
+    else:                                        # a file numba cannot read, with a manifest that lists it
+        nbc.write_bytes(b"\x00garbage" * 100)
+        man = json.loads((folder / "manifest.json").read_text())
+        man["files"][nbc.name] = kernels._sha(nbc)
+        (folder / "manifest.json").write_text(json.dumps(man))
+    again = _run(RUN_USER, cache, tmp_path / "w")
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == good
+    assert "Traceback" not in again.stderr
+    assert "CacheWarning" in again.stderr and "rebuild" in again.stderr
+    for d in (cache / "kernels").iterdir():
+        if not d.name.startswith("engine-"):
+            shutil.rmtree(d)
+    clean = _run(RUN_USER, cache, tmp_path / "w")    # and the rebuilt engine files are trusted again
+    assert clean.stdout == good and "CacheWarning" not in clean.stderr
+
+
+def test_kernels_of_one_process_share_the_engine_functions():
+    from robustctl.controllers.composed_smc import ComposedSMC
+    from robustctl.references.ramp_sine import RampSine
+    rc.simulate(DI, StateFeedback(K=[[2.0, 3.0]]), [1.0, 0.0], t_final=0.1, Ts=0.01, kernel="scalar")
+    eng = kernels.engine_linker()
+    shared, built = dict(eng._linker._done), len(kernels._BUILT)
+    rc.simulate(DI, ComposedSMC(n=1, lam=5.0, k=10.0), [0.0, 0.0], t_final=0.1, Ts=0.01, kernel="scalar",
+                reference=RampSine(offset=(1.0,)), noise=rc.GaussianNoise(std=0.1))
+    assert len(kernels._BUILT) > built                       # another law: another kernel ...
+    assert dict(eng._linker._done) == shared and shared      # ... with the same engine copies, none added
+    assert all("__e" + eng.key in d.py_func.__qualname__ for d in shared.values())
+
+
 def test_an_unwritable_cache_folder_builds_in_memory_with_a_warning(tmp_path):
     _write(tmp_path, USER_PACKAGE)
     blocker = tmp_path / "not-a-folder"
@@ -172,7 +243,7 @@ def test_main_and_stdin_components_build_in_memory_and_agree_with_a_module(tmp_p
     built = sorted(d.name.split("-")[0] for d in (cache / "kernels").iterdir())
     # only the module run wrote a closed-loop kernel; the library reference's own kernel (its tabulation)
     # is cached once and shared by the three runs
-    assert built == ["calls", "loop"]
+    assert built == ["calls", "engine", "loop"]
 
 
 # ------------------------------------------------------------------ identity, not names

@@ -258,10 +258,11 @@ def cmd_cache(args) -> int:
         print(f"removed {n} cached kernels from {cache_info()['folder']}")
         return 0
     info = cache_info()
-    print(f"kernel cache: {info['folder']} ({len(info['kernels'])} kernels, {info['bytes'] / 2**20:.1f} MiB; "
+    n = sum(1 for k in info["kernels"] if not k["label"])
+    print(f"kernel cache: {info['folder']} ({n} kernels, {info['bytes'] / 2**20:.1f} MiB; "
           "ROBUSTCTL_CACHE_DIR moves it)")
     for k in info["kernels"]:
-        slots = ", ".join(v.rsplit(".", 2)[-2] + "." + v.rsplit(".", 1)[-1] for v in k["slots"].values())
+        slots = k["label"] or ", ".join(v.rsplit(".", 2)[-2] + "." + v.rsplit(".", 1)[-1] for v in k["slots"].values())
         state = f"DAMAGED ({k['damaged']}), rebuilt on next use" if k["damaged"] else "ok"
         used = time.strftime("%Y-%m-%d %H:%M", time.localtime(k["last_used"]))
         print(f"  {k['name']}  {k['bytes'] / 2**20:6.1f} MiB  {used}  {state}  [{slots}]")

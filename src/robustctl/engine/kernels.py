@@ -12,6 +12,11 @@ identity (:class:`.linker.Linker`: fresh copies of them and of everything they c
 * otherwise (``__main__``, a notebook cell, stdin, a closure) or when the cache folder is not
   writable, builds it in memory: compiled once per process, no file written.
 
+The engine's own functions that kernels call (the arithmetic cos/sin/log, the noise generator, the
+blocked loop's helpers: ``linker.ENGINE_MODULES``) are not copied into each kernel: one set of copies per
+process is shared by every kernel and cached on its own in ``kernels/engine-<key>/`` (the key covers
+those modules' sources), so a new plant/law pair compiles only its own functions and its loop.
+
 Each cache folder has a ``manifest.json`` with the checksum of every file numba wrote; a folder
 whose files do not match (truncated, corrupted, foreign) is rebuilt with a warning, and an error
 while loading a cached kernel does the same. A component function numba cannot compile is
@@ -36,7 +41,7 @@ import numba
 from numba.core.errors import NumbaError
 
 from ..errors import RobustCtlError
-from .linker import KernelBuildError, Linker, _globals_used
+from .linker import ENGINE_MODULES, KernelBuildError, Linker, _globals_used, python_function, versions
 
 __all__ = ["build", "cache_root", "cache_info", "clear_cache", "component_calls", "KernelBuildError",
            "CacheWarning", "BlockedFallback"]
@@ -202,7 +207,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
     memo = (template.__name__, tuple(sorted(slots.items(), key=lambda kv: kv[0])), hashlib.sha256(gen_bytes).hexdigest())
     if not _force and memo in _BY_IDENTITY:
         return _BY_IDENTITY[memo]                 # same function objects in this process: same kernel
-    linker = Linker()
+    linker = Linker(engine=engine_linker().link_engine)
     bound = {}
     for s in template.SLOTS:
         if s in slots:
@@ -220,6 +225,14 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
         for name, attrs in _globals_used(code).items():
             if name in vars(template) and name not in own and name not in helpers:
                 helpers[name] = linker._value(vars(template)[name], attrs, f"{template.__name__}.{name}")
+    if generated is not None:                      # the engine functions any generated function calls: shared
+        for co in compile(generated[0], "<generated>", "exec").co_consts:
+            for name in (_globals_used(co) if isinstance(co, types.CodeType) else ()):
+                v = vars(template).get(name)
+                if name not in own and name not in helpers and _is_engine_function(v):
+                    helpers[name] = linker.link(v, f"{template.__name__}.{name}")
+        generated_globals = {g: (linker.link(v, f"generated {g}") if _is_engine_function(v) else v)
+                             for g, v in generated[1].items()}
     src = Path(template.__file__).read_bytes()
     key = linker.digest(src, repr(sorted(bound)).encode(), gen_bytes,
                         *(Path(m.__file__).read_bytes() for m in getattr(template, "SOURCES", ())))
@@ -240,7 +253,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
     mod = types.ModuleType(name)
     mod.__file__ = filename
     mod.__dict__["__rc_slots__"] = bound
-    mod.__dict__["__rc_globals__"] = {} if generated is None else generated[1]
+    mod.__dict__["__rc_globals__"] = {} if generated is None else generated_globals
     exec(compile(text, filename, "exec"), mod.__dict__)
     ns = mod.__dict__
     ns.update(helpers)
@@ -365,7 +378,7 @@ def cache_info() -> dict:
             info = {}
         used = max((f.stat().st_mtime for f in d.rglob("*") if f.is_file()), default=0.0)
         out["kernels"].append({"name": d.name, "bytes": size, "slots": info.get("slots", {}),
-                               "damaged": _verify(d), "last_used": used})
+                               "label": info.get("label", ""), "damaged": _verify(d), "last_used": used})
         out["bytes"] += size
     return out
 
@@ -384,7 +397,122 @@ def clear_cache() -> int:
                     d.unlink()
     _BUILT.clear()
     _BY_IDENTITY.clear()
+    _ENGINES.clear()
     return n
+
+
+# ------------------------------------------------------------------ the engine's own functions
+def _is_engine_function(v) -> bool:
+    py, _ = python_function(v)
+    return py is not None and py.__module__ in ENGINE_MODULES
+
+
+class _EngineLinker:
+    """The functions of ``ENGINE_MODULES`` (the arithmetic cos/sin/log, the noise generator, the blocked
+    loop's helpers) as one set of fresh copies that every kernel of this process links, each cached on
+    disk on its own under ``<cache>/engine-<key>/``: a new plant/law pair compiles its own functions and
+    its loop, not these again (about 3 CPU s of a blocked kernel's first compile, 0.4 of a scalar one's).
+
+    The key covers the engine modules' sources and the versions (:func:`.linker.versions`); every copy is
+    named ``<qualname>__e<key>``, so equal symbols mean equal code (numba issue 10486), and a kernel's own
+    key covers the engine key. Reads and writes of the folder hold its lock; a file numba cannot read is
+    dropped with a :class:`CacheWarning` and compiled again, and the folder is checked against its
+    manifest once per process, like a kernel's."""
+
+    def __init__(self, root: Path):
+        import importlib
+        h = hashlib.sha256(versions())
+        for m in ENGINE_MODULES:
+            h.update(m.encode() + b"\0" + Path(importlib.import_module(m).__file__).read_bytes())
+        self.key = h.hexdigest()[:24]
+        self.folder = root / f"engine-{self.key}" if _writable(root) else None
+        if self.folder is not None:
+            self._prepare()
+        cache = None if self.folder is None else _engine_cache(self.folder, self.key)
+        self._linker = Linker(suffix=f"__e{self.key}", cache_with=cache)
+
+    def link_engine(self, obj, where: str):
+        """(the shared copy of engine function ``obj``, the engine key)."""
+        return self._linker.link(obj, where), self.key
+
+    def _prepare(self) -> None:
+        f = self.folder
+        f.mkdir(parents=True, exist_ok=True)
+        with _folder_lock(f):
+            why = _verify(f)
+            if why:
+                warnings.warn(f"the cached engine functions {f.name} are damaged ({why}); rebuilding them",
+                              CacheWarning, stacklevel=6)
+                _wipe(f)
+            if not (f / "info.json").is_file():
+                _atomic_write(f / "info.json", json.dumps(
+                    {"template": "engine", "slots": {}, "label": "the engine's own functions, shared by every kernel",
+                     "modules": list(ENGINE_MODULES), "created": time.time()}, indent=1))
+
+
+def _engine_cache(folder: Path, key: str):
+    """A numba cache class for the engine's copies: files in ``folder/__pycache__``, stamped with the
+    engine key (not the source file's time), each read and write under the folder's lock."""
+    from numba.core import caching
+    pc = folder / "__pycache__"
+
+    class Locator(caching._CacheLocator):
+        def __init__(self, py_func, py_file):
+            self._py_file = py_file
+
+        def ensure_cache_path(self):
+            pc.mkdir(parents=True, exist_ok=True)
+
+        def get_cache_path(self):
+            return str(pc)
+
+        def get_source_stamp(self):
+            return key
+
+        def get_disambiguator(self):
+            return "e"
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            return cls(py_func, py_file)
+
+    class Impl(caching.CompileResultCacheImpl):
+        _locator_classes = [Locator]
+
+    class EngineCache(caching.FunctionCache):
+        _impl_class = Impl
+
+        def load_overload(self, sig, target_context):
+            folder.mkdir(parents=True, exist_ok=True)
+            with _folder_lock(folder):
+                try:
+                    return super().load_overload(sig, target_context)
+                except Exception as e:        # a file numba cannot read: drop this function's entries
+                    warnings.warn(f"the cached engine function {self._py_func.__qualname__} could not be "
+                                  f"loaded ({type(e).__name__}: {e}); rebuilding it", CacheWarning, stacklevel=2)
+                    self.flush()
+                    _write_manifest(folder)
+                    return None
+
+        def save_overload(self, sig, data):
+            folder.mkdir(parents=True, exist_ok=True)
+            with _folder_lock(folder):
+                super().save_overload(sig, data)
+                _write_manifest(folder)
+
+    return EngineCache
+
+
+_ENGINES: dict[str, _EngineLinker] = {}
+
+
+def engine_linker() -> _EngineLinker:
+    """The engine's shared functions for the current cache root (one set per root and process)."""
+    root = cache_root()
+    eng = _ENGINES.get(str(root))
+    if eng is None:
+        eng = _ENGINES[str(root)] = _EngineLinker(root)
+    return eng
 
 
 # ------------------------------------------------------------------ components called from Python

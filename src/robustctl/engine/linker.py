@@ -15,6 +15,11 @@ before anything compiles. numba names a compiled function by module, qualname an
 counter, so the same law compiled into two kernels in two processes can get the same symbol with
 different bodies; a process that then loads both from the cache would call whichever body LLVM
 linked first (numba issue 10486). With the kernel's key in every name, equal symbols mean equal code.
+
+The engine's own functions (``ENGINE_MODULES``) are the exception: a kernel's linker hands them to the
+engine's linker (:func:`robustctl.engine.kernels.engine_linker`), which makes one fresh copy of each per
+process, named ``<qualname>__e<engine key>`` (a key of those modules' sources), shared by every kernel
+and cached on disk on its own; the kernel's key covers the engine key.
 """
 from __future__ import annotations
 
@@ -112,8 +117,14 @@ def _value_bytes(v) -> bytes | None:
     return None
 
 
-#: how compiled functions are named (part of every key: a kernel cached under an older scheme is rebuilt)
-SYMBOLS = "qualname__k<key>"
+#: how compiled functions are named (part of every key: a kernel cached under an older scheme is rebuilt);
+#: the engine's own functions are ``<qualname>__e<engine key>`` (see ``ENGINE_MODULES``)
+SYMBOLS = "qualname__k<key>; engine qualname__e<key>"
+#: the engine's own modules: every kernel links their functions (cos, sin and log in arithmetic, the noise
+#: generator, the blocked loop's helpers) from one shared set of fresh copies, named by a key of these
+#: modules' sources and compiled once per machine (:func:`robustctl.engine.kernels.engine_linker`)
+ENGINE_MODULES = ("robustctl.engine.vmath", "robustctl.engine.rng", "robustctl.engine.blocked",
+                  "robustctl.engine.loop")
 #: numba options of every fresh copy: it is only ever called from compiled code (a kernel's entries, which
 #: have the wrappers), so it gets no CPython or C wrapper of its own (about 0.3 CPU s of a first compile)
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
@@ -127,7 +138,14 @@ def versions() -> bytes:
 class Linker:
     """Relink a set of slot functions into fresh numba functions and compute their key."""
 
-    def __init__(self):
+    def __init__(self, engine=None, suffix: str = "", cache_with=None):
+        #: ``engine(obj, where) -> (dispatcher, key)`` links a function of ``ENGINE_MODULES`` (shared
+        #: copies, not this linker's own); the engine's linker itself has none
+        self._engine = engine
+        self._shared: dict[int, Dispatcher] = {}
+        #: the engine's linker names its copies as it makes them (its key is known first) and caches
+        #: each on its own (``cache_with(py_func)``: a numba cache object)
+        self._suffix, self._cache_with = suffix, cache_with
         self._done: dict[int, Dispatcher] = {}
         self._order: list = []                     # originals, for the digest and reports
         self._hash = hashlib.sha256(versions())
@@ -155,6 +173,13 @@ class Linker:
         key = id(py)
         if key in self._done:
             return self._done[key]
+        if key in self._shared:
+            return self._shared[key]
+        if self._engine is not None and py.__module__ in ENGINE_MODULES:
+            disp, engine_key = self._engine(obj, where)
+            self._shared[key] = disp
+            self._hash.update(repr(("engine", engine_key, py.__module__, py.__qualname__)).encode())
+            return disp
         self._note_home(py, where)
         g = dict(py.__globals__)              # a snapshot: compile-time globals are frozen at link time
         closure = None
@@ -162,11 +187,13 @@ class Linker:
             closure = tuple(types.CellType(self._value(cell.cell_contents, set(), f"{where}: closure {name}"))
                             for name, cell in zip(py.__code__.co_freevars, py.__closure__))
         fresh = types.FunctionType(py.__code__, g, py.__name__, py.__defaults__, closure)
-        fresh.__qualname__, fresh.__module__ = py.__qualname__, py.__module__
+        fresh.__qualname__, fresh.__module__ = py.__qualname__ + self._suffix, py.__module__
         fresh.__kwdefaults__ = py.__kwdefaults__
         if self.boundscheck:
             opts = {**opts, "boundscheck": True}
         disp = numba.njit(**opts, **INNER)(fresh)
+        if self._cache_with is not None:
+            disp._cache = self._cache_with(fresh)
         self._done[key] = disp
         self._order.append(py)
         self._hash.update(repr((py.__module__, py.__qualname__, sorted(opts.items()))).encode())
