@@ -61,7 +61,7 @@ BLOCK = _blockgen_source.W
 Tables = namedtuple("Tables", ["F_p", "I_p", "F_c", "I_c", "F_q", "I_q", "F_a", "I_a"])
 _MSEED = np.uint64(0x5DEECE66D)
 #: dtype witnesses for _zeros64 (one-element arrays: numba types a dtype argument awkwardly)
-_F64, _I64 = np.zeros(1), np.zeros(1, np.int64)
+_F64, _I64, _U64 = np.zeros(1), np.zeros(1, np.int64), np.zeros(1, np.uint64)
 
 # <slots> the builder replaces this block with the lane functions and run_blocks
 lane_plant_deriv = lane_ctrl_init = lane_ctrl_step = lane_dist_eval = lane_act_eval = run_blocks = None
@@ -77,6 +77,22 @@ def _zeros64(n, like):
     raw = np.zeros(n + 8, like.dtype)
     off = ((64 - raw.ctypes.data % 64) % 64) // raw.itemsize
     return raw[off:off + n]
+
+
+@njit
+def _all_alive():
+    """Every lane of a block alive (allocations are engine functions: numba's array code compiled once
+    per machine, not in every kernel)."""
+    return np.ones(BLOCK, np.bool_)
+
+
+@njit
+def _any_finite_rate(rate):
+    """Some command has a finite rate limit (as the scalar loop's ``rate[j] < inf``)."""
+    for j in range(rate.shape[0]):
+        if rate[j] < np.inf:
+            return True
+    return False
 
 
 @njit(forceinline=True)

@@ -663,11 +663,12 @@ class _FunctionTransform:
 
 
 def _unliteral(e: ast.expr) -> ast.expr:
-    """An integer constant passed to a user function as ``int(c)``: numba types a bare constant as a
+    """An integer constant passed to a user function as ``np.int64(c)``: numba types a bare constant as a
     literal and compiles the callee once per value (a helper called with j = 0 .. 3 of an unrolled loop:
-    four type inferences); ``int(c)`` is an int64 that LLVM folds the same after inlining."""
+    four type inferences); ``np.int64(c)`` is an int64 that LLVM folds the same after inlining (a cast,
+    where ``int(c)`` would compile numba's ``int`` overload in every new process)."""
     if isinstance(e, ast.Constant) and type(e.value) is int:
-        return ast.Call(func=_name("int"), args=[e], keywords=[])
+        return ast.Call(func=ast.Attribute(value=_name("np"), attr="int64", ctx=ast.Load()), args=[e], keywords=[])
     return e
 
 

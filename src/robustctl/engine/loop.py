@@ -43,6 +43,17 @@ plant_deriv = plant_output = ctrl_init = ctrl_step = ref_eval = dist_eval = act_
 # </slots>
 
 
+def _zeros(n):
+    """Zeros, n of them (an engine function: numba's array allocation compiled once per machine, not in every
+    kernel; the loop writes every element it reads)."""
+    return np.zeros(n)
+
+
+def _zeros2(m, n):
+    """Zeros, m rows of n."""
+    return np.zeros((m, n))
+
+
 def any_positive(a):
     for j in range(a.shape[0]):
         if a[j] > 0.0:
@@ -86,22 +97,22 @@ def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
         ap = AP[i if AP.shape[0] > 1 else zero]
         seed = seeds[i]
         x = X0[i].copy()
-        xs = np.empty(nx)
-        K = np.empty((ns, nx))
-        ybuf = np.empty((delay + 1, ny))
-        y = np.empty(ny)
-        yo = np.empty(ny)
-        r = np.zeros(nr)
-        z = np.zeros(nz)
-        znew = np.zeros(nz)
-        u = np.zeros(nu)
-        ulim = np.zeros(nu)
-        uprev = np.zeros(nu)
-        v = np.zeros(nu)
-        dn = np.zeros(nd)
-        dd = np.zeros(nd)
-        d = np.zeros(nd)
-        mnoise = np.zeros(ny)
+        xs = _zeros(nx)
+        K = _zeros2(ns, nx)
+        ybuf = _zeros2(delay + 1, ny)
+        y = _zeros(ny)
+        yo = _zeros(ny)
+        r = _zeros(nr)
+        z = _zeros(nz)
+        znew = _zeros(nz)
+        u = _zeros(nu)
+        ulim = _zeros(nu)
+        uprev = _zeros(nu)
+        v = _zeros(nu)
+        dn = _zeros(nd)
+        dd = _zeros(nd)
+        d = _zeros(nd)
+        mnoise = _zeros(ny)
         rec = 0
         for k in range(nsteps + 1):
             t = t0 + k * Ts
