@@ -97,22 +97,10 @@ def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
         ap = AP[i if AP.shape[0] > 1 else zero]
         seed = seeds[i]
         x = X0[i].copy()
-        xs = _zeros(nx)
-        K = _zeros2(ns, nx)
-        ybuf = _zeros2(delay + 1, ny)
-        y = _zeros(ny)
-        yo = _zeros(ny)
-        r = _zeros(nr)
-        z = _zeros(nz)
-        znew = _zeros(nz)
-        u = _zeros(nu)
-        ulim = _zeros(nu)
-        uprev = _zeros(nu)
-        v = _zeros(nu)
-        dn = _zeros(nd)
-        dd = _zeros(nd)
-        d = _zeros(nd)
-        mnoise = _zeros(ny)
+        xs, K, ybuf = _zeros(nx), _zeros2(ns, nx), _zeros2(delay + 1, ny)      # stage state, stages, delay line
+        y, yo, mnoise, r = _zeros(ny), _zeros(ny), _zeros(ny), _zeros(nr)
+        z, znew, u, ulim, uprev, v = _zeros(nz), _zeros(nz), _zeros(nu), _zeros(nu), _zeros(nu), _zeros(nu)
+        dn, dd, d = _zeros(nd), _zeros(nd), _zeros(nd)
         rec = 0
         for k in range(nsteps + 1):
             t = t0 + k * Ts
