@@ -202,6 +202,20 @@ def test_damaged_engine_functions_are_rebuilt_with_a_warning(tmp_path, built_use
     assert clean.stdout == good and "CacheWarning" not in clean.stderr
 
 
+def test_a_subclass_with_the_same_functions_shares_the_cached_kernel_quietly(tmp_path, monkeypatch):
+    @dataclass(frozen=True)
+    class Child(StateFeedback):              # another name, the same functions: the same kernel
+        pass
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", kernels.CacheWarning)
+        for law in (StateFeedback(K=[[2.0, 3.0]]), Child(K=[[2.0, 3.0]])):
+            kernels._BUILT.clear()
+            kernels._BY_IDENTITY.clear()     # as in a new process: the folder on disk is what it finds
+            rc.simulate(DI, law, [1.0, 0.0], t_final=0.1, Ts=0.01, kernel="scalar")
+    assert len([d for d in (tmp_path / "kernels").iterdir() if d.name.startswith("loop-")]) == 1
+
+
 def test_kernels_of_one_process_share_the_engine_functions():
     from robustctl.controllers.composed_smc import ComposedSMC
     from robustctl.references.ramp_sine import RampSine

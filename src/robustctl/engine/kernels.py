@@ -173,13 +173,13 @@ _BUILT: dict[str, Kernel] = {}
 _BY_IDENTITY: dict[tuple, Kernel] = {}
 
 
-def _text(template, bound: dict, descriptions: dict, key: str, generated=None) -> str:
+def _text(template, bound: dict, key: str, generated=None) -> str:
     src = Path(template.__file__).read_text()
     a, b = src.index(_BEGIN), src.index(_END) + len(_END)
     lines = [f"# bound by robustctl.engine.kernels (key {key})"]
     for s in template.SLOTS:
         if s in bound:
-            lines.append(f"{s} = __rc_slots__[{s!r}]   # {descriptions.get(s, '')}")
+            lines.append(f"{s} = __rc_slots__[{s!r}]")   # no description: a subclass shares the same kernel
         else:
             lines.append(f"{s} = None   # not bound")
     if generated is not None:
@@ -242,7 +242,7 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
         _BY_IDENTITY[memo] = _BUILT[name]
         return _BUILT[name]
     linker.name_for(key)                           # kernel-unique symbols (numba issue 10486)
-    text = _text(template, bound, descriptions, key, generated)
+    text = _text(template, bound, key, generated)
     folder = None
     if linker.cacheable and _writable(cache_root()):
         folder = cache_root() / f"{short}-{key}"
