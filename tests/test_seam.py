@@ -216,9 +216,12 @@ def test_a_subclass_with_the_same_functions_shares_the_cached_kernel_quietly(tmp
     assert len([d for d in (tmp_path / "kernels").iterdir() if d.name.startswith("loop-")]) == 1
 
 
-def test_kernels_of_one_process_share_the_engine_functions():
+def test_kernels_of_one_process_share_the_engine_functions(tmp_path, monkeypatch):
     from robustctl.controllers.composed_smc import ComposedSMC
     from robustctl.references.ramp_sine import RampSine
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    kernels._BUILT.clear()
+    kernels._BY_IDENTITY.clear()                 # both kernels are built here, for this cache
     rc.simulate(DI, StateFeedback(K=[[2.0, 3.0]]), [1.0, 0.0], t_final=0.1, Ts=0.01, kernel="scalar")
     eng = kernels.engine_linker()
     shared, built = dict(eng._linker._done), len(kernels._BUILT)
