@@ -32,7 +32,7 @@ from numba import njit
 from robustctl.engine import blockgen as _blockgen_source, lanes as _lanes_source, rng as _rng_source, \
     vmath as _vmath_source
 from robustctl.engine.linker import INNER as _INNER
-from robustctl.engine.loop import any_positive  # noqa: F401 (generated code)
+from robustctl.engine.loop import any_finite_rate, any_positive  # noqa: F401 (generated code)
 from robustctl.engine.result import Status  # noqa: F401 (generated code)
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
@@ -84,15 +84,6 @@ def _all_alive():
     """Every lane of a block alive (allocations are engine functions: numba's array code compiled once
     per machine, not in every kernel)."""
     return np.ones(BLOCK, np.bool_)
-
-
-@njit
-def _any_finite_rate(rate):
-    """Some command has a finite rate limit (as the scalar loop's ``rate[j] < inf``)."""
-    for j in range(rate.shape[0]):
-        if rate[j] < np.inf:
-            return True
-    return False
 
 
 @njit(forceinline=True)

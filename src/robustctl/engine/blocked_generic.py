@@ -18,7 +18,7 @@ from numba import njit
 from robustctl.engine import blocked as _blocked_source, lanes as _lanes_source, rng as _rng_source, \
     vmath as _vmath_source
 from robustctl.engine.blocked import _FAST, _INNER, _MSEED, BLOCK, Tables  # noqa: F401 (one definition of each)
-from robustctl.engine.loop import any_positive
+from robustctl.engine.loop import any_finite_rate, any_positive
 from robustctl.engine.result import Status
 from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
@@ -146,7 +146,7 @@ def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
         n_alive = nb
         any_dnoise = any_positive(noise_std)
         any_mnoise = any_positive(meas_std)
-        any_rate = any_positive(np.inf - rate)            # some rate limit is finite (inf - inf is nan)
+        any_rate = any_finite_rate(rate)
         h = Ts / nsub
         rec = 0
         stopped = False

@@ -146,7 +146,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e(f"    n_alive = {W}")
     e("    any_dnoise = any_positive(noise_std)")
     e("    any_mnoise = any_positive(meas_std)")
-    e("    any_rate = _any_finite_rate(rate)")
+    e("    any_rate = any_finite_rate(rate)")
     e("    h = Ts / nsub")
     for s in range(ns):
         for q in range(s):

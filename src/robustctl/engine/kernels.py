@@ -216,21 +216,20 @@ def build(template, slots: dict, descriptions: dict | None = None, *, generated=
         linker.link(slots[s], descriptions.get(s, s))        # rewritten into `generated`: keyed, not bound
     helpers = {}                                   # what the template itself reads (noise generator, Status)
     own = set(template.SLOTS) | set(template.JIT) | set(getattr(template, "GENERATED", ()))
-    codes = [getattr(template, fn).__code__ for fn in template.JIT if fn not in getattr(template, "GENERATED", ())]
-    if generated is not None:                      # a generated loop reads the template's helpers too
-        codes += [co for co in compile(generated[0], "<generated>", "exec").co_consts
-                  if isinstance(co, types.CodeType) and co.co_name in getattr(template, "GENERATED", ())
-                  and co.co_name not in getattr(template, "LANES", ())]
-    for code in codes:
+    # (code, whether only the engine's functions among the template globals it reads are taken): the
+    # template's entries and a generated loop read its helpers; any generated function, its engine functions
+    codes = [(getattr(template, fn).__code__, False) for fn in template.JIT
+             if fn not in getattr(template, "GENERATED", ())]
+    if generated is not None:
+        codes += [(co, not (co.co_name in getattr(template, "GENERATED", ())
+                            and co.co_name not in getattr(template, "LANES", ())))
+                  for co in compile(generated[0], "<generated>", "exec").co_consts if isinstance(co, types.CodeType)]
+    for code, engine_only in codes:
         for name, attrs in _globals_used(code).items():
-            if name in vars(template) and name not in own and name not in helpers:
+            if name in vars(template) and name not in own and name not in helpers \
+                    and (not engine_only or _is_engine_function(vars(template)[name])):
                 helpers[name] = linker._value(vars(template)[name], attrs, f"{template.__name__}.{name}")
-    if generated is not None:                      # the engine functions any generated function calls: shared
-        for co in compile(generated[0], "<generated>", "exec").co_consts:
-            for name in (_globals_used(co) if isinstance(co, types.CodeType) else ()):
-                v = vars(template).get(name)
-                if name not in own and name not in helpers and _is_engine_function(v):
-                    helpers[name] = linker.link(v, f"{template.__name__}.{name}")
+    if generated is not None:                      # engine functions the generated code reads by alias: shared
         generated_globals = {g: (linker.link(v, f"generated {g}") if _is_engine_function(v) else v)
                              for g, v in generated[1].items()}
     src = Path(template.__file__).read_bytes()
@@ -457,9 +456,6 @@ def _engine_cache(folder: Path, key: str):
     pc = folder / "__pycache__"
 
     class Locator(caching._CacheLocator):
-        def __init__(self, py_func, py_file):
-            self._py_file = py_file
-
         def ensure_cache_path(self):
             pc.mkdir(parents=True, exist_ok=True)
 
@@ -474,7 +470,7 @@ def _engine_cache(folder: Path, key: str):
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            return cls(py_func, py_file)
+            return cls()
 
     class Impl(caching.CompileResultCacheImpl):
         _locator_classes = [Locator]

@@ -54,6 +54,14 @@ def _zeros2(m, n):
     return np.zeros((m, n))
 
 
+def any_finite_rate(rate):
+    """Some command has a finite rate limit (an engine function: the three loops' one test)."""
+    for j in range(rate.shape[0]):
+        if rate[j] < np.inf:
+            return True
+    return False
+
+
 def any_positive(a):
     for j in range(a.shape[0]):
         if a[j] > 0.0:
@@ -84,10 +92,7 @@ def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
     ns = TB.shape[0]
     any_dnoise = any_positive(noise_std)
     any_mnoise = any_positive(meas_std)
-    any_rate = False
-    for j in range(nu):
-        if rate[j] < np.inf:
-            any_rate = True
+    any_rate = any_finite_rate(rate)
     h = Ts / nsub
     for i in range(i0, i1):
         # ---- sample i: its records, its state, from k = 0 ----
