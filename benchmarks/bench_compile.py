@@ -1,70 +1,117 @@
-"""CPU seconds of a first compile: fresh processes, each with an empty kernel cache, and one with it cached.
+"""CPU seconds of a first compile of a new plant/law pair, per path, in fresh processes; and of a pair defined
+in a script's ``__main__``, in a first and a second process.
 
-    python benchmarks/bench_compile.py [--rounds 5] [--kernel auto|scalar|blocked]
+    python benchmarks/bench_compile.py [--rounds 3]
 
-Each child imports robustctl and runs one 1 s quadrotor + RISE closed loop (a new plant/law pair for an
-empty cache); it reports ``time.process_time`` around the imports and around ``simulate``. Each round
-runs two children: one with an empty cache (a fresh install), then one with a cache that holds only the
-engine's own shared functions the first one compiled (``engine-<key>``: the arithmetic cos/sin/log, the
-noise generator, the blocked loop's helpers), which is what a new plant/law pair meets on a machine that
-has run robustctl before. The last child reuses a whole cache: its ``simulate`` is what a fresh process
-pays with the kernel cached (mostly numba importing SciPy's linear algebra the first time it compiles or
-loads anything), so the compile proper is the difference. Run two installs alternately to compare them
-(rounds move by 10-20 % on a shared machine). Ends with one JSON line.
+Each child imports robustctl and runs one 1 s quadrotor + RISE closed loop, and reports the CPU time of
+``simulate`` *including its child processes* (the C compiler runs as one): ``resource.getrusage`` of the
+process and of its children. Paths: ``c`` (``kernel="scalar"``, the default: the C build of the loop,
+:mod:`robustctl.engine.cloop`), ``numba`` (``kernel="scalar"`` with ``ROBUSTCTL_SCALAR=numba``) and
+``blocked``. For each round and path, three children: an empty cache (a fresh install), a cache holding
+only what any first run leaves (numba's shared engine functions: "a machine that has run robustctl
+before"; for the C path nothing is shared, so it is the empty case again), and the whole cache (the
+pair cached). Then a pair defined in ``__main__`` (a script's own plant and law): its first process and a
+second one with the cache the first left. Ends with one JSON line.
 """
 import argparse, json, os, shutil, statistics, subprocess, sys, tempfile
 
-CHILD = """
-import time
-c0 = time.process_time()
+HEAD = """
+import resource, sys
+def cpu():
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
 import robustctl as rc
+"""
+LIBRARY = HEAD + """
 from robustctl.plants.quadrotor import Quadrotor
 from robustctl.controllers.rise_quadrotor import RiseQuadrotor
 from robustctl.references.ramp_sine import quadrotor_trajectory
-c1 = time.process_time()
-rc.simulate(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0], t_final=1.0,
-            Ts=1e-3, reference=quadrotor_trajectory(), kernel={kernel!r})
-print(c1 - c0, time.process_time() - c1)
+c1 = cpu()
+res = rc.simulate(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0], t_final=1.0,
+                  Ts=1e-3, reference=quadrotor_trajectory(), kernel={kernel!r})
+print(cpu() - c1, res.info["kernel"], res.info["build"])
+"""
+MAIN = HEAD + """
+import math
+from dataclasses import dataclass
+
+def deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = -p.g * math.sin(x[0]) - p.c * x[1] + u[0] + d[1]
+
+def step(t, Ts, y, r, c, z, u, znew):
+    s = y[1] + c.lam * y[0]
+    u[0] = -c.k * (1.0 if s > 0 else -1.0) - c.lam * y[1]
+
+@dataclass(frozen=True)
+class Pend(rc.Plant):
+    g: float = 9.81
+    c: float = 0.1
+    state_names = ("q", "qd")
+    input_names = ("tau",)
+    deriv = staticmethod(deriv)
+
+@dataclass(frozen=True)
+class Smc(rc.Controller):
+    lam: float = 3.0
+    k: float = 20.0
+    nu, ny = 1, 2
+    step = staticmethod(step)
+
+c1 = cpu()
+res = rc.simulate(Pend(), Smc(), [1.0, 0.0], t_final=1.0, Ts=1e-3, kernel={kernel!r})
+print(cpu() - c1, res.info["kernel"], res.info["build"])
 """
 
 
-def child(kernel: str, cache: str) -> tuple[float, float]:
+def child(code: str, cache: str, path: str) -> float:
     env = {**os.environ, "ROBUSTCTL_CACHE_DIR": cache}
-    out = subprocess.run([sys.executable, "-c", CHILD.format(kernel=kernel)], env=env, check=True,
-                         capture_output=True, text=True).stdout.split()
-    return float(out[-2]), float(out[-1])
+    env.pop("ROBUSTCTL_SCALAR", None)
+    if path == "numba":
+        env["ROBUSTCTL_SCALAR"] = "numba"
+    kernel = "blocked" if path == "blocked" else "scalar"
+    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
+        f.write(code.format(kernel=kernel))
+    try:
+        out = subprocess.run([sys.executable, f.name], env=env, check=True, capture_output=True, text=True)
+    finally:
+        os.unlink(f.name)
+    cpu, kern, build = out.stdout.split()[-3:]
+    want = {"c": ("scalar", "c"), "numba": ("scalar", "numba"), "blocked": ("blocked", "blocked")}[path]
+    if (kern, build) != want:
+        raise SystemExit(f"{path}: ran {kern}/{build}")
+    return float(cpu)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--kernel", default="auto", choices=("auto", "scalar", "blocked"))
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--paths", default="c,numba,blocked")
     a = ap.parse_args()
-    imports, sims, engs = [], [], []
+    out = {}
     with tempfile.TemporaryDirectory() as root:
-        for r in range(a.rounds):
-            cache = os.path.join(root, str(r))
-            imp, sim = child(a.kernel, cache)
-            used = os.path.join(root, f"{r}-engine")
-            for d in os.listdir(os.path.join(cache, "kernels")):      # the engine's functions alone
-                if d.startswith("engine-"):
-                    shutil.copytree(os.path.join(cache, "kernels", d), os.path.join(used, "kernels", d))
-            _, eng = child(a.kernel, used)
-            imports.append(imp)
-            sims.append(sim)
-            engs.append(eng)
-            print(f"round {r + 1}: imports {imp:.2f} CPU s, simulate {sim:.2f} CPU s (empty cache), "
-                  f"{eng:.2f} CPU s (engine functions cached)", flush=True)
-        _, cached = child(a.kernel, cache)
-    print(f"simulate with the kernel cached: {cached:.2f} CPU s")
-    print(json.dumps({"kernel": a.kernel, "import_cpu_s": [round(v, 2) for v in imports],
-                      "first_simulate_cpu_s": [round(v, 2) for v in sims],
-                      "first_simulate_median": round(statistics.median(sims), 2),
-                      "engine_cached_simulate_cpu_s": [round(v, 2) for v in engs],
-                      "engine_cached_simulate_median": round(statistics.median(engs), 2),
-                      "cached_simulate_cpu_s": round(cached, 2),
-                      "compile_median": round(statistics.median(sims) - cached, 2),
-                      "engine_cached_compile_median": round(statistics.median(engs) - cached, 2)}))
+        for path in a.paths.split(","):
+            empty, used, cached, main1, main2 = [], [], [], [], []
+            for r in range(a.rounds):
+                cache = os.path.join(root, f"{path}-{r}")
+                empty.append(child(LIBRARY, cache, path))
+                eng = os.path.join(root, f"{path}-{r}-engine")
+                os.makedirs(os.path.join(eng, "kernels"))
+                for d in os.listdir(os.path.join(cache, "kernels")):      # numba's shared engine functions alone
+                    if d.startswith("engine-"):
+                        shutil.copytree(os.path.join(cache, "kernels", d), os.path.join(eng, "kernels", d))
+                used.append(child(LIBRARY, eng, path))
+                cached.append(child(LIBRARY, cache, path))
+                main1.append(child(MAIN, eng, path))
+                main2.append(child(MAIN, eng, path))
+                print(f"{path} round {r + 1}: new pair {empty[-1]:.2f} CPU s (empty cache), {used[-1]:.2f} (engine "
+                      f"cached), {cached[-1]:.2f} (pair cached); __main__ pair {main1[-1]:.2f} first process, "
+                      f"{main2[-1]:.2f} second", flush=True)
+            med = statistics.median
+            out[path] = {"new_pair_empty_cache": round(med(empty), 2), "new_pair": round(med(used), 2),
+                         "pair_cached": round(med(cached), 2), "main_first_process": round(med(main1), 2),
+                         "main_second_process": round(med(main2), 2)}
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

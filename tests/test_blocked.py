@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import robustctl as rc
+from robustctl.errors import RobustCtlError
 from robustctl.controllers.rise_quadrotor import RiseQuadrotor
 from robustctl.controllers.smc_quadrotor import SmcQuadrotor
 from robustctl.controllers.state_feedback import StateFeedback
@@ -309,34 +310,35 @@ def _sim_module():
     return importlib.import_module("robustctl.engine.simulate")
 
 
-def test_auto_picks_blocked_for_large_batches_and_scalar_below(monkeypatch):
-    sim = _sim_module()
-    plants = [Quadrotor(b=(0.5 + 0.004 * i, 0.5, 0.7, 0.6)) for i in range(100)]
-    kw = dict(KW, t_final=0.2)
+def test_auto_is_the_callers_choice_never_the_batch_size(monkeypatch):
+    """300 samples (more than the 256 at which an earlier release switched kernels): the default runs the
+    scalar kernel; within default_kernel("blocked") (what a study asks for) the blocked one; each gives
+    sample 7 alone its bits in the batch."""
+    from robustctl.engine.simulate import default_kernel
+    plants = [Quadrotor(b=(0.5 + 0.001 * i, 0.5, 0.7, 0.6)) for i in range(300)]
+    kw = dict(KW, t_final=0.1)
     scalar = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="scalar", **kw)
     blocked = rc.simulate(plants, RiseQuadrotor(), X0_Q, kernel="blocked", **kw)
     assert not np.array_equal(scalar.x, blocked.x)               # the two differ in the last bits here
-    assert np.array_equal(rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw).x, scalar.x)   # 100 < 256 samples
-    assert scalar.info["kernel"] == "scalar"
-    monkeypatch.setattr(sim, "AUTO_BLOCKED_MIN_SAMPLES", 100)
-    monkeypatch.setattr(sim, "AUTO_BLOCKED_MIN_WORK", 100 * 200)
     auto = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
-    assert np.array_equal(auto.x, blocked.x) and auto.info["kernel"] == "blocked"
-    alone = rc.simulate(plants[7], RiseQuadrotor(), X0_Q, **kw, seeds=[auto.seeds[7]],
-                        kernel=auto.info["kernel"])           # sample 7 again, alone: the same bits
+    assert np.array_equal(auto.x, scalar.x) and auto.info["kernel"] == "scalar"
+    with default_kernel("blocked"):
+        study = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
+        alone = rc.simulate(plants[7], RiseQuadrotor(), X0_Q, **kw, seeds=[study.seeds[7]])
+    assert np.array_equal(study.x, blocked.x) and study.info["kernel"] == "blocked"
+    assert np.array_equal(alone.x[0], study.x[7])
+    alone = rc.simulate(plants[7], RiseQuadrotor(), X0_Q, **kw, seeds=[auto.seeds[7]])
     assert np.array_equal(alone.x[0], auto.x[7])
-    monkeypatch.setenv("ROBUSTCTL_KERNEL", "scalar")              # the strict switch
-    assert np.array_equal(rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw).x, scalar.x)
-    monkeypatch.setattr(sim, "AUTO_BLOCKED_MIN_WORK", 100 * 200 + 1)
-    monkeypatch.delenv("ROBUSTCTL_KERNEL")
-    assert np.array_equal(rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw).x, scalar.x)   # too little work
+    monkeypatch.setenv("ROBUSTCTL_KERNEL", "blocked")             # the process-wide switch
+    assert np.array_equal(rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw).x, blocked.x)
+    with pytest.raises(RobustCtlError, match="kernel"):
+        with default_kernel("fast"):
+            pass
 
 
 def test_auto_falls_back_quietly_and_blocked_still_says_it(monkeypatch):
+    from robustctl.engine.simulate import default_kernel
     from robustctl.plants.linear import LinearPlant
-    sim = _sim_module()
-    monkeypatch.setattr(sim, "AUTO_BLOCKED_MIN_SAMPLES", 2)
-    monkeypatch.setattr(sim, "AUTO_BLOCKED_MIN_WORK", 1)
     p = LinearPlant(A=[[0, 1], [0, -1]], B=[[0], [1]])
 
     @dataclass(frozen=True)
@@ -345,7 +347,8 @@ def test_auto_falls_back_quietly_and_blocked_still_says_it(monkeypatch):
     kw = dict(t_final=0.05, Ts=1e-3)
     with warnings.catch_warnings():
         warnings.simplefilter("error", BlockedFallback)
-        auto = rc.simulate(p, Loopy2(), [[1.0, 0.0], [0.5, 0.0]], **kw)
+        with default_kernel("blocked"):
+            auto = rc.simulate(p, Loopy2(), [[1.0, 0.0], [0.5, 0.0]], **kw)
     with pytest.warns(BlockedFallback, match="while loop"):
         rc.simulate(p, Loopy2(), [[1.0, 0.0], [0.5, 0.0]], kernel="blocked", **kw)
     assert np.array_equal(auto.x, rc.simulate(p, Loopy2(), [[1.0, 0.0], [0.5, 0.0]], kernel="scalar", **kw).x)
@@ -354,8 +357,9 @@ def test_auto_falls_back_quietly_and_blocked_still_says_it(monkeypatch):
 @pytest.mark.parametrize("kernel", ["scalar", "blocked"])
 def test_one_thread_and_ranges_on_threads_give_the_same_bits(monkeypatch, kernel):
     """A batch in the calling thread, and in ranges (one sample, one block) on 3 threads: same bits,
-    one compiled entry for both."""
+    one compiled entry for both (the scalar kernel's numba build; the C build: tests/test_cloop.py)."""
     from robustctl.engine import kernels
+    monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
     sim = _sim_module()
     plants = [Quadrotor(b=(0.3 + 0.01 * i, 0.5, 0.7, 0.6)) for i in range(150)]
     x0 = np.array([X0_Q] * 150)

@@ -22,6 +22,18 @@ from robustctl.plants.linear import LinearPlant
 from robustctl.plants.quadrotor import QuadrotorParams
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _numba_scalar_build():
+    """These tests are about the numba kernels and their cache (the step API, the blocked kernel and the
+    scalar kernel where no C compiler is found): the scalar kernel runs its numba build here, in this
+    process and the ones it starts (its C build: tests/test_cloop.py)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("ROBUSTCTL_SCALAR", "numba")
+        yield
+
+
 DI = LinearPlant(A=[[0, 1], [0, 0]], B=[[0], [1]])
 
 

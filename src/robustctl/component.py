@@ -371,14 +371,6 @@ class Params(Declared):
     plant and its laws); nested in a component it is read as ``p.field.sub``."""
 
 
-#: the arguments of each slot function, for the message that asks for a missing one (see each base's contract)
-SLOT_SIGNATURES = {"deriv": "deriv(t, x, u, d, p, dx)", "output": "output(t, x, u, p, y)",
-                   "init": "init(t, y, r, c, z)", "step": "step(t, Ts, y, r, c, z, u, znew)", "ref": "ref(t, p, out)",
-                   "dist": "dist(t, x, p, out)", "act": "act(u, p, v)", "start": "start(t, y, c, zeta)",
-                   "estimate": "estimate(t, y, c, zeta, yhat)", "correct": "correct(t, y, c, zeta, u)",
-                   "update": "update(t, Ts, y, u, c, zeta, zetanew)"}
-
-
 @dataclass(frozen=True)
 class Component(Declared):
     """Base of every declared component (plant, controller, reference, disturbance, actuator, estimator).
@@ -403,7 +395,8 @@ class Component(Declared):
                     fn = fn.__func__
                 return fn
         from .errors import DeclarationError
-        sig = SLOT_SIGNATURES.get(slot, f"{slot}(...)")
+        from .engine.contract import SIGNATURES
+        sig = SIGNATURES.get(slot, f"{slot}(...)")
         raise DeclarationError(f"{cls.__name__} has no `{slot}` function. Fix: define `def {sig}` in its module "
                                f"and set `{slot} = staticmethod({slot})` in the class body.")
 

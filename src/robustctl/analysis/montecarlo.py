@@ -27,7 +27,9 @@ PROGRESS: Callable[[int, int], None] | None = None
 
 def run_chunked(plants, controller, x0, *, seed: int, reduce: Callable, chunk: int = 1000, **kw) -> dict:
     """Run one sample per plant; ``x0`` is one state or one per plant; returns the concatenated
-    ``reduce(result)`` dicts plus ``seeds`` (uint64 per sample, derived from ``seed``)."""
+    ``reduce(result)`` dicts plus ``seeds`` (uint64 per sample, derived from ``seed``); ``kw`` go to
+    :func:`robustctl.simulate` (``kernel="blocked"`` for the batch engine: a sample's bits depend on
+    neither ``chunk`` nor the kernel's choice)."""
     n = len(plants)
     chunk = positive_int("chunk", chunk)
     seeds = derive_seeds(seed, n)

@@ -1067,8 +1067,8 @@ def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = N
     unproven, reads_r = _sizes_checked(controller, record, ny, nr, given_ny, given_nr)
     kind = rec.build(controller, record.dtype, f"{base}_params")
     init_fn, step_fn = (_py(cls.slot_function(s)) for s in ("init", "step"))
-    sig_init = (REAL, ARRAY, ARRAY, kind, ARRAY)
-    sig_step = (REAL, REAL, ARRAY, ARRAY, kind, ARRAY, ARRAY, ARRAY)
+    from ..engine.contract import translator_kinds
+    sig_init, sig_step = translator_kinds("ctrl_init", kind), translator_kinds("ctrl_step", kind)
     fi = tr.function(init_fn, sig_init, top=True)
     fs = tr.function(step_fn, sig_step, top=True)
     structs = "\n".join(text for _, text, _ in rec.structs)

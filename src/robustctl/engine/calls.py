@@ -8,7 +8,7 @@ every plant and law it is run with).
 """
 import numpy as np
 
-SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+from robustctl.engine.contract import TEMPLATE as SLOTS  # noqa: E402 (the slot block below binds them)
 JIT = {"call_deriv": {}, "call_output": {}, "call_init": {}, "call_step": {}, "call_ref": {}, "call_dist": {}, "call_act": {}, "tabulate": {}}
 
 # <slots> the builder replaces this block with the component functions

@@ -32,20 +32,13 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import ParameterError
+from .contract import SIZES, TEMPLATE_OF
 from .linker import python_function
 
 #: per slot of the kernels (:mod:`.loop`, :mod:`.calls`): its arguments in order, each with the size
-#: that the engine, the step API and the C code give it (``None``: a scalar; ``"rec"``: the record)
-ARGS = {
-    "plant_deriv": (("t", None), ("x", "nx"), ("u", "nu"), ("d", "nd"), ("p", "rec"), ("dx", "nx")),
-    "plant_output": (("t", None), ("x", "nx"), ("u", "nu"), ("p", "rec"), ("y", "ny")),
-    "ctrl_init": (("t", None), ("y", "ny"), ("r", "nr"), ("c", "rec"), ("z", "nz")),
-    "ctrl_step": (("t", None), ("Ts", None), ("y", "ny"), ("r", "nr"), ("c", "rec"), ("z", "nz"), ("u", "nu"),
-                  ("znew", "nz")),
-    "ref_eval": (("t", None), ("p", "rec"), ("out", "nr")),
-    "dist_eval": (("t", None), ("x", "nx"), ("p", "rec"), ("out", "nd")),
-    "act_eval": (("u", "nu"), ("p", "rec"), ("v", "nu")),
-}
+#: that the engine, the step API and the C code give it (``None``: a scalar; ``"rec"``: the record), from
+#: the one slot table :data:`robustctl.engine.contract.SLOTS`
+ARGS = SIZES
 
 
 class SizeError(ParameterError):
@@ -847,8 +840,7 @@ def run_parts(plant, ctrl, ref, dist, act, recs, given_reference: bool) -> list[
             origin["nu"] = f"the plant {pn} takes nu = {plant.nu} inputs"
             fix["nu"] = lambda k, a: f"index {a} below {plant.nu} (the plant's inputs)"
         for s in names:
-            slot = {"deriv": "plant_deriv", "output": "plant_output", "ref": "ref_eval", "dist": "dist_eval",
-                    "act": "act_eval"}[s]
+            slot = TEMPLATE_OF[s]
             if s == "output" and not plant.has_output:
                 continue
             parts.append(Part(slot, _slot_function(cls, s), f"{cls.__module__}.{cls.__qualname__}.{s}", rec, origin, fix))

@@ -49,6 +49,7 @@ from numba.core.errors import NumbaError
 
 from .._fs import MARKER, read_marker, write_marker
 from ..errors import RobustCtlError
+from .contract import BY_TEMPLATE, TEMPLATE, TEMPLATE_OF, numba_types
 from .linker import ENGINE_MODULES, KernelBuildError, Linker, _globals_used, python_function, versions
 
 __all__ = ["build", "cache_root", "cache_info", "clear_cache", "component_calls", "KernelBuildError",
@@ -441,8 +442,9 @@ def cache_info() -> dict:
     return out
 
 
-#: what a kernel or engine folder holds (and temporaries); its ``__pycache__`` holds numba's files
-_ENTRIES = {"kernel.py", "info.json", "manifest.json", ".lock", MARKER, "__pycache__"}
+#: what a kernel or engine folder holds (and temporaries); its ``__pycache__`` holds numba's files, a C build
+#: (:mod:`.cloop`) its ``kernel.c`` and ``kernel.so``
+_ENTRIES = {"kernel.py", "kernel.c", "kernel.so", "info.json", "manifest.json", ".lock", MARKER, "__pycache__"}
 _TEMPORARY = re.compile(r".*\.tmp(\..*)?|.*\.tmp-\d+-.*")
 
 
@@ -458,7 +460,9 @@ def _not_ours(d: Path) -> str | None:
             legacy = False
         if not (legacy and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*-[0-9a-f]{24}", d.name)):
             return f"no {MARKER} marker: robustctl did not write it"
-    extra = [p.name for p in d.iterdir() if p.name not in _ENTRIES and not _TEMPORARY.fullmatch(p.name)]
+    listed = set(m.get("files", [])) if m is not None and m.get("template") == "cloop" else set()   # a law's files
+    extra = [p.name for p in d.iterdir() if p.name not in _ENTRIES and p.name not in listed
+             and not _TEMPORARY.fullmatch(p.name)]
     pc = d / "__pycache__"
     if pc.is_symlink() or (pc.exists() and not pc.is_dir()):
         extra.append("__pycache__")
@@ -619,8 +623,7 @@ def engine_linker() -> _EngineLinker:
 
 
 # ------------------------------------------------------------------ components called from Python
-_SLOT_OF = {"deriv": "plant_deriv", "output": "plant_output", "init": "ctrl_init", "step": "ctrl_step", "ref": "ref_eval",
-            "dist": "dist_eval", "act": "act_eval"}
+_SLOT_OF = TEMPLATE_OF
 
 
 def component_slots(cls) -> tuple[dict, dict]:
@@ -642,31 +645,19 @@ def component_calls(cls) -> Kernel:
 # ------------------------------------------------------------------ compile errors in one sentence
 def _slot_signatures(kernel: Kernel, fn: str, args) -> dict:
     """Argument types each bound slot receives inside ``fn`` (for compiling them one by one)."""
-    from numba import types as nt
-    arr = nt.float64[::1]
-    f8 = nt.float64
-
     def rec(a):
         return numba.typeof(a).dtype
 
-    if fn == "run_range":
+    if fn == "run_range":                         # (P, C, Q, AP, ...): the records of plant, law, disturbance, actuator
         P, C, Q, AP = args[:4]
-        return {"plant_deriv": (f8, arr, arr, arr, rec(P), arr), "plant_output": (f8, arr, arr, rec(P), arr),
-                "ctrl_init": (f8, arr, arr, rec(C), arr),
-                "ctrl_step": (f8, f8, arr, arr, rec(C), arr, arr, arr),
-                "dist_eval": (f8, arr, rec(Q), arr), "act_eval": (arr, rec(AP), arr)}
+        by = {"plant": P, "controller": C, "disturbance": Q, "actuator": AP}
+        return {t: numba_types(t, rec(by[BY_TEMPLATE[t].kind])) for t in TEMPLATE if t != "ref_eval"}
     if fn == "tabulate":
-        return {"ref_eval": (f8, rec(args[0]), arr)}
-    one = {"call_deriv": ("plant_deriv", lambda a: (f8, arr, arr, arr, rec(a[4]), arr)),
-           "call_output": ("plant_output", lambda a: (f8, arr, arr, rec(a[3]), arr)),
-           "call_init": ("ctrl_init", lambda a: (f8, arr, arr, rec(a[3]), arr)),
-           "call_step": ("ctrl_step", lambda a: (f8, f8, arr, arr, rec(a[4]), arr, arr, arr)),
-           "call_ref": ("ref_eval", lambda a: (f8, rec(a[1]), arr)),
-           "call_dist": ("dist_eval", lambda a: (f8, arr, rec(a[2]), arr)),
-           "call_act": ("act_eval", lambda a: (arr, rec(a[1]), arr))}
-    if fn in one:
-        slot, sig = one[fn]
-        return {slot: sig(args)}
+        return {"ref_eval": numba_types("ref_eval", rec(args[0]))}
+    if fn.startswith("call_"):                    # calls.call_<slot name>: the record at the slot's place
+        t = TEMPLATE_OF.get(fn[len("call_"):])
+        if t is not None:
+            return {t: numba_types(t, rec(args[BY_TEMPLATE[t].record]))}
     return {}
 
 

@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .footprint import ARGS
+from .contract import lane_roles
 from .linker import python_function
 
 __all__ = ["Unsupported", "Layout", "ROLES", "generate"]
@@ -62,13 +63,7 @@ class Unsupported(Exception):
 
 
 #: per slot: the role of each argument (lane: per-sample array; plain: shared value; rec: the parameter record)
-ROLES = {
-    "plant_deriv": ("plain", "lane", "lane", "lane", "rec", "lane"),
-    "ctrl_init": ("plain", "lane", "plain", "rec", "lane"),
-    "ctrl_step": ("plain", "plain", "lane", "plain", "rec", "lane", "lane", "lane"),
-    "dist_eval": ("plain", "lane", "rec", "lane"),
-    "act_eval": ("lane", "rec", "lane"),
-}
+ROLES = {t: lane_roles(t) for t in ("plant_deriv", "ctrl_init", "ctrl_step", "dist_eval", "act_eval")}
 #: the record of each slot: its table names in the generated code
 ROOT = {"plant_deriv": "p", "ctrl_init": "c", "ctrl_step": "c", "dist_eval": "q", "act_eval": "a"}
 

@@ -19,11 +19,12 @@ import math
 from collections import namedtuple
 
 import numpy as np
+from robustctl.engine.contract import TEMPLATE
 from robustctl.engine.result import Status
 from robustctl.engine.rng import normals
 
-#: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`)
-SLOTS = ("plant_deriv", "plant_output", "ctrl_init", "ctrl_step", "ref_eval", "dist_eval", "act_eval")
+#: the component functions a kernel binds (see :mod:`robustctl.engine.kernels`), from the one slot table
+SLOTS = TEMPLATE
 #: numba options of the functions the builder compiles (``run_range`` the entry, called from Python)
 _INLINE = {"inline": "always", "no_cpython_wrapper": True}
 JIT = {"any_positive": _INLINE, "measure": _INLINE, "command": _INLINE, "all_finite": _INLINE,

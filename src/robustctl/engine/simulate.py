@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import os
+import sys
 from collections.abc import Sequence
 
 import numpy as np
@@ -21,6 +23,7 @@ from ..sensor import Sensor
 from . import blocked as _blocked
 from . import blocked_generic as _blocked_generic
 from . import blockgen, loop
+from . import cloop as _cloop
 from .blockgen import Tableau
 from .footprint import check_run
 from .kernels import BlockedFallback, KernelBuildError, build, component_calls, component_slots
@@ -137,21 +140,25 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         run); ``False``: the divergence limit alone.
     kernel : {"auto", "scalar", "blocked"}, optional
         Which compiled loop runs (default ``"auto"``; ``$ROBUSTCTL_KERNEL`` changes the default for
-        the process). ``"scalar"``: one sample at a time, the reference path, bit-identical to earlier
-        releases. Both kernels run a batch of at least ``PARALLEL_MIN_WORK`` (2 x 10^6) sample-substeps
-        on ``NUMBA_NUM_THREADS`` threads (default one per CPU), a smaller one in the calling thread;
-        a sample's bits depend on neither. ``"blocked"``: 32 samples at a time in
-        vectorised code generated from the components' functions (see ``docs/performance.md``);
-        results agree with the scalar path to the last bits (cos, sin, log are computed in
-        arithmetic), and a combination the generator cannot rewrite runs scalar, with one
-        :class:`~robustctl.engine.kernels.BlockedFallback` warning. ``"auto"``: blocked for batches of
-        at least ``AUTO_BLOCKED_MIN_SAMPLES`` (256) samples and ``AUTO_BLOCKED_MIN_WORK`` (10^7)
-        sample-substeps where the combination can be blocked (quietly scalar where not), scalar
-        otherwise. Force one with ``kernel="scalar"`` / ``ROBUSTCTL_KERNEL=scalar``. The kernel
-        that ran is ``result.info["kernel"]``: to rerun sample i of a batch alone with the same
-        bits, pass its seed and that kernel (``auto`` would run one sample scalar). A block with a
-        sin or cos argument beyond 2**20 rad reruns with the C library's functions there (the same
-        bits elsewhere); ``result.info["reruns"]`` counts such blocks ({"safe": 1}).
+        the process). The batch size never chooses: sample i gives the same bits alone and in any
+        batch, on any thread count, under any of the three. ``"scalar"``: one sample at a time, the
+        reference path (bit-identical to earlier releases), built as C by the system's compiler
+        (:mod:`robustctl.engine.cloop`; a new plant/law pair in well under a second) or, where no
+        compiler is found or a component uses a construct the C translator refuses, compiled by
+        numba: the same bits (``result.info["build"]`` says which: ``"c"`` or ``"numba"``).
+        ``"blocked"``: 32 samples at a time in vectorised code generated from the components'
+        functions (see ``docs/performance.md``), for large Monte Carlo batches; it agrees with the
+        scalar path to the last bits only (cos, sin, log are computed in arithmetic, multiply-adds
+        fused), and a combination the generator cannot rewrite runs scalar, with one
+        :class:`~robustctl.engine.kernels.BlockedFallback` warning. ``"auto"``: the default of the
+        caller, :func:`default_kernel` (``"scalar"`` unless a batch tool asked for ``"blocked"``:
+        :func:`robustctl.analysis.montecarlo.run_chunked` and a sweep or tuning file's ``kernel``).
+        The kernel that ran is ``result.info["kernel"]``: to rerun sample i of a batch alone with the
+        same bits, pass its seed and that kernel. Either kernel runs a batch of at least
+        ``PARALLEL_MIN_WORK`` (2 x 10^6) sample-substeps on ``NUMBA_NUM_THREADS`` threads (default one
+        per CPU), a smaller one in the calling thread. A blocked block with a sin or cos argument
+        beyond 2**20 rad reruns with the C library's functions there (the same bits elsewhere);
+        ``result.info["reruns"]`` counts such blocks ({"safe": 1}).
 
     Returns
     -------
@@ -256,7 +263,16 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     if grab is not None:                 # :func:`.stepping.open_loop`: this run's records and settings, nothing run
         grab.update(classes=classes, recs=recs, X0=X0, seeds=seed_arr, cfg=cfg, plant=p0, controllers=ctrls)
         return None
-    kind = _kernel_kind(kernel, N, N * nsteps * substeps)
+    kind = _kernel_kind(kernel)
+    sil = _cloop.generated_law(c0)
+    if sil is not None:                  # robustctl.codegen.sil: the generated C runs as the law, on the scalar loop
+        if kind == "blocked":
+            fail("kernel", "blocked", "cannot run a generated law (its C runs on the scalar kernel's C build)",
+                 "leave kernel out or give kernel=\"scalar\"")
+        if len({r.tobytes() for r in recs[1]}) > 1:
+            fail("controller", f"{len(ctrls)} laws", "differ, but a generated law has its parameters compiled in",
+                 "give one law (or one sil(law) per simulate call)")
+        kind = "scalar"
     if DRY_RUN.get():                    # every input checked above; no kernel built or run, records zero
         ran, reruns = "dry", None
         for name in ("x", "u", "v", "r", "z", "y"):
@@ -266,8 +282,10 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         reruns = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked") \
             if kind != "scalar" else None
         ran = "scalar" if reruns is None else "blocked"
+    build_ran, folder = ran, None
     if ran == "scalar":
-        _run_scalar(_closed_loop_kernel(*classes), classes[2], recs, X0, seed_arr, cfg, outs, N * nsteps * substeps)
+        build_ran, folder = _run_scalar(classes, (p0, c0, ref, dists[0], acts[0]), recs, {**sizes, "ny": ny, "nyrec": nyrec},
+                                X0, seed_arr, cfg, outs, N * nsteps * substeps)
     t = t0 + np.arange(nt) * record_every * Ts
     if bounds:
         _leave_bounds(p0.bounds(), out, status, t_fail, t)
@@ -277,7 +295,8 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                      controller_state_names=tuple(c0.state_names),
                      info={"nsteps": nsteps, "record_every": record_every, "noise_std": noise.vector(nd).tolist(),
                            "noise_every": noise.every, "sensor_noise_std": sensor.std_vector(ny).tolist(),
-                           "delay": sensor.delay, "kernel": ran, "reruns": reruns or {}},
+                           "delay": sensor.delay, "kernel": ran, "build": build_ran, "reruns": reruns or {},
+                           **({"sil": str(folder) if folder else None} if sil is not None else {})},
                      y=out["y"] if p0.has_output else None,
                      output_names=tuple(p0.output_names) if p0.has_output else (), units=dict(p0.units))
 
@@ -318,29 +337,46 @@ def dry_run():
 _OPEN_LOOP = contextvars.ContextVar("robustctl_open_loop", default=None)
 
 KERNELS = ("auto", "scalar", "blocked")
-#: ``kernel="auto"`` runs the blocked kernel for batches of at least this many samples ...
-AUTO_BLOCKED_MIN_SAMPLES = 256
-#: ... and at least this many sample-substeps (samples x periods x substeps), about 4 CPU s on the scalar
-#: kernel: smaller runs stay on the scalar kernel, whose first compile is about a quarter of the blocked one's
-AUTO_BLOCKED_MIN_WORK = 10**7
+#: what ``kernel="auto"`` means here: "scalar", or "auto-blocked" inside :func:`default_kernel` ("blocked")
+_AUTO = contextvars.ContextVar("robustctl_auto_kernel", default="scalar")
+
+
+@contextlib.contextmanager
+def default_kernel(kernel: str):
+    """Within the block, ``kernel="auto"`` means ``kernel`` ("scalar" or "blocked"; "blocked" falls back to
+    the scalar kernel quietly for a combination the generator cannot rewrite). The batch tools use it
+    (:func:`robustctl.analysis.montecarlo.run_chunked`, a sweep's ``kernel``): a setting of the study,
+    recorded with it, never a function of how many samples one call holds.
+
+    Examples
+    --------
+    >>> from robustctl.engine.simulate import default_kernel
+    >>> with default_kernel("blocked"):
+    ...     pass
+    """
+    kernel = choice("kernel", kernel, ("scalar", "blocked"))
+    token = _AUTO.set("scalar" if kernel == "scalar" else "auto-blocked")
+    try:
+        yield
+    finally:
+        _AUTO.reset(token)
+
+
 #: a batch of at least this many sample-substeps runs on threads (ranges of samples or blocks), a
 #: smaller one in the calling thread (about a second of work: starting threads would not pay)
 PARALLEL_MIN_WORK = 2 * 10**6
 
 
-def _kernel_kind(kernel, n: int, work: int) -> str:
-    """The kernel a run of ``n`` samples and ``work`` sample-substeps uses: "scalar", "blocked", or
-    "auto-blocked" (blocked where the combination can be, quietly scalar where not)."""
-    import os
+def _kernel_kind(kernel) -> str:
+    """The kernel a run uses: "scalar", "blocked", or "auto-blocked" (blocked where the combination can be,
+    quietly scalar where not): the argument, else ``$ROBUSTCTL_KERNEL``, "auto" meaning :func:`default_kernel`."""
     if kernel is None:
         kernel = os.environ.get("ROBUSTCTL_KERNEL") or "auto"
         if kernel not in KERNELS:
             fail("ROBUSTCTL_KERNEL", kernel, f"is not one of {', '.join(KERNELS)}",
                  "unset it or give auto, scalar or blocked")
     kernel = choice("kernel", kernel, KERNELS)
-    if kernel == "auto":
-        return "auto-blocked" if n >= AUTO_BLOCKED_MIN_SAMPLES and work >= AUTO_BLOCKED_MIN_WORK else "scalar"
-    return kernel
+    return _AUTO.get() if kernel == "auto" else kernel
 
 
 def _threads() -> int:
@@ -370,16 +406,38 @@ def _reference_table(ref_cls, R, cfg) -> np.ndarray:
     return component_calls(ref_cls).prepare("tabulate", R, cfg)(R, cfg)
 
 
-def _run_scalar(kernel, ref_cls, recs, X0, seed_arr, cfg, outs, work: int) -> None:
+def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work: int) -> str:
     """The scalar kernel over the batch: one range below ``PARALLEL_MIN_WORK`` sample-substeps, else
-    ranges of about a quarter of a thread's share (samples that stop early leave room for others)."""
+    ranges of about a quarter of a thread's share (samples that stop early leave room for others). The C
+    build of the loop (:mod:`.cloop`) where it can be made, else the numba kernel: the same bits. Returns
+    (the build that ran, "c" or "numba"; the C build's cache folder or None)."""
     N = X0.shape[0]
-    rtab = _reference_table(ref_cls, recs[2], cfg)
+    per_task = N if work < PARALLEL_MIN_WORK else max(1, -(-N // (4 * _threads())))
+    if _scalar_build() == "c" or _cloop.generated_law(components[1]) is not None:
+        try:
+            cl = _cloop.build(components, recs, sizes, _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
+        except _cloop.CUnavailable as e:
+            if _cloop.generated_law(components[1]) is not None:
+                raise KernelBuildError(f"the generated C of {type(components[1]).__name__} cannot run here: {e}. "
+                                       f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
+                                       f"ROBUSTCTL_CC") from None
+            if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
+                print(f"[cloop] {', '.join(c.__name__ for c in classes)}: {e}", file=sys.stderr)
+        else:
+            _cloop.run(cl, recs, X0, seed_arr, cfg, outs, _on_threads, per_task)
+            return "c", cl.folder
+    kernel = _closed_loop_kernel(*classes)
+    rtab = _reference_table(classes[2], recs[2], cfg)
     P, C, _, Q, AP = recs
     args = (P, C, Q, AP, X0, seed_arr, cfg, rtab, outs, 0, N)
     entry = kernel.prepare("run_range", *args)
-    per_task = N if work < PARALLEL_MIN_WORK else max(1, -(-N // (4 * _threads())))
     _on_threads(lambda a, b: entry(P, C, Q, AP, X0, seed_arr, cfg, rtab, outs, a, b), N, per_task)
+    return "numba", None
+
+
+def _scalar_build() -> str:
+    """"c" (the C build of the scalar loop where it can be made) or "numba" (``ROBUSTCTL_SCALAR=numba``)."""
+    return "numba" if os.environ.get("ROBUSTCTL_SCALAR", "").strip().lower() == "numba" else "c"
 
 
 _WARNED: set = set()

@@ -115,7 +115,10 @@ class Quadrotor(Plant):
 
 
 def deriv_flip(t, x, u, d, p, dx):
-    dynamics(x, u, d, p.params, p.b if t < p.t_flip else p.b_after, dx)     # b before / after the flip time
+    if t < p.t_flip:                   # b before / after the flip time
+        dynamics(x, u, d, p.params, p.b, dx)
+    else:
+        dynamics(x, u, d, p.params, p.b_after, dx)
 
 
 @dataclass(frozen=True)

@@ -94,6 +94,7 @@ class Setup:
     method: str = "rk4"
     record_every: int = 1
     divergence_limit: float = 1e6
+    kernel: str = "auto"               # the study's kernel ("blocked" for a Monte Carlo batch), never the batch size's
 
     def kwargs(self) -> dict:
         """The keywords of :func:`~robustctl.engine.simulate` (all but the seeds)."""

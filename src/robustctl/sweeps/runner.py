@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from ..engine.result import Status
+from ..engine.simulate import default_kernel
 from ..errors import ParameterError, RobustCtlError, RunFault
 from .spec import SweepSpec, parse_sweep
 from .store import SweepStore, tidy
@@ -71,8 +72,13 @@ def evaluate_chunk(spec: SweepSpec | dict, rows: pd.DataFrame) -> tuple[pd.DataF
     samples of its batch (a batch that raises is split until the samples that raise are alone, so
     a row's outcome does not depend on ``chunk``). A fault of the run (:func:`is_fault`: disk,
     memory, kernel cache) is raised instead: no row records it."""
-    t0 = time.perf_counter()
     spec = spec if isinstance(spec, SweepSpec) else parse_sweep(spec, check_reads=False)
+    with default_kernel(spec.kernel):
+        return _evaluate_chunk(spec, rows)
+
+
+def _evaluate_chunk(spec: SweepSpec, rows: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame | None, dict]:
+    t0 = time.perf_counter()
     sc = spec.target()
     target = sc.sweep_target()
     varied = [*spec.grid, *spec.random]

@@ -6,6 +6,7 @@
     samples = 100000          # random draws (per grid point)
     seed = 2013               # root of every seed: per-sample noise seeds and distribution seeds
     chunk = 1000              # samples per task (one kernel call); never changes a result
+    kernel = "blocked"        # default "scalar" (the reference path); "blocked" for large batches
     metrics = ["status", "settle", "success"]     # default: every metric the scenario offers
 
     [set]                     # fixed overrides of the scenario's parameters, as `--set`
@@ -62,7 +63,7 @@ from ..build import flatten
 from ..engine.rng import derive_seeds
 from ..errors import ParameterError
 
-KEYS = ("scenario", "samples", "seed", "chunk", "metrics", "set", "grid", "random", "trajectories")
+KEYS = ("scenario", "samples", "seed", "chunk", "kernel", "metrics", "set", "grid", "random", "trajectories")
 DISTS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "truncnorm": ("mean", "std", "low", "high"),
          "loguniform": ("low", "high"), "choice": ("values",)}
 
@@ -83,6 +84,7 @@ class SweepSpec:
     text: str = ""                   # the TOML it came from (recorded in the manifest)
     source: str = ""
     system: dict | None = None       # a system of your own (robustctl.sweeps.system), instead of a scenario
+    kernel: str = "scalar"           # the kernel of every chunk (robustctl.simulate's kernel="auto" within it)
 
     # -- derived ---------------------------------------------------------------------------
     @property
@@ -106,7 +108,7 @@ class SweepSpec:
         head = dict(self.system) if self.system is not None else {"scenario": self.scenario}
         return {**head, "samples": self.samples, "seed": self.seed, "chunk": self.chunk,
                 "metrics": list(self.metrics), "set": self.set, "grid": self.grid, "random": self.random,
-                "trajectories": self.trajectories}
+                "trajectories": self.trajectories, **({"kernel": self.kernel} if self.kernel != "scalar" else {})}
 
     @property
     def digest(self) -> str:
@@ -261,6 +263,7 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "", check_reads: bo
     samples = count("samples", data["samples"])
     seed = check_seed("seed", data.get("seed", 0))
     chunk = count("chunk", data.get("chunk", 1000))
+    kernel = choice("kernel", data.get("kernel", "scalar"), ("scalar", "blocked"))
     metrics = data.get("metrics", list(target.metrics))
     if not isinstance(metrics, list) or not metrics:
         fail("metrics", metrics, "is not a non-empty list", f"list some of {', '.join(target.metrics)}")
@@ -327,7 +330,7 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "", check_reads: bo
         traj = {"every": count("trajectories.every", traj.get("every", 1)),
                 "dt": float(positive("trajectories.dt", _number("trajectories.dt", traj.get("dt", 0.1))))}
     spec = SweepSpec(sc.name, samples, int(seed), chunk, tuple(metrics), fixed, grid, random, traj, text, source,
-                     sc.canonical() if own else None)
+                     sc.canonical() if own else None, kernel)
     _check_size(spec, sc, params)
     if check_reads:
         _check_reads(spec, sc, target, params)

@@ -58,11 +58,16 @@ def build(p: dict) -> dict:
     return {**grid_setups(p), "near_upright": setup(p, record_every=p["record_every"]).replace(x0=near_upright_starts(p))}
 
 
+#: the study's kernel: a Monte Carlo batch on the blocked one (its sweep target too, so a sweep's sample
+#: has the scenario's bits); a setting of the study, never of how many samples one call holds
+KERNEL = "blocked"
+
+
 def grid_study(p: dict, controller, seed: int):
     maps = []
     for which, s in enumerate(grid_setups(p, controller).values()):
         X, a, b = grid_starts(p, which)
-        res = s.simulate(seed=seed)
+        res = s.simulate(seed=seed, kernel=KERNEL)
         cls = classify(res, p["conv_tol"], p["window"], p["k2"]).reshape(a.size, b.size)
         maps.append({"a": a, "b": b, "ok": cls == CONVERGED, "class": cls, "X": X, "status": res.status,
                      "peak_u": res.u_peak[:, 0]})
@@ -133,7 +138,7 @@ def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
     X = np.tile(np.array(x0(p)), (len(seeds), 1))
     for name, (j, scale) in START.items():
         X[:, j] = np.asarray(values[name], dtype=float) * scale
-    res = setup(p, record_every=p["record_every"]).simulate(x0=X, seeds=seeds)
+    res = setup(p, record_every=p["record_every"]).simulate(x0=X, seeds=seeds, kernel=KERNEL)
     cls = classify(res, p["conv_tol"], p["window"], p["k2"])
     return {"status": res.status, "t_fail": res.t_fail, "outcome": np.asarray(OUTCOMES)[cls],
             "converged": cls == CONVERGED, "peak_u": res.u_peak[:, 0]}, res

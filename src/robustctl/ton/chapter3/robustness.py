@@ -61,11 +61,16 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                           tables={"samples": pd.concat(rows, ignore_index=True)})
 
 
+#: the study's kernel: a Monte Carlo batch on the blocked one (its sweep target too, so a sweep's sample
+#: has the scenario's bits); a setting of the study, never of how many samples one call holds
+KERNEL = "blocked"
+
+
 def evaluate(p: dict, f: np.ndarray, **seeding):
     """The law of ``p`` (its M1, k, ...) from the study's start on plants whose M, m, l are the nominal
     ones times the rows of ``f``: the result, outcome codes and settling times (NaN unless converged)."""
     nominal = CartPoleParams(**p["nominal"])
-    res = setup(p).simulate(plant=[CartPole(nominal.scaled(*row)) for row in f], **seeding)
+    res = setup(p).simulate(plant=[CartPole(nominal.scaled(*row)) for row in f], kernel=KERNEL, **seeding)
     cls = classify(res, p["conv_tol"], p["window"], p["k2"])
     return res, cls, np.where(cls == CONVERGED, joint_settling_time(res.t, res.x, p["conv_tol"]), np.nan)
 

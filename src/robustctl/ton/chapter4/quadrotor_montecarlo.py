@@ -23,6 +23,11 @@ from .laws import build as build_law
 CHATTER_HZ = 20.0
 
 
+#: the study's kernel: a Monte Carlo batch on the blocked one (its sweep target too, so a sweep's sample
+#: has the scenario's bits); a setting of the study, never of how many samples one call holds
+KERNEL = "blocked"
+
+
 def draw_b(n: int, b_min: float, seed: int) -> np.ndarray:
     """b_i uniform on (b_min, 1], (n, 4), from ``seed``."""
     u = np.random.default_rng(seed).random((n, 4))          # [0, 1)
@@ -76,7 +81,7 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     plants = [Quadrotor(b=tuple(row)) for row in b]
     reduce, setups = reduction(p), build(p)
     study = {law: run_chunked(plants, setups[law].controller, p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"],
-                              **setups[law].settings()) for law in p["laws"]}
+                              **{**setups[law].settings(), "kernel": KERNEL}) for law in p["laws"]}
     edges = np.linspace(0.0, 1.0, 11)
     half = b.min(1) >= 0.5                                    # the dissertation's "up to 50 %"
     m, rows = {"n_samples": n, "b_min": p["b_min"], "tol": p["tol"], "min_b_bin_edges": edges.tolist()}, []
@@ -159,7 +164,8 @@ def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
     """One batch of a sweep: law ``values["law"]`` (constant) on the plants b1..b4 (per sample),
     with this study's :func:`setup` and success test; one noise seed per sample."""
     b = np.column_stack([np.asarray(values[f"b{i}"], dtype=float) for i in range(1, 5)])
-    res = setup(p, one_value(values, "law")).simulate(plant=[Quadrotor(b=tuple(row)) for row in b], seeds=seeds)
+    res = setup(p, one_value(values, "law")).simulate(plant=[Quadrotor(b=tuple(row)) for row in b], seeds=seeds,
+                                                      kernel=KERNEL)
     s = reduction(p)(res)
     return {"status": s["status"], "t_fail": res.t_fail, "settle": s["settle"], "peak_u1": s["peak_u"],
             "final_err": s["final_err"], "success": settled_by(s, deadline(p))}, res

@@ -19,7 +19,7 @@ from ...studies.plotting import plt
 from ...studies.schema import OneOf
 from ..schemas import B_GAIN
 from .laws import build as build_law
-from .quadrotor_montecarlo import draw_b
+from .quadrotor_montecarlo import KERNEL, draw_b
 
 ANTIWINDUP = ("none", "back-calculation", "conditional")
 
@@ -46,7 +46,8 @@ def run(p: dict, seed: int) -> ScenarioOutput:
     track = tracking_summary(p["tol"])
 
     def study(reduce, s):
-        s = run_chunked(plants, s.controller, p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"], **s.settings())
+        s = run_chunked(plants, s.controller, p["x0"], seed=seed, reduce=reduce, chunk=p["chunk"],
+                        **{**s.settings(), "kernel": KERNEL})
         ok = settled_by(s, p["t_final"] - p["hold"])
         return s, ok
 
@@ -117,7 +118,7 @@ def sweep_evaluate(p: dict, values: dict, seeds) -> tuple[dict, object]:
         law = RiseQuadrotorAW(k1=tuple(q["k1"]), beta=tuple(q["beta"]), a1=tuple(q["a1"]), a2=tuple(q["a2"]),
                               antiwindup=aw, f_max=s.actuator.f_max, kappa=p["kappa"], kb=tuple(p["aw"]["kb"]))
     b = np.column_stack([np.asarray(values[f"b{i}"], dtype=float) for i in range(1, 5)])
-    res = s.simulate(plant=[Quadrotor(b=tuple(row)) for row in b], controller=law, seeds=seeds)
+    res = s.simulate(plant=[Quadrotor(b=tuple(row)) for row in b], controller=law, seeds=seeds, kernel=KERNEL)
     out = tracking_summary(p["tol"])(res)
     sat = s.actuator.saturated(res.u).mean(1) if s.actuator is not None else np.full(len(b), np.nan)
     return {"status": out["status"], "t_fail": res.t_fail, "settle": out["settle"], "peak_u1": out["peak_u"],

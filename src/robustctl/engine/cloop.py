@@ -1,0 +1,586 @@
+"""The closed loop in C: the scalar kernel of :mod:`.loop`, generated with the hardware translator and built by gcc.
+
+For one combination of component classes (plant, controller, reference, disturbance, actuator) and
+their record layouts, :func:`build` translates every slot function, and every helper it calls, with
+:class:`robustctl.codegen.c.Translator` (the translator ``robustctl codegen`` uses for hardware: one
+definition of the Python a slot may use, in docs/components.md), writes them into one C file around
+:data:`LOOP`, the time loop of :mod:`.loop` written out in C, compiles it with the system's C compiler
+and loads it with :mod:`ctypes`.
+
+**The same bits as the numba kernel.** :data:`LOOP` performs the operations of
+:func:`.loop.run_range` and its phase functions (``measure``, ``command``, ``hold_noise``,
+``integrate``, ``state_status``) in the same order with the same operands; the translator keeps
+Python's (numba's) meaning of every construct (``tests/test_codegen_corpus.py``); the file is
+compiled without contraction to fused multiply-adds (``-ffp-contract=off``) and without fast-math,
+and calls the C library's cos, sin, log, exp, pow as numba does. A sample therefore gives the same
+bits on either build (``tests/test_cloop.py`` checks every library combination with a default
+instance), and the numba kernel remains the path where no C compiler is found or a component uses
+a construct the translator refuses (:class:`~robustctl.codegen.c.CodegenError`).
+
+**Cached under a key from the source.** The cache folder ``<cache>/cloop-<key>/`` holds
+``kernel.c`` and ``kernel.so``; the key hashes the generated C, the compiler's version and flags
+and the machine, so a component defined in ``__main__`` or a notebook cell (whose source
+:func:`inspect.getsource` can read) is cached across processes like a library one, and any edit to
+a slot function or a helper gives another file, hence another key. Source read from stdin has no
+text to translate: that combination runs on the numba kernel, in memory.
+
+Compiler: ``$ROBUSTCTL_CC`` if set, else ``cc`` or ``gcc`` on PATH, else the ``ziglang`` package's
+``zig cc`` (``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off.
+"""
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import fcntl
+import hashlib
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .._fs import write_marker
+from ..errors import RobustCtlError
+
+#: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
+CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared")
+#: bumped when :data:`LOOP` or the way it is assembled changes (part of the key, as the source is)
+VERSION = 1
+
+
+class CUnavailable(RobustCtlError):
+    """This combination cannot be built as C here (no compiler, untranslatable source): the numba kernel runs."""
+
+
+# ---------------------------------------------------------------------- the loop
+#: The time loop of :func:`robustctl.engine.loop.run_range` in C. ``RC_*`` sizes and the component
+#: entries ``rc_plant_deriv`` ... are defined by :func:`source` above it. Every phase mirrors the
+#: function of the same name in loop.py: change both together (the bit-identity test compares them).
+LOOP = r"""
+typedef struct {
+    double t0, Ts, div_lim;
+    long long nsteps, nsub, rec_every, delay, noise_every, nt;
+    const double *noise_std, *meas_std, *umin, *umax, *rate, *TA, *TB, *TC;
+} rc_cfg;
+
+static uint64_t rc_mix64(uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+static double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
+
+/* rng.normals: N(0, 1) draws keyed by (seed, k) */
+static void rc_normals(uint64_t seed, long long k, double *out, int n) {
+    uint64_t base = rc_mix64(seed ^ rc_mix64((uint64_t)k * 0x9E3779B97F4A7C15ULL + 1ULL));
+    int p;
+    for (p = 0; p < (n + 1) / 2; p++) {
+        double a = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 1)));
+        double b = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 2)));
+        double r = sqrt(-2.0 * log(a));
+        double th = RC_TWO_PI * b;
+        out[2 * p] = r * cos(th);
+        if (2 * p + 1 < n) out[2 * p + 1] = r * sin(th);
+    }
+}
+
+static int rc_any_positive(const double *a, int n) {
+    int j;
+    for (j = 0; j < n; j++) if (a[j] > 0.0) return 1;
+    return 0;
+}
+
+static int rc_any_finite_rate(const double *a, int n) {
+    int j;
+    for (j = 0; j < n; j++) if (a[j] < INFINITY) return 1;
+    return 0;
+}
+
+static double rc_max(double a, double b) { return b > a ? b : a; }
+static double rc_min(double a, double b) { return b < a ? b : a; }
+
+/* loop.measure */
+static void rc_measure(double t, long long k, double *x, double *v, RC_P_T *p, uint64_t seed, const rc_cfg *cfg,
+                       int any_mnoise, double *ybuf, double *mnoise, double *yo, double *y) {
+    long long slot, src;
+    int j;
+    if (any_mnoise) rc_normals(seed ^ 0x5DEECE66DULL, k, mnoise, RC_NY);
+    slot = k % (cfg->delay + 1);
+    rc_plant_output(t, x, v, p, yo);
+    for (j = 0; j < RC_NY; j++) ybuf[slot * RC_NY + j] = yo[j] + cfg->meas_std[j] * mnoise[j];
+    src = k >= cfg->delay ? (k - cfg->delay) % (cfg->delay + 1) : 0;
+    for (j = 0; j < RC_NY; j++) y[j] = ybuf[src * RC_NY + j];
+}
+
+/* loop.command */
+static void rc_command(double *u, long long k, const rc_cfg *cfg, int any_rate, RC_A_T *ap, double *uprev,
+                       double *ulim, double *v) {
+    int j;
+    for (j = 0; j < RC_NU; j++) {
+        double uj = rc_min(rc_max(u[j], cfg->umin[j]), cfg->umax[j]);
+        if (any_rate && k > 0) {
+            double du = cfg->rate[j] * cfg->Ts;
+            uj = rc_min(rc_max(uj, uprev[j] - du), uprev[j] + du);
+        }
+        ulim[j] = uj;
+        uprev[j] = uj;
+    }
+    rc_act_eval(ulim, ap, v);
+}
+
+static int rc_all_finite(const double *a, int n) {
+    int j;
+    for (j = 0; j < n; j++) if (!isfinite(a[j])) return 0;
+    return 1;
+}
+
+/* loop.hold_noise */
+static void rc_hold_noise(uint64_t seed, long long k, const rc_cfg *cfg, int any_dnoise, double *dn) {
+    int j;
+    if (any_dnoise && k % cfg->noise_every == 0) {
+        rc_normals(seed, k / cfg->noise_every, dn, RC_ND);
+        for (j = 0; j < RC_ND; j++) dn[j] *= cfg->noise_std[j];
+    }
+}
+
+/* loop.integrate */
+static void rc_integrate(double t, double *x, double *v, RC_P_T *p, RC_Q_T *q, double *dn, double h,
+                         const rc_cfg *cfg, double *xs, double *K, double *dd, double *d) {
+    long long m;
+    int s, j, l;
+    for (m = 0; m < cfg->nsub; m++) {
+        double tm = t + (double)m * h;
+        for (s = 0; s < RC_NS; s++) {
+            double ts;
+            for (j = 0; j < RC_NX; j++) {
+                double acc = x[j];
+                for (l = 0; l < s; l++) acc += h * cfg->TA[s * RC_NS + l] * K[l * RC_NX + j];
+                xs[j] = acc;
+            }
+            ts = tm + cfg->TC[s] * h;
+            rc_dist_eval(ts, xs, q, dd);
+            for (j = 0; j < RC_ND; j++) d[j] = dd[j] + dn[j];
+            rc_plant_deriv(ts, xs, v, d, p, K + s * RC_NX);
+        }
+        for (j = 0; j < RC_NX; j++) {
+            double acc = 0.0;
+            for (s = 0; s < RC_NS; s++) acc += cfg->TB[s] * K[s * RC_NX + j];
+            x[j] += h * acc;
+        }
+    }
+}
+
+/* loop.state_status */
+static int rc_state_status(const double *x, double div_lim) {
+    int j;
+    for (j = 0; j < RC_NX; j++) {
+        if (!isfinite(x[j])) return RC_NONFINITE;
+        if (fabs(x[j]) > div_lim) return RC_DIVERGED;
+    }
+    return RC_OK;
+}
+
+/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared) */
+RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
+                            const double *X0, const uint64_t *seeds, const rc_cfg *cfg, const double *rtab,
+                            double *out_x, double *out_u, double *out_v, double *out_r, double *out_z, double *out_y,
+                            signed char *status, double *t_fail, double *u_peak, long long i0, long long i1) {
+    const double Ts = cfg->Ts, h = cfg->Ts / (double)cfg->nsub;
+    const int any_dnoise = rc_any_positive(cfg->noise_std, RC_ND), any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
+    const int any_rate = rc_any_finite_rate(cfg->rate, RC_NU);
+    const long long nt = cfg->nt;
+    double *ybuf = (double *)calloc((size_t)((cfg->delay + 1) * RC_BUF(RC_NY)), sizeof(double));
+    long long i;
+    if (ybuf == NULL) return;
+    for (i = i0; i < i1; i++) {
+        RC_P_T *p = (RC_P_T *)(P + i * sP);
+        RC_C_T *c = (RC_C_T *)(C + i * sC);
+        RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
+        RC_A_T *ap = (RC_A_T *)(AP + i * sA);
+        uint64_t seed = seeds[i];
+        double x[RC_BUF(RC_NX)], xs[RC_BUF(RC_NX)], K[RC_BUF(RC_NS * RC_NX)];
+        double y[RC_BUF(RC_NY)], yo[RC_BUF(RC_NY)], mnoise[RC_BUF(RC_NY)], r[RC_BUF(RC_NR)];
+        double z[RC_BUF(RC_NZ)], znew[RC_BUF(RC_NZ)], u[RC_BUF(RC_NU)], ulim[RC_BUF(RC_NU)], uprev[RC_BUF(RC_NU)];
+        double v[RC_BUF(RC_NU)], dn[RC_BUF(RC_ND)], dd[RC_BUF(RC_ND)], d[RC_BUF(RC_ND)];
+        long long k, rec = 0;
+        int j;
+        memset(K, 0, sizeof K); memset(xs, 0, sizeof xs);
+        memset(y, 0, sizeof y); memset(yo, 0, sizeof yo); memset(mnoise, 0, sizeof mnoise); memset(r, 0, sizeof r);
+        memset(z, 0, sizeof z); memset(znew, 0, sizeof znew); memset(u, 0, sizeof u); memset(ulim, 0, sizeof ulim);
+        memset(uprev, 0, sizeof uprev); memset(v, 0, sizeof v); memset(dn, 0, sizeof dn); memset(dd, 0, sizeof dd);
+        memset(d, 0, sizeof d);
+        memset(ybuf, 0, (size_t)((cfg->delay + 1) * RC_BUF(RC_NY)) * sizeof(double));
+        for (j = 0; j < RC_NX; j++) x[j] = X0[i * RC_NX + j];
+        for (k = 0; k <= cfg->nsteps; k++) {
+            double t = cfg->t0 + (double)k * Ts;
+            rc_measure(t, k, x, v, p, seed, cfg, any_mnoise, ybuf, mnoise, yo, y);
+            for (j = 0; j < RC_NR; j++) r[j] = rtab[k * RC_NR + j];
+            if (k == 0) rc_ctrl_init(t, y, r, c, z);
+            rc_ctrl_step(t, Ts, y, r, c, z, u, znew);
+            for (j = 0; j < RC_NZ; j++) z[j] = znew[j];
+            for (j = 0; j < RC_NU; j++) {
+                double a = fabs(u[j]);
+                if (a > u_peak[i * RC_NU + j] || !(a == a)) u_peak[i * RC_NU + j] = a;
+            }
+            rc_command(u, k, cfg, any_rate, ap, uprev, ulim, v);
+            if (k % cfg->rec_every == 0) {
+                for (j = 0; j < RC_NX; j++) out_x[(i * nt + rec) * RC_NX + j] = x[j];
+                for (j = 0; j < RC_NU; j++) {
+                    out_u[(i * nt + rec) * RC_NU + j] = ulim[j];
+                    out_v[(i * nt + rec) * RC_NU + j] = v[j];
+                }
+                for (j = 0; j < RC_NR; j++) out_r[(i * nt + rec) * RC_NR + j] = r[j];
+                for (j = 0; j < RC_NZ; j++) out_z[(i * nt + rec) * RC_NZ + j] = z[j];
+                for (j = 0; j < RC_NYREC; j++) out_y[(i * nt + rec) * RC_NYREC + j] = yo[j];
+                rec += 1;
+            }
+            if (!rc_all_finite(v, RC_NU)) {
+                status[i] = RC_NONFINITE;
+                t_fail[i] = t;
+                break;
+            }
+            if (k == cfg->nsteps) break;
+            rc_hold_noise(seed, k, cfg, any_dnoise, dn);
+            rc_integrate(t, x, v, p, q, dn, h, cfg, xs, K, dd, d);
+            {
+                int code = rc_state_status(x, cfg->div_lim);
+                if (code != RC_OK) {
+                    status[i] = (signed char)code;
+                    t_fail[i] = t + Ts;
+                    break;
+                }
+            }
+        }
+    }
+    free(ybuf);
+}
+
+/* calls.tabulate: the reference on the period grid (nsteps + 1, nr) */
+RC_EXPORT void rc_tabulate(char *R, const rc_cfg *cfg, double *rtab) {
+    long long k;
+    for (k = 0; k <= cfg->nsteps; k++) rc_ref_eval(cfg->t0 + (double)k * cfg->Ts, (RC_R_T *)R, rtab + k * RC_NR);
+}
+"""
+
+
+class _Cfg(ctypes.Structure):
+    _fields_ = [("t0", ctypes.c_double), ("Ts", ctypes.c_double), ("div_lim", ctypes.c_double),
+                ("nsteps", ctypes.c_longlong), ("nsub", ctypes.c_longlong), ("rec_every", ctypes.c_longlong),
+                ("delay", ctypes.c_longlong), ("noise_every", ctypes.c_longlong), ("nt", ctypes.c_longlong)] + \
+               [(n, ctypes.c_void_p) for n in ("noise_std", "meas_std", "umin", "umax", "rate", "TA", "TB", "TC")]
+
+
+#: the C prefix of each component's record type (RC_P_T ...), in simulate's order of the components
+_PREFIX = {"plant": "P", "controller": "C", "reference": "R", "disturbance": "Q", "actuator": "A"}
+
+
+#: the controller entries of a generated law (software in the loop): the engine's vectors converted to the
+#: law's precision and back; its state lives in the engine's z between periods (float -> double -> float
+#: is exact, so a float32 law keeps its float state)
+_SIL = """static void rc_ctrl_init(double t, double *y, double *r, RC_C_T *c, double *z) {{
+    {R} yy[RC_BUF(RC_NY)], rr[RC_BUF(RC_NR)]; {base}_state s; int j;
+    (void)c;
+    for (j = 0; j < RC_NY; j++) yy[j] = ({R})y[j];
+    for (j = 0; j < RC_NR; j++) rr[j] = ({R})r[j];
+    {base}_init(&s, ({R})t, yy, rr);
+    for (j = 0; j < RC_NZ; j++) z[j] = (double)s.z[j];
+}}
+static void rc_ctrl_step(double t, double Ts, double *y, double *r, RC_C_T *c, double *z, double *u, double *znew) {{
+    {R} yy[RC_BUF(RC_NY)], rr[RC_BUF(RC_NR)], uu[RC_BUF(RC_NU)]; {base}_state s; int j;
+    (void)c; (void)Ts;
+    for (j = 0; j < RC_NZ; j++) s.z[j] = ({R})z[j];
+    for (j = 0; j < RC_NY; j++) yy[j] = ({R})y[j];
+    for (j = 0; j < RC_NR; j++) rr[j] = ({R})r[j];
+    {base}_step(&s, ({R})t, yy, rr, uu);
+    for (j = 0; j < RC_NU; j++) u[j] = (double)uu[j];
+    for (j = 0; j < RC_NZ; j++) znew[j] = (double)s.z[j];
+}}"""
+
+
+def generated_law(controller):
+    """(precision, C name) of a law made by :func:`robustctl.codegen.sil`, else None."""
+    return getattr(type(controller), "_rc_generated", None)
+
+
+def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0) -> tuple[str, dict]:
+    """The C file of one combination and the files it includes: the translated slot functions
+    (``components``: one instance of each of plant, controller, reference, disturbance, actuator;
+    ``recs`` their packed records; ``slots`` the template slot -> function map of
+    :func:`.kernels.component_slots`), then :data:`LOOP`. For a law of :func:`robustctl.codegen.sil`,
+    its files as ``robustctl codegen`` writes them at period ``Ts`` ({name: text}), compiled on their own
+    and linked with the loop."""
+    from ..codegen.c import Translator, _Record
+    from . import contract
+    from .result import Status
+    tr = Translator("float64")
+    structs, enums, entries, kinds = [], [], [], {}
+    for kind, idx in contract.OWNER.items():
+        prefix = _PREFIX[kind]
+        rec = _Record(tr, f"rc{prefix.lower()}")
+        kinds[prefix] = rec.build(components[idx], recs[idx].dtype, f"rc{prefix.lower()}_params")
+        structs += [text for _, text, _ in rec.structs]
+        enums += rec.enum_text
+    law = generated_law(components[1])
+    extra = {}
+    if law is not None:                         # software in the loop: the law as robustctl codegen writes it
+        from ..codegen.c import generate
+        from ..codegen.sil import plain
+        precision, name = law
+        extra[f"{name}.h"], extra[f"{name}.c"] = generate(plain(components[1]), Ts=Ts, ny=sizes["ny"], nr=sizes["nr"],
+                                                          precision=precision, name=name)
+        entries.append(_SIL.format(base=name, P=name.upper(), R="double" if precision == "float64" else "float"))
+    for slot in contract.TEMPLATE:
+        if law is not None and slot in ("ctrl_init", "ctrl_step"):
+            continue
+        prefix = _PREFIX[contract.BY_TEMPLATE[slot].kind]
+        f = tr.function(slots[slot], contract.translator_kinds(slot, kinds[prefix]))
+        entries.append(f"static void rc_{slot}({contract.c_params(slot, f'RC_{prefix}_T')}) "
+                       f"{{ {f.name}({contract.c_call(slot)}); }}")
+    defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()] + [f"#define RC_NS {int(ns)}"]
+    defs += [f"#define RC_{prefix}_T {kinds[prefix].ctype}" for prefix in "PCRQA"]
+    defs += [f"#define RC_{s.name} {int(s)}" for s in Status]
+    defs += ["#define RC_BUF(n) ((n) > 0 ? (n) : 1)", "#define RC_TWO_PI 6.283185307179586", "#define RC_EXPORT __attribute__((visibility(\"default\")))"]
+    head = ["/* Generated by robustctl from the component functions below: do not edit. */",
+            "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
+    head += [f'#include "{n}"' for n in extra if n.endswith(".h")]
+    text = "\n".join(head + defs + enums + structs + [tr.source()] + entries + [LOOP])
+    return text, extra
+
+
+# ---------------------------------------------------------------------- compiler and cache
+_CC: list = []
+
+
+def compiler() -> list | None:
+    """The C compiler command (a list) or None: ``$ROBUSTCTL_CC`` (``none`` for none), cc, gcc, ``zig cc``."""
+    if _CC:
+        return _CC[0]
+    env = os.environ.get("ROBUSTCTL_CC")
+    cmd = None
+    if env:
+        cmd = None if env.strip().lower() == "none" else env.split()
+    else:
+        for name in ("cc", "gcc", "clang"):
+            path = shutil.which(name)
+            if path:
+                cmd = [path]
+                break
+        if cmd is None:
+            with contextlib.suppress(ImportError):
+                import ziglang  # noqa: F401
+                cmd = [sys.executable, "-m", "ziglang", "cc"]
+    _CC.append(cmd)
+    return cmd
+
+
+@contextlib.contextmanager
+def _locked(folder: Path):
+    fh = open(folder / ".lock", "a+")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        yield
+    finally:
+        fh.close()
+
+
+_VERSION_OF: dict = {}
+
+
+def _compiler_version(cmd) -> str:
+    key = tuple(cmd)
+    if key not in _VERSION_OF:
+        try:
+            r = subprocess.run([*cmd, "--version"], capture_output=True, text=True, timeout=30)
+            _VERSION_OF[key] = r.stdout.splitlines()[0] if r.stdout else r.stderr[:200]
+        except (OSError, subprocess.SubprocessError) as e:
+            raise CUnavailable(f"the C compiler {' '.join(cmd)} does not run ({e})") from None
+    return _VERSION_OF[key]
+
+
+class CLoop:
+    """A loaded C build of one combination: ``run_range`` and ``tabulate`` (ctypes functions), its folder."""
+
+    def __init__(self, lib, folder: Path | None, key: str):
+        self.lib, self.folder, self.key = lib, folder, key
+        vp, ll = ctypes.c_void_p, ctypes.c_longlong
+        lib.rc_run_range.argtypes = [vp, ll, vp, ll, vp, ll, vp, ll, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp,
+                                     vp, ll, ll]
+        lib.rc_run_range.restype = None
+        lib.rc_tabulate.argtypes = [vp, vp, vp]
+        lib.rc_tabulate.restype = None
+
+
+def _compile(cmd, src: Path, out: Path, extra=()) -> None:
+    """``src`` and the C files ``extra`` (beside it) into the shared library ``out``."""
+    others = [str(src.parent / n) for n in extra if n.endswith(".c")]
+    r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
+                       capture_output=True, text=True)
+    if r.returncode:
+        raise CUnavailable(f"the C compiler failed on the generated loop ({src}):\n{r.stderr[:2000]}")
+
+
+_LOADED: dict = {}
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _write_text(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def _write_json(path: Path, data: dict) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    with os.fdopen(fd, "w") as f:
+        json.dump(data, f, indent=1)
+    os.replace(tmp, path)
+
+
+def _intact(folder: Path, text: str, extra: dict) -> bool:
+    """The cached build in ``folder`` is this source's, whole: its ``kernel.c`` is ``text`` and its
+    ``kernel.so`` has the checksum recorded when it was compiled (a truncated or foreign library is
+    compiled again, never loaded)."""
+    try:
+        info = json.loads((folder / "info.json").read_text())
+        return ((folder / "kernel.c").read_text() == text and _sha(folder / "kernel.so") == info["so_sha256"]
+                and all((folder / n).read_text() == t for n, t in extra.items()))
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+
+
+def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
+    """Compile (or find in the cache) and load the C file ``text`` with the files ``extra`` ({name: text}:
+    headers it includes, sources linked with it); ``label``: what it is, for ``cache info``."""
+    extra = dict(extra or {})
+    from .kernels import _cache_unusable, _writable, cache_root
+    cmd = compiler()
+    if cmd is None:
+        raise CUnavailable("no C compiler (set ROBUSTCTL_CC, install gcc, or pip install ziglang)")
+    h = hashlib.sha256()
+    for part in (text, *[f"{n}\0{t}" for n, t in sorted(extra.items())], " ".join(CFLAGS), _compiler_version(cmd),
+                 platform.machine(), str(VERSION)):
+        h.update(part.encode() + b"\0")
+    key = h.hexdigest()[:24]
+    got = _LOADED.get(key)
+    if got is not None:
+        return got
+    root = cache_root()
+    if _writable(root):
+        folder = root / f"cloop-{key}"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with _locked(folder):
+                so, src, info = folder / "kernel.so", folder / "kernel.c", folder / "info.json"
+                if not _intact(folder, text, extra):
+                    for n, t in extra.items():
+                        _write_text(folder / n, t)
+                    fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=".kernel.c.tmp-", suffix=".c")
+                    with os.fdopen(fd, "w") as f:
+                        f.write(text)
+                    tmp_so = folder / f".kernel.so.tmp-{os.getpid()}"
+                    try:
+                        _compile(cmd, Path(tmp_c), tmp_so, extra)
+                        digest = _sha(tmp_so)
+                        os.replace(tmp_so, so)
+                        os.replace(tmp_c, src)
+                    finally:
+                        for t in (tmp_c, tmp_so):
+                            with contextlib.suppress(FileNotFoundError):
+                                os.unlink(t)
+                    _write_json(info, {"template": "cloop", "label": label, "so_sha256": digest,
+                                       "compiler": " ".join(cmd), "cflags": list(CFLAGS)})
+                    write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
+                                 template="cloop")
+                lib = ctypes.CDLL(str(so))
+        except OSError as e:
+            _cache_unusable(root, e)
+        else:
+            _LOADED[key] = got = CLoop(lib, folder, key)
+            return got
+    with tempfile.TemporaryDirectory(prefix="robustctl-cloop-") as tmp:      # in memory: a private copy
+        src, so = Path(tmp) / "kernel.c", Path(tmp) / "kernel.so"
+        src.write_text(text)
+        for n, t in extra.items():
+            (Path(tmp) / n).write_text(t)
+        _compile(cmd, src, so, extra)
+        lib = ctypes.CDLL(str(so))
+    _LOADED[key] = got = CLoop(lib, None, key)
+    return got
+
+
+_BUILT: dict = {}
+
+
+def build(components, recs, sizes: dict, slots: dict, ns: int, Ts: float) -> CLoop:
+    """The loaded C loop of this combination (translated, compiled or taken from the cache); raises
+    :class:`CUnavailable` where it cannot be built (the caller runs the numba kernel)."""
+    from ..codegen.c import CodegenError
+    memo = (tuple(type(c) for c in components), tuple(r.dtype for r in recs), tuple(sorted(sizes.items())), ns)
+    if generated_law(components[1]) is not None:          # parameters and Ts compiled in: part of what it is
+        memo += (recs[1].tobytes(), float(Ts))
+    got = _BUILT.get(memo)
+    if isinstance(got, CUnavailable):
+        raise got
+    if got is not None:
+        return got
+    try:
+        text, extra = source(components, recs, sizes, slots, ns, Ts)
+        got = load(text, " + ".join(type(c).__name__ for c in components), extra)
+    except CodegenError as e:
+        got = CUnavailable(f"a component cannot be translated to C ({e})")
+    except CUnavailable as e:
+        got = e
+    _BUILT[memo] = got
+    if isinstance(got, CUnavailable):
+        raise got
+    return got
+
+
+def _ptr(a) -> int:
+    return a.ctypes.data
+
+
+def cfg_struct(cfg, nt: int):
+    """The C ``rc_cfg`` of a :class:`.loop.Config` (and the arrays it points into, kept alive with it)."""
+    arrays = [np.ascontiguousarray(getattr(cfg, n), dtype=float) for n in
+              ("noise_std", "meas_std", "umin", "umax", "rate", "TA", "TB", "TC")]
+    s = _Cfg(cfg.t0, cfg.Ts, cfg.div_lim, cfg.nsteps, cfg.nsub, cfg.rec_every, cfg.delay, cfg.noise_every, nt,
+             *[_ptr(a) for a in arrays])
+    return s, arrays
+
+
+def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task) -> None:
+    """Run the batch on the C loop: the reference tabulated, then ranges of samples (``on_threads``)."""
+    P, C, R, Q, AP = recs
+    nt = outs.x.shape[1]
+    c, keep = cfg_struct(cfg, nt)
+    cref = ctypes.byref(c)
+    rtab = np.empty((cfg.nsteps + 1, cfg.nr))
+    cl.lib.rc_tabulate(_ptr(R), cref, _ptr(rtab))
+    stride = [0 if r.shape[0] == 1 else r.dtype.itemsize for r in (P, C, Q, AP)]
+    N = X0.shape[0]
+    assert outs.status.dtype == np.int8 and seeds.dtype == np.uint64
+
+    def call(a, b):
+        cl.lib.rc_run_range(_ptr(P), stride[0], _ptr(C), stride[1], _ptr(Q), stride[2], _ptr(AP), stride[3],
+                            _ptr(X0), _ptr(seeds), cref, _ptr(rtab), _ptr(outs.x), _ptr(outs.u), _ptr(outs.v),
+                            _ptr(outs.r), _ptr(outs.z), _ptr(outs.y), _ptr(outs.status), _ptr(outs.t_fail),
+                            _ptr(outs.u_peak), a, b)
+
+    on_threads(call, N, per_task)
+    del keep
+
+
+def unavailable_warning(why: str) -> None:
+    warnings.warn(why, RuntimeWarning, stacklevel=3)

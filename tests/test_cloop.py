@@ -1,0 +1,180 @@
+"""The C build of the scalar loop (engine/cloop.py): the numba kernel's bits, cached under a key from the
+source (``__main__`` components included), numba where no compiler or no translation, and a sample's
+bits independent of the batch size under the default kernel choice."""
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import robustctl as rc
+from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+from robustctl.engine import cloop
+from robustctl.plants.quadrotor import Quadrotor, QuadrotorSignFlip
+from robustctl.references.ramp_sine import quadrotor_trajectory
+
+pytestmark = pytest.mark.skipif(cloop.compiler() is None, reason="no C compiler")
+
+X0_Q = [0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0]
+FIELDS = ("x", "u", "v", "r", "z", "u_peak", "status", "t_fail")
+
+
+def _both(monkeypatch, *args, **kw):
+    """(C build, numba build) of the same run."""
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    c = rc.simulate(*args, kernel="scalar", **kw)
+    monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
+    n = rc.simulate(*args, kernel="scalar", **kw)
+    monkeypatch.delenv("ROBUSTCTL_SCALAR")
+    return c, n
+
+
+def _same(a, b):
+    for name in FIELDS:
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    if a.y is not None:
+        assert np.array_equal(a.y, b.y, equal_nan=True)
+
+
+def test_c_build_gives_the_numba_kernels_bits_with_every_phase_in_use(monkeypatch):
+    """Gaussian disturbance held over 3 periods, sensor noise and a 2-period delay, saturation and a rate
+    limit that bind, 3 substeps of a 3-stage tableau, a sample that diverges, per-sample plants."""
+    plants = [Quadrotor(b=(0.8 - 0.05 * i, 0.5, 0.7, 0.6)) for i in range(4)]
+    x0 = np.array([X0_Q] * 4)
+    x0[3, 1] = 50.0                                               # diverges at once
+    kw = dict(t_final=0.4, Ts=2e-3, reference=quadrotor_trajectory(), substeps=3, method="rk3",
+              noise=rc.GaussianNoise(std=(1.0, 0.5, 0.5, 0.5), every=3), sensor=rc.Sensor(noise_std=1e-3, delay=2),
+              limits=rc.Limits(umin=-60.0, umax=90.0, rate=2e3), divergence_limit=40.0, seed=11)
+    c, n = _both(monkeypatch, plants, RiseQuadrotor(k1=(2.0, 6.0, 3.0, 3.0)), x0, **kw)
+    assert c.info["build"] == "c" and n.info["build"] == "numba"
+    assert c.status[3] != 0 and (c.status[:3] == 0).all()
+    assert (np.abs(c.u[:3]) >= 89.9).any() and np.nanmax(np.abs(np.diff(c.u[0], axis=0))) <= 2e3 * 2e-3 + 1e-12
+    _same(c, n)
+
+
+def test_c_build_matches_numba_on_a_law_that_allocates_a_plant_with_outputs_and_a_lagged_plant(monkeypatch):
+    from robustctl.controllers.sequential_smc_cartpole import SequentialSmcCartPole
+    from robustctl.plants.cartpole import CartPole
+    from robustctl.plants.lagged import lagged
+    c, n = _both(monkeypatch, CartPole(), SequentialSmcCartPole(), [0.1, 0.2, 0.0, 0.0], t_final=1.0, Ts=1e-3)
+    _same(c, n)
+    quad = lagged(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), tau=0.01)
+    c, n = _both(monkeypatch, quad, RiseQuadrotor(), quad.lagged_x0(X0_Q), t_final=0.3, Ts=1e-3,
+                 reference=quadrotor_trajectory())
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+def test_sign_flip_plant_and_an_observed_law_translate(monkeypatch):
+    from robustctl.controllers.observed import observed
+    from robustctl.controllers.twisting import Twisting
+    from robustctl.estimators.levant import LevantDifferentiator
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    p = QuadrotorSignFlip(b=(0.8, 0.5, 0.7, 0.6), b_after=(-0.8, 0.5, -0.7, 0.6), t_flip=0.15)
+    c, n = _both(monkeypatch, p, RiseQuadrotor(), X0_Q, t_final=0.3, Ts=1e-3, reference=quadrotor_trajectory())
+    assert c.info["build"] == "c"
+    _same(c, n)
+    law = observed(LevantDifferentiator(n=1, order=1, L=20.0), Twisting(n=1, r1=7.0, r2=3.0))
+    c, n = _both(monkeypatch, DoubleIntegrator(), law, [1.0, -0.5], t_final=2.0, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+def test_no_compiler_and_an_untranslatable_law_run_on_numba_with_the_same_bits(monkeypatch):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    args = (Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0])
+    kw = dict(t_final=1.0, Ts=1e-3)
+    ref = rc.simulate(*args, **kw)
+    monkeypatch.setattr(cloop, "_CC", [None])                 # as with ROBUSTCTL_CC=none
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    none = rc.simulate(*args, **kw)
+    assert (ref.info["build"], none.info["build"]) == ("c", "numba")
+    _same(ref, none)
+
+
+_SCRIPT = textwrap.dedent('''
+    import json, os, sys
+    from dataclasses import dataclass
+    import robustctl as rc
+
+    def deriv(t, x, u, d, p, dx):
+        dx[0] = x[1]
+        dx[1] = -p.w * p.w * x[0] + u[0]
+
+    def step(t, Ts, y, r, c, z, u, znew):
+        u[0] = -c.k * y[1] - GAIN * y[0]
+
+    GAIN = float(sys.argv[1])
+
+    @dataclass(frozen=True)
+    class Spring(rc.Plant):
+        w: float = 2.0
+        state_names = ("q", "qd")
+        input_names = ("f",)
+        deriv = staticmethod(deriv)
+
+    @dataclass(frozen=True)
+    class Damp(rc.Controller):
+        k: float = 3.0
+        nu, ny = 1, 2
+        step = staticmethod(step)
+
+    res = rc.simulate(Spring(), Damp(), [1.0, 0.0], t_final=1.0, Ts=1e-3)
+    print(json.dumps({"build": res.info["build"], "x": res.x[0, -1].tolist()}))
+''')
+
+
+def test_main_defined_components_are_cached_on_disk_across_processes(tmp_path):
+    script = tmp_path / "user.py"
+    script.write_text(_SCRIPT)
+    env = {**os.environ, "ROBUSTCTL_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("ROBUSTCTL_SCALAR", None)
+
+    def run(gain):
+        out = subprocess.run([sys.executable, str(script), str(gain)], env=env, capture_output=True, text=True,
+                             check=True).stdout
+        folders = sorted(p.name for p in (tmp_path / "cache" / "kernels").iterdir() if p.name.startswith("cloop-"))
+        import json
+        return json.loads(out.splitlines()[-1]), folders
+
+    a, f1 = run(4.0)
+    b, f2 = run(4.0)                          # a second process: the same file, loaded, nothing compiled
+    c, f3 = run(5.0)                          # a global the step reads changed: another key
+    assert a["build"] == "c" and a == b and f1 == f2 and len(f1) == 1
+    assert len(f3) == 2 and c["x"] != a["x"]
+    folder = tmp_path / "cache" / "kernels" / f1[0]
+    assert "4.0" in (folder / "kernel.c").read_text()
+
+
+@pytest.mark.parametrize("n", [1, 300, 3000])
+def test_sample_zero_has_the_same_bits_at_every_batch_size_under_the_default_kernel(n):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.smc import SlidingMode
+    plants = [Pendulum(a=1.0 + 0.001 * i) for i in range(n)]
+    kw = dict(t_final=0.5, Ts=1e-3, noise=rc.GaussianNoise(std=0.3), seed=7)
+    res = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
+    alone = rc.simulate(plants[0], SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], seeds=res.seeds[:1],
+                        **{k: v for k, v in kw.items() if k != "seed"})
+    assert res.info["kernel"] == "scalar"
+    for name in ("x", "u", "z", "u_peak"):
+        assert np.array_equal(getattr(res, name)[:1], getattr(alone, name), equal_nan=True), name
+
+
+def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch):
+    from robustctl.engine import kernels
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.1, Ts=1e-3)
+    names = [k["name"] for k in kernels.cache_info()["kernels"]]
+    assert any(n.startswith("cloop-") for n in names)
+    assert all(k["foreign"] is None for k in kernels.cache_info()["kernels"] if k["name"].startswith("cloop-"))
+    n, left = kernels.clear_cache()
+    assert n >= 1 and not left
+    assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())
