@@ -1,4 +1,5 @@
-"""Analysis tools: metrics on batches, LTI design (python-control), linearisation, equivalent control, Filippov.
+"""Analysis tools: metrics on batches, LTI design (python-control), linearisation, equivalent control, Filippov,
+chattering behind an actuator (describing functions and LPRS).
 
 Each tool is importable from here (``from robustctl.analysis import settling_time``); its module is imported
 on first use, so ``dir()`` and tab completion list them without importing any.
@@ -22,6 +23,11 @@ __getattr__, __dir__, __all__ = _lazy(__name__, {
     "ConditionCheck": "srsmc_condition", "check_condition": "srsmc_condition", "sampling_check": "srsmc_condition",
     "recapture_check": "srsmc_condition", "quadrotor_terms": "srsmc_condition", "scalar_terms": "srsmc_condition",
     "LagCheck": "srsmc_lag", "lag_check": "srsmc_lag", "lag_table": "srsmc_lag", "lag_ratios": "srsmc_lag",
+    "Loop": "limit_cycle", "LimitCycle": "limit_cycle", "first_order_actuator": "limit_cycle",
+    "second_order_actuator": "limit_cycle", "sampling_delay": "limit_cycle", "relay_df": "limit_cycle",
+    "saturation_df": "limit_cycle", "super_twisting_df": "limit_cycle", "lprs": "limit_cycle",
+    "relay_lprs": "limit_cycle", "measure_cycle": "limit_cycle", "relay_df_gain": "limit_cycle",
+    "saturation_df_gain": "limit_cycle", "super_twisting_df_gain": "limit_cycle",
     "STAGainCheck": "sta_gain", "lyapunov_margin": "sta_gain", "check_super_twisting": "sta_gain",
     "UnitVectorSTACheck": "sta_gain", "check_unit_vector_sta": "sta_gain",
 })
