@@ -16,7 +16,9 @@ M0_z is 150 here, not the scenario's 100: at 100 the altitude margin of (6.23) d
 at the attitude peaks (the loop slips off its manifold there even without a lag), and that failure
 is not the one this table is about. Prediction: every channel's ratio of sampling_check (drift =
 max abs(G f) of the lag-free run + lambda + the disturbance bound) below 1: "slides"; a channel whose
-ratio and recapture_check both exceed 1: "skips"; else "may skip" (undecided). Outcome: all four
+ratio and recapture_check both exceed 1: "skips"; else "may skip", which the chattering analysis decides
+(srsmc_lag.chattering_ratio: the steady relay cycle behind the lag within eps of its manifold: "slides").
+Outcome: all four
 errors within tol = (0.05, 0.02, 0.02, 0.02) from some time <= 28 s of the 30 s run on.
 """
 from __future__ import annotations
@@ -82,6 +84,13 @@ def main():
     cell = df.predicted.map(short) + "/" + df.outcome.map({"settles": "S", "fails": "X"})
     grid = df.assign(cell=cell).pivot(index="tau_ms", columns="eps", values="cell")
     print("\nprediction/outcome by tau [ms] x eps (S slides/settles, X skips/fails, ? may skip):\n" + grid.to_string())
+    cell = df.predicted.map(short) + ">" + df.decided.map(short) + "/" + df.outcome.map({"settles": "S", "fails": "X"})
+    grid = df.assign(cell=cell).pivot(index="tau_ms", columns="eps", values="cell")
+    print("\nwith the chattering analysis (prediction>decision/outcome):\n" + grid.to_string())
+    dec = df[(df.predicted == "may skip") & (df.decided != "may skip")]
+    print(f"may skip decided by the chattering analysis: {len(dec)} / {int((df.predicted == 'may skip').sum())}, "
+          f"right {int(dec.decided_agree.sum())} / {len(dec)}; all decided rows agree "
+          f"{int(df.decided_agree.dropna().astype(bool).sum())} / {int(df.decided_agree.notna().sum())}")
     decided = df[df.predicted != "may skip"]
     undecided = df[df.predicted == "may skip"]
     print(f"\ndecided {len(decided)} / {len(df)}: agree {int(decided.agree.sum())} / {len(decided)} "

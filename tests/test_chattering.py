@@ -218,3 +218,35 @@ def test_bad_inputs_are_refused_with_the_field_and_the_fix():
         relay_df(loop, 0.0)
     with pytest.raises(ParameterError, match="`loop`.*Loop"):
         super_twisting_df(([1.0], [1.0, 0.0]), 1.0, 1.0)
+
+
+def test_decide_settles_the_may_skip_cases_of_a_lagged_scalar_srsmc():
+    """SR-SMC on x' = g u behind a 10 ms lag (g = 2, M0 = 1, lambda = 0.1, Ts = 1 ms): at eps = 5 mm and 1 mm the
+    sampling check says "may skip" (ratio 1.8 and 9.0, recapture 0.03 and 0.13). The steady cycle's excursion
+    (chattering_ratio 0.30 and 1.48) decides: at 5 mm sigma_tilde stays on its manifold and x settles; at 1 mm it
+    is thrown off, sigma_tilde drifts over the manifolds at lambda and x stays where it started."""
+    from robustctl.analysis.srsmc_condition import recapture_check, sampling_check
+    from robustctl.analysis.srsmc_lag import chattering_ratio, channel_verdicts, decide
+    from robustctl.controllers.srsmc import SelfReconfiguringSMC
+    from robustctl.plants.lagged import lagged
+    from robustctl.plants.switching_direction import SwitchingDirection
+    g, M0, Ts, tau, lam, epss = 2.0, 1.0, 1e-3, 10e-3, 0.1, (0.005, 0.001)
+    plant = lagged(SwitchingDirection(f1=0.0, a=0.0, b0=g), tau=tau)
+    res = rc.simulate([plant] * 2, [SelfReconfiguringSMC(M0=(M0,), lam=(lam,), eps=(e,)) for e in epss],
+                      np.tile(plant.lagged_x0([1.0], 0.0), (2, 1)), t_final=25.0, Ts=Ts)
+    late = np.abs(res.x[:, res.t >= 20.0, 0]).max(axis=1)
+    got = []
+    for e in epss:
+        ch = channel_verdicts(sampling_check([g], [M0], Ts, [e], tau=tau, drift=lam, warn=False),
+                              recapture_check([g], [M0], Ts, [e], tau=tau, drift=lam))
+        assert ch == ["may skip"]
+        chatter = chattering_ratio([g], [g], [M0], Ts, tau, [e], [lam])
+        got.append(decide(ch, chatter)[0])
+        # the excursion is the exact relay cycle: the same loop as relay_lprs, scaled by eps
+        c = relay_lprs(Loop(([g], [1.0, 0.0]), first_order_actuator(tau), Ts / 2), M0, bias=lam / g)
+        assert chatter[0] == pytest.approx(c.excursion / e, rel=1e-12)
+    assert got == ["slides", "skips"]
+    assert late[0] < 0.01 and late[1] > 0.99, late
+    assert np.isnan(chattering_ratio([g], [g], [M0], Ts, tau, [0.005], [lam], rate=50.0)[0])    # rate limit: n/a
+    assert chattering_ratio([g], [g], [M0], Ts, tau, [0.005], [2.5])[0] == math.inf             # (6.23) fails
+    assert decide(["slides", "skips", "may skip"], [5.0, 0.1, math.nan]) == ["slides", "skips", "may skip"]

@@ -601,7 +601,7 @@ def _wave(loop, omega, k, gamma, theta, n_harm):
 
 
 def relay_lprs(loop: Loop, k: float, *, bias: float = 0.0, omega_range=None, n_terms: int = 20000,
-               n_harmonics: int = 2000) -> LimitCycle:
+               n_harmonics: int = 1000) -> LimitCycle:
     """The exact cycle of ``u = -k sgn(sigma) + bias`` on ``loop`` (Boiko's LPRS; bias: a constant the relay must cancel).
 
     Parameters
@@ -668,7 +668,7 @@ def relay_lprs(loop: Loop, k: float, *, bias: float = 0.0, omega_range=None, n_t
                                             for wi in np.atleast_1d(w)]), grid)
     if not np.isfinite(w):
         return _none("relay", "LPRS")
-    theta = np.linspace(0.0, 1.0, 4 * n_harmonics, endpoint=False)
+    theta = np.linspace(0.0, 1.0, 2 * n_harmonics, endpoint=False)
     s = _wave(loop, w, k, gamma, theta, n_harmonics)
     s = s - s[0]                                          # sigma = 0 at the switch (phase 0)
     hi, lo = float(s.max()), float(s.min())

@@ -12,6 +12,12 @@ spacing, the drift computed from the model unless given. The rule (:func:`channe
 (it can skip, and a skip cannot end), "may skip" otherwise (skips may happen and end: the check
 decides nothing there, and the agreement is counted over the decided rows). The loop is predicted
 to slide where every channel slides, to skip where any channel skips, and "may skip" otherwise.
+
+Where a channel "may skip", :func:`chattering_ratio` and :func:`decide` settle it from the steady chattering
+(:mod:`robustctl.analysis.limit_cycle`): a skip that ends leaves sigma_tilde on some manifold, where the sampled
+relay ``M0 sgn`` behind the lag keeps a cycle; if that cycle's excursion from the manifold stays below eps (the
+repelling manifolds are eps away) the channel stays and slides, else it is thrown off again and skips. The
+verdicts of :func:`channel_verdicts` and :func:`verdict` are unchanged; the decision is a further column.
 """
 from __future__ import annotations
 
@@ -24,6 +30,7 @@ import pandas as pd
 from ..engine import simulate
 from ..plants.lagged import lagged
 from .metrics import joint_settling_time
+from .._validate import positive
 from .srsmc_condition import quadrotor_terms, recapture_check, sampling_check
 
 
@@ -69,7 +76,105 @@ def channel_verdicts(ratio, recapture) -> list[str]:
 def verdict(ratio, recapture) -> str:
     """"slides" where every channel slides, "skips" where any channel skips, else "may skip" (see
     :func:`channel_verdicts`)."""
-    ch = channel_verdicts(ratio, recapture)
+    return _loop_verdict(channel_verdicts(ratio, recapture))
+
+
+def chattering_ratio(Gb_max, Gb_min, M0, Ts, tau, eps, drift, rate=np.inf) -> np.ndarray:
+    """Per channel: the excursion of the steady chattering cycle of sigma_tilde from its manifold, over eps.
+
+    Parameters
+    ----------
+    Gb_max, Gb_min : array_like
+        Largest and smallest ``abs(G b)`` per channel (n,) [units of sigma / s per unit of u].
+    M0 : array_like
+        Switching amplitude (n,) [units of u].
+    Ts : float
+        Sample period [s].
+    tau : float
+        First-order actuator lag [s]; >= 0.
+    eps : array_like
+        Spacing of the manifolds (n,) or one for all [units of sigma].
+    drift : array_like
+        Bound on ``abs(G f) + lambda`` (n,) or one for all [units of sigma / s].
+    rate : float
+        Actuator rate limit [units of u / s]; the analysis is linear in the actuator: NaN (does not apply)
+        unless ``inf``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``excursion / eps`` (n,) [-] of the relay cycle of :func:`~robustctl.analysis.limit_cycle.relay_lprs` on
+        the loop ``abs(G b) / s * 1 / (tau s + 1) * e^(-s Ts / 2)`` with amplitude ``M0`` and the drift as a
+        bias ``drift / abs(G b)`` (the worse of ``Gb_max`` and ``Gb_min``); ``inf`` where the bias reaches M0
+        ((6.23) fails); NaN where the analysis does not apply (a rate limit).
+
+    Notes
+    -----
+    Near an attracting manifold, sigma_tilde' = G f + lambda sgn(sigma) + G b v with v the lagged command
+    ``+-M0``: a relay on an integrator behind the lag, the sampled switch as the delay Ts / 2
+    (:func:`~robustctl.analysis.limit_cycle.sampling_delay`), the drift a constant bias. The manifolds on either
+    side, eps away, repel: a cycle that reaches them leaves.
+
+    References
+    ----------
+    Ton (2013), Chapter 6, (6.20)-(6.23); Boiko (2009), Chapters 2-3 (the LPRS, biased relay cycles).
+
+    Examples
+    --------
+    >>> from robustctl.analysis.srsmc_lag import chattering_ratio
+    >>> chattering_ratio([2.0], [2.0], [1.0], 1e-3, 0.0, [0.01], [0.0]).round(3).tolist()    # b M0 Ts/2 / eps
+    [0.1]
+    """
+    from .limit_cycle import Loop, first_order_actuator, relay_lprs, sampling_delay
+    gmax = np.atleast_1d(np.abs(np.asarray(Gb_max, float)))
+    gmin, M0, eps, drift = (np.broadcast_to(np.abs(np.asarray(v, float)), gmax.shape)
+                            for v in (Gb_min, M0, eps, drift))
+    tau = positive("tau", tau, strict=False)
+    out = np.empty(gmax.shape)
+    for j in range(gmax.size):
+        if np.isfinite(rate):
+            out[j] = np.nan
+            continue
+        worst = 0.0
+        for g in {float(gmax[j]), float(gmin[j])}:
+            if drift[j] >= g * M0[j]:
+                worst = np.inf
+                break
+            act = first_order_actuator(tau) if tau > 0 else None
+            c = relay_lprs(Loop(([g], [1.0, 0.0]), act, sampling_delay(Ts)), float(M0[j]), bias=float(drift[j] / g))
+            worst = max(worst, c.excursion)
+        out[j] = worst / eps[j]
+    return out
+
+
+def decide(channels, chatter) -> list[str]:
+    """Per channel: the verdict of :func:`channel_verdicts`, with "may skip" decided by :func:`chattering_ratio`.
+
+    Parameters
+    ----------
+    channels : sequence of str
+        "slides" / "skips" / "may skip" per channel.
+    chatter : array_like
+        :func:`chattering_ratio` per channel [-] (NaN: the analysis does not apply).
+
+    Returns
+    -------
+    list of str
+        "slides" and "skips" kept; "may skip" becomes "slides" where ``chatter < 1`` (the cycle stays between
+        the repelling manifolds), "skips" where ``chatter >= 1``, and stays "may skip" where it is NaN.
+
+    Examples
+    --------
+    >>> from robustctl.analysis.srsmc_lag import decide
+    >>> decide(["slides", "may skip", "may skip", "may skip"], [0.1, 0.4, 1.7, float("nan")])
+    ['slides', 'slides', 'skips', 'may skip']
+    """
+    chatter = np.broadcast_to(np.asarray(chatter, float), (len(channels),))
+    return [v if v != "may skip" or np.isnan(c) else ("slides" if c < 1.0 else "skips")
+            for v, c in zip(channels, chatter)]
+
+
+def _loop_verdict(ch) -> str:
     return "slides" if all(v == "slides" for v in ch) else ("skips" if "skips" in ch else "may skip")
 
 
@@ -82,6 +187,9 @@ class LagCheck:
     drift: np.ndarray          # (n,) the drift bound used
     channels: tuple            # (n,) "slides" / "skips" / "may skip"
     verdict: str               # the loop's: see :func:`verdict`
+    chatter: np.ndarray = None     # (n,) chattering_ratio: steady cycle's excursion / eps (NaN: does not apply)
+    decided_channels: tuple = ()   # (n,) decide(channels, chatter)
+    decided: str = ""              # the loop's verdict over decided_channels
 
 
 def lag_check(plant, law, x0, *, Ts, t_final, tau, eps=None, rate=np.inf, drift=None, reference=None,
@@ -97,8 +205,11 @@ def lag_check(plant, law, x0, *, Ts, t_final, tau, eps=None, rate=np.inf, drift=
     drift = model_drift(terms, law, dist_bound) if drift is None else np.broadcast_to(np.asarray(drift, float),
                                                                                        terms[0].shape)
     ratio, again = predict(terms, law, Ts, tau, eps, rate=rate, drift=drift)
-    return LagCheck(ratio, again, np.asarray(drift, float), tuple(channel_verdicts(ratio, again)),
-                    verdict(ratio, again))
+    channels = channel_verdicts(ratio, again)
+    chatter = chattering_ratio(terms[0], terms[1], law.M0, Ts, tau, eps, drift, rate)
+    decided = decide(channels, chatter)
+    return LagCheck(ratio, again, np.asarray(drift, float), tuple(channels), verdict(ratio, again), chatter,
+                    tuple(decided), _loop_verdict(decided))
 
 
 def lag_table(plant, law, x0, *, cases, Ts, t_final, reference, disturbance, dist_bound, tol, settle_by,
@@ -117,13 +228,21 @@ def lag_table(plant, law, x0, *, cases, Ts, t_final, reference, disturbance, dis
                    record_every=record_every)
     settle = np.where(res.ok, joint_settling_time(res.t, res.error()[:, :, :law.n], tol), np.nan)
     rows = []
+    drift = model_drift(terms, law, dist_bound)
+    excursion = {}                              # the cycle does not depend on eps: one per lag
     for k, (tau, eps) in enumerate(cases):
         ratio, again = predict(terms, law, Ts, tau, eps, dist_bound=dist_bound)
         j = int(np.argmax(ratio))
         pred = verdict(ratio, again)
         ok = bool(np.isfinite(settle[k]) and settle[k] <= settle_by)
+        if tau not in excursion:
+            excursion[tau] = chattering_ratio(terms[0], terms[1], law.M0, Ts, tau, 1.0, drift)
+        chatter = excursion[tau] / eps
+        decided = _loop_verdict(decide(channel_verdicts(ratio, again), chatter))
         rows.append({"tau_ms": 1e3 * tau, "eps": eps, "ratio": float(ratio[j]), "recapture": float(again[j]),
                      "channel": j, "predicted": pred, "settle_s": float(settle[k]),
                      "outcome": "settles" if ok else "fails",
-                     "agree": None if pred == "may skip" else (pred == "slides") == ok})
+                     "agree": None if pred == "may skip" else (pred == "slides") == ok,
+                     "chatter": float(np.max(chatter)), "decided": decided,
+                     "decided_agree": None if decided == "may skip" else (decided == "slides") == ok})
     return pd.DataFrame(rows)
