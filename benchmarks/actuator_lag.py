@@ -2,7 +2,7 @@
 """SR-SMC on the quadrotor behind first-order rotor lags: the sampling check against the simulation
 (issue 16, part 5).
 
-    PYTHONPATH=src python benchmarks/actuator_lag.py [--taus 0.2,0.5,1,2,5,10,20] [--eps 0.01,0.03,0.1,0.3]
+    PYTHONPATH=src python benchmarks/actuator_lag.py [--taus 0.2,0.5,1,2,5,10,15,20] [--eps 0.01,0.03,0.1,0.3]
 
 Part 1, the sliding accuracy behind a lag: sup |sigma| over t >= 6 s of a 10 s run against tau =
 1, 2, 4, 8 ms on a double integrator (x0 = [1, 0], d = 0.5 sin 2t, sigma = ed + 2 e) for
@@ -66,7 +66,7 @@ def accuracy(name, Ts, taus=(1e-3, 2e-3, 4e-3, 8e-3), t_final=10.0, t_window=6.0
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--taus", default="0.2,0.5,1,2,5,10,20", help="lags [ms]")
+    ap.add_argument("--taus", default="0.2,0.5,1,2,5,10,15,20", help="lags [ms]")
     ap.add_argument("--eps", default="0.01,0.03,0.1,0.3", help="manifold spacings")
     ap.add_argument("--M0z", type=float, default=150.0)
     a = ap.parse_args()

@@ -122,6 +122,8 @@ def test_lag_check_computes_the_drift_from_the_model():
     ratio, again = predict(terms, ctrl, p["Ts"], 2e-3, 0.03, drift=drift)
     assert np.allclose(got.ratio, ratio) and np.allclose(got.recapture, again)
     assert got.channels == ("may skip", "slides", "slides", "slides") and got.verdict == "may skip"
+    # the chattering analysis decides it: the steady cycle stays well within eps of the manifold (the loop settles)
+    assert np.all(got.chatter < 0.2) and got.decided_channels == ("slides",) * 4 and got.decided == "slides"
     bare = lag_check(plant, ctrl, p["x0"], tau=2e-3, eps=0.03, drift=0.0, **run)
     assert bare.verdict == "slides" and bare.ratio[0] < 1.0 < got.ratio[0]
     # the rule, channel by channel and for the loop

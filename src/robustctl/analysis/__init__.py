@@ -23,6 +23,7 @@ __getattr__, __dir__, __all__ = _lazy(__name__, {
     "ConditionCheck": "srsmc_condition", "check_condition": "srsmc_condition", "sampling_check": "srsmc_condition",
     "recapture_check": "srsmc_condition", "quadrotor_terms": "srsmc_condition", "scalar_terms": "srsmc_condition",
     "LagCheck": "srsmc_lag", "lag_check": "srsmc_lag", "lag_table": "srsmc_lag", "lag_ratios": "srsmc_lag",
+    "chattering_ratio": "srsmc_lag", "decide": "srsmc_lag",
     "Loop": "limit_cycle", "LimitCycle": "limit_cycle", "first_order_actuator": "limit_cycle",
     "second_order_actuator": "limit_cycle", "sampling_delay": "limit_cycle", "relay_df": "limit_cycle",
     "saturation_df": "limit_cycle", "super_twisting_df": "limit_cycle", "lprs": "limit_cycle",
