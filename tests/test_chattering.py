@@ -250,3 +250,15 @@ def test_decide_settles_the_may_skip_cases_of_a_lagged_scalar_srsmc():
     assert np.isnan(chattering_ratio([g], [g], [M0], Ts, tau, [0.005], [lam], rate=50.0)[0])    # rate limit: n/a
     assert chattering_ratio([g], [g], [M0], Ts, tau, [0.005], [2.5])[0] == math.inf             # (6.23) fails
     assert decide(["slides", "skips", "may skip"], [5.0, 0.1, math.nan]) == ["slides", "skips", "may skip"]
+
+
+def test_series_lengths_are_checked():
+    loop = Loop(([1.0], [1.0, 0.0]), first_order_actuator(0.01), delay=1e-4)
+    with pytest.raises(ParameterError, match="`n_terms`.*>= 2"):
+        lprs(loop, 100.0, n_terms=1)
+    with pytest.raises(ParameterError, match="`n_harmonics`"):
+        relay_lprs(loop, 1.0, n_harmonics=2.5)
+    with pytest.raises(ParameterError, match="`omega`.*positive"):
+        lprs(loop, [100.0, -1.0])
+    with pytest.raises(ParameterError, match="`sigma`.*does not match"):
+        measure_cycle([0.0, 1.0, 2.0], [0.0, 1.0])

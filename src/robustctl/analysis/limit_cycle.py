@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import fail, finite, positive
+from .._validate import fail, finite, positive, positive_int
 
 #: DF constant of ``|x|^(1/2) sgn(x)``: N(a) = C a^(-1/2), C = 2 Gamma(5/4) / (sqrt(pi) Gamma(7/4)) = 1.1128...
 SQRT_DF = 2.0 * math.gamma(1.25) / (math.sqrt(math.pi) * math.gamma(1.75))
@@ -578,7 +578,7 @@ def lprs(loop: Loop, omega, *, n_terms: int = 20000) -> np.ndarray:
     omega = np.asarray(omega, float)
     if np.any(~(omega > 0)):
         fail("omega", omega, "must be positive", "give frequencies > 0 [rad/s]")
-    k = np.arange(1, int(n_terms) + 1, dtype=float)
+    k = np.arange(1, positive_int("n_terms", n_terms, minimum=2) + 1, dtype=float)
     odd = 2 * k - 1
     sign = (-1.0) ** (k + 1)
     out = np.empty(omega.size, complex)
@@ -657,6 +657,7 @@ def relay_lprs(loop: Loop, k: float, *, bias: float = 0.0, omega_range=None, n_t
         fail("loop", f"num {np.asarray(tf.num[0][0]).tolist()}, den {np.asarray(tf.den[0][0]).tolist()}",
              f"has {loop.integrators} integrators", "give a loop b / s times one of "
              "finite DC gain for a biased relay (the sliding variable's loop), or bias 0")
+    n_harmonics = positive_int("n_harmonics", n_harmonics, minimum=8)
     gamma = (k - bias) / (2.0 * k)
     w_df = loop.phase_crossover(omega_range) if omega_range is None else math.inf
     grid = np.geomspace(w_df / 20, w_df * 20, 300) if np.isfinite(w_df) else loop._grid(omega_range, n=300)
