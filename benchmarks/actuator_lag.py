@@ -2,7 +2,7 @@
 """SR-SMC on the quadrotor behind first-order rotor lags: the sampling check against the simulation
 (issue 16, part 5).
 
-    PYTHONPATH=src python benchmarks/actuator_lag.py [--taus 0.2,0.5,1,2,5,10,20] [--eps 0.01,0.03,0.1,0.3]
+    PYTHONPATH=src python benchmarks/actuator_lag.py [--taus 0.2,0.5,1,2,5,10,15,20] [--eps 0.01,0.03,0.1,0.3]
 
 Part 1, the sliding accuracy behind a lag: sup |sigma| over t >= 6 s of a 10 s run against tau =
 1, 2, 4, 8 ms on a double integrator (x0 = [1, 0], d = 0.5 sin 2t, sigma = ed + 2 e) for
@@ -16,7 +16,9 @@ M0_z is 150 here, not the scenario's 100: at 100 the altitude margin of (6.23) d
 at the attitude peaks (the loop slips off its manifold there even without a lag), and that failure
 is not the one this table is about. Prediction: every channel's ratio of sampling_check (drift =
 max abs(G f) of the lag-free run + lambda + the disturbance bound) below 1: "slides"; a channel whose
-ratio and recapture_check both exceed 1: "skips"; else "may skip" (undecided). Outcome: all four
+ratio and recapture_check both exceed 1: "skips"; else "may skip", which the chattering analysis decides
+(srsmc_lag.chattering_ratio: the steady relay cycle behind the lag within eps of its manifold: "slides").
+Outcome: all four
 errors within tol = (0.05, 0.02, 0.02, 0.02) from some time <= 28 s of the 30 s run on.
 """
 from __future__ import annotations
@@ -64,7 +66,7 @@ def accuracy(name, Ts, taus=(1e-3, 2e-3, 4e-3, 8e-3), t_final=10.0, t_window=6.0
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--taus", default="0.2,0.5,1,2,5,10,20", help="lags [ms]")
+    ap.add_argument("--taus", default="0.2,0.5,1,2,5,10,15,20", help="lags [ms]")
     ap.add_argument("--eps", default="0.01,0.03,0.1,0.3", help="manifold spacings")
     ap.add_argument("--M0z", type=float, default=150.0)
     a = ap.parse_args()
@@ -82,6 +84,13 @@ def main():
     cell = df.predicted.map(short) + "/" + df.outcome.map({"settles": "S", "fails": "X"})
     grid = df.assign(cell=cell).pivot(index="tau_ms", columns="eps", values="cell")
     print("\nprediction/outcome by tau [ms] x eps (S slides/settles, X skips/fails, ? may skip):\n" + grid.to_string())
+    cell = df.predicted.map(short) + ">" + df.decided.map(short) + "/" + df.outcome.map({"settles": "S", "fails": "X"})
+    grid = df.assign(cell=cell).pivot(index="tau_ms", columns="eps", values="cell")
+    print("\nwith the chattering analysis (prediction>decision/outcome):\n" + grid.to_string())
+    dec = df[(df.predicted == "may skip") & (df.decided != "may skip")]
+    print(f"may skip decided by the chattering analysis: {len(dec)} / {int((df.predicted == 'may skip').sum())}, "
+          f"right {int(dec.decided_agree.sum())} / {len(dec)}; all decided rows agree "
+          f"{int(df.decided_agree.dropna().astype(bool).sum())} / {int(df.decided_agree.notna().sum())}")
     decided = df[df.predicted != "may skip"]
     undecided = df[df.predicted == "may skip"]
     print(f"\ndecided {len(decided)} / {len(df)}: agree {int(decided.agree.sum())} / {len(decided)} "
