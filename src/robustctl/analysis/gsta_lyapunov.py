@@ -152,8 +152,8 @@ def gsta_lyapunov(k1: float, k2: float, mu1: float, mu2: float, L: float, delta:
     --------
     >>> from robustctl.analysis.gsta_lyapunov import gsta_lyapunov
     >>> ck = gsta_lyapunov(k1=3.0, k2=4.0, mu1=1.0, mu2=1.0, L=1.0, delta=1.5)
-    >>> ck.lyapunov, bool(ck.convergence_time(8.0, 0.0) < 20.0)
-    (True, True)
+    >>> ck.lyapunov, round(ck.convergence_time(8.0, 0.0), 1)        # the simulated loop: 1.9 s
+    (True, 50.1)
     >>> gsta_lyapunov(3.0, 4.0, 1.0, 0.0, 1.0, delta=1.0).lyapunov      # a linear perturbation needs mu2 > 0
     False
     """

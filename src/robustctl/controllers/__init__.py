@@ -23,5 +23,7 @@ __getattr__, __dir__, __all__ = _lazy(__name__, {
     "Surface": "smc_surfaces", "SelfReconfiguringSMC": "srsmc", "StateFeedback": "state_feedback",
     "StateSMC": "state_smc", "Stepper": "stepper", "SurfaceLaw": "surface", "Twisting": "twisting",
     "twisting_conditions": "twisting", "VscSwitch": "vsc_switch", "UnitVectorSTA": "unit_vector_sta",
-    "IntegralSMC": "integral_smc",
+    "IntegralSMC": "integral_smc", "ContinuousTwisting": "continuous_twisting",
+    "continuous_twisting_gains": "continuous_twisting", "GeneralizedSuperTwisting": "generalized_super_twisting",
+    "ImplicitSuperTwisting": "implicit_super_twisting",
 }, eager=("Controller",))

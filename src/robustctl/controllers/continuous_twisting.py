@@ -102,7 +102,7 @@ class ContinuousTwisting(NominalChannels):
     --------
     >>> from robustctl.controllers.continuous_twisting import ContinuousTwisting, continuous_twisting_gains
     >>> law = ContinuousTwisting(**continuous_twisting_gains(1.0))
-    >>> float(law.k1[0]), float(law.k4[0]), law.state_names
+    >>> float(law.k1), float(law.k4), law.state_names
     (25.0, 1.1, ('eta0',))
     >>> ContinuousTwisting(k3=1.0, k4=2.0)
     Traceback (most recent call last):

@@ -7,5 +7,6 @@ from .base import Estimator
 
 __getattr__, __dir__, __all__ = _lazy(__name__, {
     "DisturbanceObserver": "dob", "ExtendedStateObserver": "eso", "HighGainObserver": "high_gain",
+    "ImplicitLevantDifferentiator": "implicit_levant",
     "LevantDifferentiator": "levant", "SuperTwistingObserver": "sta_observer", "UtkinObserver": "utkin_observer",
 }, eager=("Estimator",))
