@@ -33,7 +33,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 from scipy.optimize import minimize
 
-from .._validate import fail, positive
+from .._validate import positive
 
 
 @dataclass(frozen=True)
@@ -167,10 +167,7 @@ def gsta_lyapunov(k1: float, k2: float, mu1: float, mu2: float, L: float, delta:
     t1 = delta / mu2 if delta > 0 else 0.0
     corners = np.array([[[-k1 + a, 1.0], [-k2 + b, 0.0]] for a in (-t1, t1) for b in (-t2, t2)])
     A0 = np.array([[-k1, 1.0], [-k2, 0.0]])
-    try:
-        P0 = solve_continuous_lyapunov(A0.T, -np.eye(2))
-    except (ValueError, np.linalg.LinAlgError):
-        fail("k1", k1, "gives a singular nominal Lyapunov equation", "give k1, k2 > 0")
+    P0 = solve_continuous_lyapunov(A0.T, -np.eye(2))           # A0 is Hurwitz for k1, k2 > 0: the search's start
 
     def worst(p):
         P = _sym(p)
