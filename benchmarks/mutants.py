@@ -91,7 +91,7 @@ def _nodes(file):
 
 TF, TE = _nodes("test_toolbox_formulas.py"), _nodes("test_toolbox_estimators.py")
 SWEEP, CLAIMS = _nodes("test_toolbox_sweep_spec.py"), _nodes("test_toolbox_claims.py")
-GENERIC = ("tests/test_toolbox_loops.py::test_generic_blocked_loop_is_the_scalar_loop_with_every_option",)
+CLOOP = ("tests/test_toolbox_loops.py::test_c_build_of_the_scalar_loop_is_its_numba_build_with_every_option",)
 BLOCKGEN = ("tests/test_blocked.py::test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau",)
 
 
@@ -328,21 +328,20 @@ MUTANTS = (
            "w = np.where(s >= 0, -1.0, 1.0)", TE("test_ideal_exponential_reaching_with_drift_input_gain_ramp_and_disturbance"),
            "off the surface w = -sgn(sigma)"),
     # ---- blocked kernels ----
-    Mutant("generic-delay", "engine/blocked_generic.py", "src = (k - delay) % (delay + 1) if k >= delay else 0",
-           "src = slot", GENERIC, "generic blocked loop ignores the measurement delay"),
-    Mutant("generic-noise-variance", "engine/blocked_generic.py", "dn[j, l] *= sj", "dn[j, l] *= sj * sj",
-           GENERIC, "generic blocked loop scales the noise by the variance"),
-    Mutant("generic-stage-time", "engine/blocked_generic.py", "ts = tm + TC[s] * h", "ts = tm",
-           GENERIC, "generic blocked loop evaluates the disturbance once per substep"),
-    Mutant("generic-rate-limit", "engine/blocked_generic.py",
-           "ulim[j, l] = min(max(ulim[j, l], uprev[j, l] - du), uprev[j, l] + du)",
-           "ulim[j, l] = max(ulim[j, l], uprev[j, l] - du)", GENERIC, "generic blocked loop: rate limit one-sided"),
-    Mutant("generic-measurement-seed", "engine/blocked_generic.py", "msd[l] = seeds[i0 + l] ^ _MSEED",
-           "msd[l] = seeds[i0 + l]", GENERIC, "measurement noise drawn from the disturbance noise's seed"),
-    Mutant("generic-table-column", "engine/blocked_generic.py", "col = 0 if shared else i0 + l", "col = 0 if shared else l",
-           GENERIC, "every block reads the first block's parameters"),
-    Mutant("generic-t-fail", "engine/blocked_generic.py", "out.t_fail[i0 + l] = t + Ts", "out.t_fail[i0 + l] = t",
-           GENERIC, "a diverged sample's failure time one period early"),
+    Mutant("cloop-delay", "engine/cloop.py", "src = k >= cfg->delay ? (k - cfg->delay) % (cfg->delay + 1) : 0;",
+           "src = slot;", CLOOP, "the C loop ignores the measurement delay"),
+    Mutant("cloop-noise-variance", "engine/cloop.py", "dn[j] *= cfg->noise_std[j];",
+           "dn[j] *= cfg->noise_std[j] * cfg->noise_std[j];", CLOOP, "the C loop scales the noise by the variance"),
+    Mutant("cloop-stage-time", "engine/cloop.py", "ts = tm + cfg->TC[s] * h;", "ts = tm;",
+           CLOOP, "the C loop evaluates the disturbance once per substep"),
+    Mutant("cloop-rate-limit", "engine/cloop.py", "uj = rc_min(rc_max(uj, uprev[j] - du), uprev[j] + du);",
+           "uj = rc_max(uj, uprev[j] - du);", CLOOP, "the C loop: rate limit one-sided"),
+    Mutant("cloop-measurement-seed", "engine/cloop.py", "rc_normals(seed ^ 0x5DEECE66DULL, k, mnoise, RC_NY);",
+           "rc_normals(seed, k, mnoise, RC_NY);", CLOOP, "measurement noise drawn from the disturbance noise's seed"),
+    Mutant("cloop-record-column", "engine/cloop.py", "RC_P_T *p = (RC_P_T *)(P + i * sP);",
+           "RC_P_T *p = (RC_P_T *)(P + 0 * sP);", CLOOP, "every sample reads the first sample's plant"),
+    Mutant("cloop-t-fail", "engine/cloop.py", "t_fail[i] = t + Ts;", "t_fail[i] = t;",
+           CLOOP, "a diverged sample's failure time one period early"),
     Mutant("blockgen-delay-slot", "engine/blockgen.py", "so = (k % (delay + 1))", "so = ((k + 1) % (delay + 1))",
            BLOCKGEN, "generated blocked loop writes the measurement where it reads it (no delay)"),
     Mutant("blockgen-noise-held", "engine/blockgen.py", "_normals(sd, k // noise_every, dn,", "_normals(sd, k, dn,",

@@ -522,23 +522,25 @@ def test_vector_width_changes_no_bits(tmp_path):
     assert np.array_equal(got[0], got[1])
 
 
-def test_allocating_components_run_the_generic_loop_with_the_same_guarantees():
-    """The cart-pole's plant and law make arrays: the generic blocked loop runs them; a sample gives the
-    same bits alone and in a batch, and the batch agrees with the scalar kernel."""
+def test_allocating_components_run_on_the_scalar_kernel_quietly_in_a_study():
+    """The cart-pole's plant and law make arrays in the time loop: a study that asks for the blocked kernel
+    (default_kernel) runs them on the scalar one without a warning, with the scalar kernel's bits, and a
+    sample gives the same bits alone and in the batch."""
     from robustctl.controllers.sequential_smc_cartpole import SequentialSmcCartPole
+    from robustctl.engine.simulate import default_kernel
     from robustctl.plants.cartpole import CartPole
-    sim = _sim_module()
     x0 = np.random.default_rng(8).uniform(-0.1, 0.1, (70, 4))
     kw = dict(t_final=1.0, Ts=1e-3, record_every=10, seed=2)
-    batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="blocked", **kw)
-    memo = _blocked_memo(sim, 0, CartPole)
-    assert sim._BLOCKED[memo][0].template.__name__ == "robustctl.engine.blocked_generic"
-    alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], kernel="blocked", seeds=[batch.seeds[66]],
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BlockedFallback)
+        with default_kernel("blocked"):
+            batch = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, **kw)
+    assert batch.info["kernel"] == "scalar"
+    alone = rc.simulate(CartPole(), SequentialSmcCartPole(), x0[66], seeds=[batch.seeds[66]],
                         **{k: v for k, v in kw.items() if k != "seed"})
     assert np.array_equal(alone.x[0], batch.x[66], equal_nan=True)
     ref = rc.simulate(CartPole(), SequentialSmcCartPole(), x0, kernel="scalar", **kw)
-    assert (ref.status == batch.status).all()
-    np.testing.assert_allclose(batch.x, ref.x, rtol=1e-6, atol=1e-9)
+    assert np.array_equal(ref.x, batch.x, equal_nan=True)
 
 
 def _scaled(v, m):

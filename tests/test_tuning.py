@@ -374,14 +374,14 @@ def test_quadrotor_sensitivity_sweep_is_the_scenarios_rotor_limit_study_and_anti
     from robustctl.engine.rng import derive_seeds
     from robustctl.plants.quadrotor import Quadrotor
     from robustctl.studies import registry
-    from robustctl.ton.chapter4.quadrotor_montecarlo import draw_b
+    from robustctl.ton.chapter4.quadrotor_montecarlo import KERNEL, draw_b
     sc = registry.get("quadrotor-sensitivity")
     p = sc.resolve({"t_final": 12.0, "hold": 2.0, "rotor_limits": [38.0]})
     n, seed = 4, 9
     b = draw_b(n, 0.5, seed)
     s = sc.build(p)["f_max=38.0"]
     want = run_chunked([Quadrotor(b=tuple(r)) for r in b], s.controller, p["x0"], seed=seed,
-                       reduce=tracking_summary(p["tol"]), **s.settings())
+                       reduce=tracking_summary(p["tol"]), **{**s.settings(), "kernel": KERNEL})
     target = sc.sweep_target()
     values = {"setup": np.array(["f_max=38.0"] * n, dtype=object), "antiwindup": np.array(["none"] * n, dtype=object),
               **{f"b{i + 1}": b[:, i] for i in range(4)}}

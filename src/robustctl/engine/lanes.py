@@ -156,7 +156,7 @@ def _name(n, ctx=None):
 class _Gen:
     """One generated module: the lane functions of one combination, in one variant."""
 
-    def __init__(self, layouts: dict, variant: str, width: int, loop_form: bool = False, share=None, tag=None):
+    def __init__(self, layouts: dict, variant: str, width: int, share=None, tag=None):
         self.layouts = layouts            # root -> Layout
         self.width = width                # lanes per block: the row stride of every flat lane array
         self.variant = variant            # "small", "fast" or "safe"
@@ -167,9 +167,8 @@ class _Gen:
         self.trig: dict = {}              # generated name -> whether it (or what it calls) takes a sine or cosine
         self._galias: dict = {}           # id(obj) -> alias
         self.notes: list = []
-        self.loop_form = loop_form        # slots as ``lanes_<slot>(..., _rc_nb)``, loops over the lanes
         #: root -> {float-table offset of a scalar field some code divides by: its row in ``_rc_R_<root>``}
-        #: (the generated loop: reciprocals computed once per block; the generic loop divides)
+        #: (the generated loop computes the reciprocals once per block)
         self.recips: dict = {}
         self.tag = dict(safe="s").get(variant, "") if tag is None else tag    # in the helpers' names
         #: a second variant in the same module (the small one): the same aliases and reciprocal rows, and
@@ -181,7 +180,7 @@ class _Gen:
 
     def tables(self, root: str) -> list:
         """The per-lane tables a function of record ``root`` takes: floats, ints (and reciprocals)."""
-        return [f"_rc_F_{root}", f"_rc_I_{root}"] + ([] if self.loop_form else [f"_rc_R_{root}"])
+        return [f"_rc_F_{root}", f"_rc_I_{root}", f"_rc_R_{root}"]
 
     # -- globals
     def alias(self, obj, hint: str) -> str:
@@ -204,7 +203,7 @@ class _Gen:
         root = ROOT[slot]
         binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
                  for r, n in zip(roles, sizes)]
-        return self._function(py, binds, slot=True, name=f"lanes_{slot}" if self.loop_form else f"{prefix}_{slot}")
+        return self._function(py, binds, slot=True, name=f"{prefix}_{slot}")
 
     def _function(self, py, binds, slot=False, name=None) -> str:
         key = (id(py), tuple(b.key() for b in binds), slot)
@@ -245,17 +244,12 @@ class _Gen:
         keep = [p for p, b in zip(params, binds) if b.kind in ("lane", "plain")]
         extra = [t for r in roots for t in self.tables(r)]
         args = keep + extra + ["_rc_j"]
-        if slot and self.loop_form:
-            body = [ast.For(target=_name("_rc_j", ast.Store()),
-                            iter=ast.Call(func=_name("range"), args=[_name("_rc_nb")], keywords=[]),
-                            body=body or [ast.Pass()], orelse=[])]
-            args = keep + extra + ["_rc_nb"]
         new = ast.FunctionDef(name=gname, args=ast.arguments(posonlyargs=[], args=[ast.arg(arg=x) for x in args],
                                                             kwonlyargs=[], kw_defaults=[], defaults=[]),
                               body=body or [ast.Pass()], decorator_list=[], returns=None, type_params=[])
         ast.fix_missing_locations(new)
         # a function that makes no arrays compiles without reference counting (none inside the lane loop)
-        deco = ("@_rc_njit_slot" if slot and self.loop_form else "@_rc_njit_inline") + ("_nrt" if ft.allocates else "")
+        deco = "@_rc_njit_inline" + ("_nrt" if ft.allocates else "")
         self.funcs.append(f"# from {where}\n{deco}\n{ast.unparse(new)}\n")
         return gname
 
@@ -405,9 +399,7 @@ class _FunctionTransform:
             if self.slot:
                 if s.value is not None and not (isinstance(s.value, ast.Constant) and s.value.value is None):
                     self.no("a slot that returns a value")
-                if self.gen.loop_form and self.loop_depth:
-                    self.no("a return inside a loop")
-                return ast.Continue() if self.gen.loop_form else ast.Return(value=None)
+                return ast.Return(value=None)
             return ast.Return(value=None if s.value is None else self.expr(s.value))
         if isinstance(s, (ast.Pass, ast.Break, ast.Continue)):
             if isinstance(s, (ast.Break, ast.Continue)) and not self.loop_depth:
@@ -515,7 +507,7 @@ class _FunctionTransform:
             return self.global_name(e.id)
         if isinstance(e, ast.Call):
             return self.call(e)
-        if isinstance(e, ast.BinOp) and isinstance(e.op, ast.Div) and not self.gen.loop_form:
+        if isinstance(e, ast.BinOp) and isinstance(e.op, ast.Div):
             r = self.reciprocal(e.right)
             if r is not None:                   # x / p.m -> x * (1 / p.m), the reciprocal made once per block
                 return ast.BinOp(left=self.expr(e.left), op=ast.Mult(), right=r)
@@ -618,7 +610,7 @@ class _FunctionTransform:
             for i, a in enumerate(e.args):
                 b = self.binding_of(a)
                 if (b is not None and b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape
-                        and (self.gen.loop_form or stores is None or i >= len(params) or params[i] in stores)):
+                        and (stores is None or i >= len(params) or params[i] in stores)):
                     b = None                            # a scalar field the callee reassigns: a plain value
                 if b is None:
                     binds.append(PLAIN)
@@ -677,7 +669,7 @@ def _shapes(n: dict) -> dict:
 
 
 def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str = "fast",
-             wrap_all: bool = False, small: tuple = ()) -> tuple[str, dict, dict, tuple]:
+             small: tuple = ()) -> tuple[str, dict, dict, tuple]:
     """(source, globals, reciprocals, small slots) of the lane functions ``lane_<slot>`` of ``slots``
     ({slot: function}), and of ``small_<slot>`` for those of the slots ``small`` whose code calls sin
     or cos (the fourth item: the *small* variant, the same function with
@@ -686,19 +678,17 @@ def generate(slots: dict, layouts: dict, sizes: dict, width: int, variant: str =
 
     ``reciprocals``: per record root, the float-table offsets of the scalar fields the code divides
     by, in the order of their rows in ``_rc_R_<root>`` (which the generated loop fills with 1 / field
-    once per block: ``x / p.m`` becomes ``x * _rc_R_p[...]``; the loop form divides as written).
+    once per block: ``x / p.m`` becomes ``x * _rc_R_p[...]``).
 
     ``variant``: "small" (cos/sin for angles within +-3 rad), "fast" (vectorised cos/sin with the full
     reduction; both flag an argument beyond their range) or "safe" (the same arithmetic, the C library
     beyond the range); ``layouts`` maps a
     record root (``p``, ``c``, ``q``, ``a``) to its :class:`Layout`; ``sizes`` gives nx, nu, nz, nr, nd
     (the rows of each per-sample vector, constants in the generated code); ``width`` the lanes of a
-    block (every array argument is flat: rows of ``width`` lanes); ``wrap_all``: each slot also as
-    ``lanes_<slot>(..., _rc_nb)``, a loop over the first ``_rc_nb`` lanes (the generic loop's form; a bare
-    ``return`` is then ``continue``, the next lane).
+    block (every array argument is flat: rows of ``width`` lanes).
     Raises :class:`Unsupported`."""
     shapes = _shapes(sizes)
-    gen = _Gen(layouts, variant, width, loop_form=wrap_all)
+    gen = _Gen(layouts, variant, width)
     for slot, fn in slots.items():
         if slot in ROLES:
             gen.slot(slot, fn, shapes[slot])

@@ -124,7 +124,7 @@ SYMBOLS = "qualname__k<key>; engine qualname__e<key>"
 #: generator, the blocked loop's helpers) from one shared set of fresh copies, named by a key of these
 #: modules' sources and compiled once per machine (:func:`robustctl.engine.kernels.engine_linker`)
 ENGINE_MODULES = ("robustctl.engine.vmath", "robustctl.engine.rng", "robustctl.engine.blocked",
-                  "robustctl.engine.blocked_generic", "robustctl.engine.loop")
+                  "robustctl.engine.loop")
 #: numba options of every fresh copy: it is only ever called from compiled code (a kernel's entries, which
 #: have the wrappers), so it gets no CPython or C wrapper of its own (about 0.3 CPU s of a first compile)
 INNER = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}

@@ -21,7 +21,6 @@ from ..references import Zero
 from ..references.base import Reference
 from ..sensor import Sensor
 from . import blocked as _blocked
-from . import blocked_generic as _blocked_generic
 from . import blockgen, loop
 from . import cloop as _cloop
 from .blockgen import Tableau
@@ -527,19 +526,18 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             raise Unsupported("the plant declares outputs y = h(t, x, u) (the blocked template measures the "
                               "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
-        # the generic loop (see blocked_generic) when a function of the time loop makes arrays; the
-        # controller's init runs once per sample (at k = 0) and may allocate in the generated loop too
-        if allocating(slots, layouts, sizes, _blocked.BLOCK) - {"ctrl_init"}:
-            template, wrap = _blocked_generic, True
-        else:
-            template, wrap = _blocked, False
+        # a function of the time loop that makes arrays (an allocation per lane and period) runs on the scalar
+        # kernel, as fast there (the cart-pole's laws: 4.1-4.2 M sample-steps per CPU s on its C build, 3.9-4.4
+        # on the loop that ran them in lanes before); the controller's init runs once per sample and may
+        made = allocating(slots, layouts, sizes, _blocked.BLOCK) - {"ctrl_init"}
+        if made:
+            raise Unsupported(f"{', '.join(sorted(made))} makes arrays (np.empty, np.zeros...) inside the time "
+                              f"loop")
+        template = _blocked
 
         def generated(variant):
-            small = ("plant_deriv", "ctrl_step") if variant == "fast" and not wrap else ()
-            text, glob, recips, small = generate(slots, layouts, sizes, _blocked.BLOCK, variant, wrap_all=wrap,
-                                                 small=small)
-            if wrap:
-                return text, glob
+            small = ("plant_deriv", "ctrl_step") if variant == "fast" else ()
+            text, glob, recips, small = generate(slots, layouts, sizes, _blocked.BLOCK, variant, small=small)
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
                                    {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
             return text + "\n" + loop, glob

@@ -58,9 +58,10 @@ def build(p: dict) -> dict:
     return {**grid_setups(p), "near_upright": setup(p, record_every=p["record_every"]).replace(x0=near_upright_starts(p))}
 
 
-#: the study's kernel: a Monte Carlo batch on the blocked one (its sweep target too, so a sweep's sample
-#: has the scenario's bits); a setting of the study, never of how many samples one call holds
-KERNEL = "blocked"
+#: the study's kernel (its sweep target's too, so a sweep's sample has the scenario's bits), a setting of the
+#: study, never of how many samples one call holds: the scalar one, since the cart-pole's plant and law make
+#: arrays in the time loop (the blocked kernel would run them scalar anyway, as fast: docs/performance.md)
+KERNEL = "scalar"
 
 
 def grid_study(p: dict, controller, seed: int):

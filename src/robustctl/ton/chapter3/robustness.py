@@ -61,9 +61,10 @@ def run(p: dict, seed: int) -> ScenarioOutput:
                           tables={"samples": pd.concat(rows, ignore_index=True)})
 
 
-#: the study's kernel: a Monte Carlo batch on the blocked one (its sweep target too, so a sweep's sample
-#: has the scenario's bits); a setting of the study, never of how many samples one call holds
-KERNEL = "blocked"
+#: the study's kernel (its sweep target's too, so a sweep's sample has the scenario's bits), a setting of the
+#: study, never of how many samples one call holds: the scalar one, since the cart-pole's plant and law make
+#: arrays in the time loop (the blocked kernel would run them scalar anyway, as fast: docs/performance.md)
+KERNEL = "scalar"
 
 
 def evaluate(p: dict, f: np.ndarray, **seeding):
