@@ -393,7 +393,9 @@ def test_quadrotor_sensitivity_sweep_is_the_scenarios_rotor_limit_study_and_anti
     assert np.all((sat >= 0) & (sat <= 1)) and np.any(sat > 0)
     aw, _ = target.evaluate(p, {**values, "antiwindup": np.array(["back-calculation"] * n, dtype=object)},
                             derive_seeds(seed, n))
-    changed = ~np.isclose(aw["peak_u1"], got["peak_u1"], rtol=0, atol=0)
+    # the study's blocked kernel fuses multiply-adds by the code's shape: the two laws' arithmetic agrees to the
+    # last bits where no rotor saturates, and moves the peak by far more where one does
+    changed = ~np.isclose(aw["peak_u1"], got["peak_u1"], rtol=1e-9, atol=0)
     assert np.array_equal(changed, sat > 0)
     with pytest.raises(ValueError, match="needs a rotor limit"):
         target.evaluate(p, {**values, "setup": np.array(["Ts=0.001"] * n, dtype=object),

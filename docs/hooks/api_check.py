@@ -40,7 +40,7 @@ PUBLIC_FOLDERS = ["actuators", "analysis", "continuous", "controllers", "disturb
 PUBLIC_MODULES = ["robustctl.component", "robustctl.build", "robustctl.errors", "robustctl.sensor",
                   "robustctl.studies.base", "robustctl.studies.registry", "robustctl.sweeps.spec",
                   "robustctl.codegen.harness", "robustctl.engine.result", "robustctl.engine.simulate",
-                  "robustctl.engine.stepping"]
+                  "robustctl.engine.stepping", "robustctl.codegen.sil"]
 
 #: what a user constructs or calls in the toolbox: every section, every argument; True: it states its
 #: equation (a Notes section) and its source (a References section)
