@@ -25,6 +25,7 @@ nav:
   - Gymnasium environments: gym.md
   - python-control interop: interop.md
   - Performance: performance.md
+  - The engine, for maintainers: engine.md
   - The reproduction:
       - Chapter by chapter: reproduction.md
       - Sources and stand-ins: sources.md

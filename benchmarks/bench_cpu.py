@@ -5,9 +5,8 @@
 The closed loop of benchmarks/bench_ch4.py (RISE, b ~ U(0.5, 1)^4, noise on, 30 s at 1 kHz). CPU seconds,
 not wall time, so a busy neighbour moves the figure less: three rounds (each number, and the median),
 ``first_compile_cpu_s`` (a child process with an empty kernel cache) and ``cached_run_cpu_s`` (the same child
-again). Run two installs back to back to compare them. The batch runs on the kernel ``simulate`` picks
-(``kernel="auto"``: the blocked one for these 2000 samples); ``ROBUSTCTL_KERNEL=scalar`` measures the scalar
-kernel, as every install before the blocked kernel did.
+again; the child's compiler included). Run two installs back to back to compare them. The batch runs on the
+kernel ``kernel="auto"`` gives (the scalar one); ``ROBUSTCTL_KERNEL=blocked`` measures the blocked kernel.
 """
 import json, os, resource, subprocess, sys, tempfile, time
 import numpy as np
@@ -27,8 +26,8 @@ for _ in range(3):
     c = time.process_time()
     res = rc.simulate(plants, RiseQuadrotor(), x0, **kw)
     rates.append(N * 30000 / (time.process_time() - c))
-from bench_compile import CHILD   # the same fresh-process run of a new pair (one definition of it)
-SINGLE = CHILD.format(kernel="auto")
+from bench_compile import LIBRARY   # the same fresh-process run of a new pair (one definition of it)
+SINGLE = LIBRARY.format(kernel="scalar")
 def child_cpu(env):
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     subprocess.run([sys.executable, "-c", SINGLE], env=env, check=True, capture_output=True)
