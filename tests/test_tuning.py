@@ -4,6 +4,7 @@ the sufficient-condition verdict. The loop runs examples/mymotor (a DC motor wit
 a few draws and generations, so each run takes seconds once its kernel is cached."""
 from __future__ import annotations
 
+import io
 import math
 import os
 import signal
@@ -310,6 +311,15 @@ def test_an_interrupted_tuning_resumes_to_the_same_result(tmp_path):
     assert got == {"k1": whole.gains["controller.k1"], "k2": whole.gains["controller.k2"]}
 
 
+def _rows(path) -> int:
+    """Rows of a parquet file another process replaces now and then (read in one go: pyarrow opens a path more
+    than once, and a replace between the opens is a torn read, not a torn file)."""
+    try:
+        return len(pd.read_parquet(io.BytesIO(path.read_bytes())))
+    except FileNotFoundError:
+        return 0
+
+
 def test_sigkill_then_rerun_gives_the_uninterrupted_result_and_the_gains_feed_codegen(tmp_path):
     data = {**BASE, "tune": {**BASE["tune"], "generations": 5}}
     f = tmp_path / "t.toml"
@@ -321,7 +331,7 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_result_and_the_gains_feed_co
     hist = tmp_path / "killed" / "generations.parquet"
     deadline = time.time() + 240
     while time.time() < deadline and p.poll() is None:
-        if hist.exists() and len(pd.read_parquet(hist)) >= 2 * 4:
+        if _rows(hist) >= 2 * 4:
             break
         time.sleep(0.05)
     if p.poll() is not None:

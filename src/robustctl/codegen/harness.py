@@ -32,6 +32,7 @@ long long rc_layout(long long *off) {{
 const void *rc_parameters(void) {{ return {base}_parameters(); }}
 void rc_replay(int n, const double *Y, const double *R, double *U, int fill) {{
     {base}_state s; {R} y[{P}_NY], r[RC_NR_BUF], u[{P}_NU]; int k, j;
+    memset(r, 0, sizeof r);                         /* a law with no reference (NR 0) is handed zeros */
     if (fill >= 0) memset(&s, fill, sizeof s);      /* memory as a caller may leave it: not zeroed */
     for (k = 0; k < n; k++) {{
         for (j = 0; j < {P}_NY; j++) y[j] = ({R})Y[k * {P}_NY + j];
@@ -43,6 +44,7 @@ void rc_replay(int n, const double *Y, const double *R, double *U, int fill) {{
 }}
 double rc_time_step(int n, int reps, const double *Y, const double *R) {{
     {base}_state s; {R} y[{P}_NY], r[RC_NR_BUF], u[{P}_NU]; int k, j, q; struct timespec a, b; volatile {R} sink = 0;
+    memset(r, 0, sizeof r);
     for (j = 0; j < {P}_NY; j++) y[j] = ({R})Y[j];
     for (j = 0; j < {P}_NR; j++) r[j] = ({R})R[j];
     {base}_init(&s, ({R})0, y, r);

@@ -39,31 +39,39 @@ def start(t, y, c, zeta):
     zeta[2 * n] = 0.0                                     # h: no step taken yet
 
 
+def corrected_z0(j, y, c, zeta):
+    """Channel j's z0 after the implicit step to the new sample ``y`` (the last one before any step)."""
+    n = c.n
+    h, z0 = zeta[2 * n], zeta[2 * j]
+    if h > 0.0:
+        a = z0 + h * zeta[2 * j + 1] - y[j]
+        z0 = y[j] + implicit_sta_s(a, h, c.lam1 * math.sqrt(c.L[j]), c.lam0 * c.L[j])
+    return z0
+
+
+def corrected_z1(j, y, c, zeta):
+    """Channel j's z1 after the implicit step to the new sample ``y`` (the last one before any step)."""
+    n = c.n
+    h, z1 = zeta[2 * n], zeta[2 * j + 1]
+    if h > 0.0:
+        k2 = c.lam0 * c.L[j]
+        a = zeta[2 * j] + h * z1 - y[j]
+        z1 = z1 - h * k2 * implicit_sta_lambda(a, h, c.lam1 * math.sqrt(c.L[j]), k2)
+    return z1
+
+
 def estimate(t, y, c, zeta, yhat):
     n = c.n
     for j in range(n):
-        h = zeta[2 * n]
-        z0, z1 = zeta[2 * j], zeta[2 * j + 1]
-        if h > 0.0:
-            k2 = c.lam0 * c.L[j]
-            a = z0 + h * z1 - y[j]
-            z0 = y[j] + implicit_sta_s(a, h, c.lam1 * math.sqrt(c.L[j]), k2)
-            z1 = z1 - h * k2 * implicit_sta_lambda(a, h, c.lam1 * math.sqrt(c.L[j]), k2)
-        yhat[j] = z0
+        yhat[j] = corrected_z0(j, y, c, zeta)
         if n + j < yhat.shape[0]:
-            yhat[n + j] = z1
+            yhat[n + j] = corrected_z1(j, y, c, zeta)
 
 
 def update(t, Ts, y, u, c, zeta, znew):
     n = c.n
     for j in range(n):
-        h = zeta[2 * n]
-        z0, z1 = zeta[2 * j], zeta[2 * j + 1]
-        if h > 0.0:
-            k2 = c.lam0 * c.L[j]
-            a = z0 + h * z1 - y[j]
-            z0 = y[j] + implicit_sta_s(a, h, c.lam1 * math.sqrt(c.L[j]), k2)
-            z1 = z1 - h * k2 * implicit_sta_lambda(a, h, c.lam1 * math.sqrt(c.L[j]), k2)
+        z0, z1 = corrected_z0(j, y, c, zeta), corrected_z1(j, y, c, zeta)
         znew[2 * j] = z0
         znew[2 * j + 1] = z1
     znew[2 * n] = Ts                                      # the period to the next sample
