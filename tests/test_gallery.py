@@ -75,6 +75,7 @@ def test_every_parameter_has_a_rule():
     ({"settle_tol": [0.01]}, "settle_tol"),
     ({"t_chatter": 10.0}, "t_chatter"),
     ({"spread": 1.0}, "spread"),
+    ({"laws.unit_vector_sta.law": "UnitVectorST"}, "UnitVectorSTA"),
 ])
 def test_bad_parameters_name_the_field(override, match):
     with pytest.raises(Exception, match=match):

@@ -64,6 +64,15 @@ def _per_law(res, p, names):
     return out
 
 
+def _groups(built: dict) -> list:
+    """The laws' names grouped by controller class, in order of first appearance (one engine batch holds one
+    class): the first group is the gallery's ComposedSMC / StateSMC laws, whose batch is unchanged."""
+    groups: dict = {}
+    for name, setup in built.items():
+        groups.setdefault(type(setup.controller), []).append(name)
+    return list(groups.values())
+
+
 def setups(plant, laws: dict, p: dict) -> dict:
     """One :class:`~robustctl.studies.base.Setup` per law on the nominal ``plant`` (the scenario's ``build``):
     from ``x0`` to the set point, with the optional constant ``bias``."""
@@ -74,44 +83,101 @@ def setups(plant, laws: dict, p: dict) -> dict:
 
 def compare(built: dict, p: dict, seed: int, *, title: str, input_label: str) -> ScenarioOutput:
     """Run the laws of ``built`` ({name: Setup}, from :func:`setups`) on its nominal plant and on the true
-    plants drawn around it; see the module."""
+    plants drawn around it; see the module. Laws of different classes run in separate batches (one per
+    class, the same seed and the same true plants)."""
     import pandas as pd
     names = list(built)
     first = built[names[0]]
     plant, kw = first.plant, first.settings()
-    nom = simulate([plant] * len(names), [built[n].controller for n in names], first.x0, **kw, seed=seed)
-    metrics = {"laws": _per_law(nom, p, names), "n_samples": p["n_samples"], "seed": seed}
+    metrics = {"laws": {}, "n_samples": p["n_samples"], "seed": seed}
     rng = np.random.default_rng(seed)
     n = p["n_samples"]
     trues = [plant.perturbed(rng, p["spread"]) for _ in range(n)]
-    mc = simulate(trues * len(names), [built[name].controller for name in names for _ in range(n)], first.x0,
-                  **{**kw, "record_every": p["record_every"]}, seed=seed)
-    err = _judged(mc, p)
-    ts = joint_settling_time(mc.t, err, np.ones(err.shape[-1]))
-    ok = (mc.status == 0) & (ts <= p["settle_within"])
-    after = mc.t >= p["t_chatter"]                        # no record there: a record_every past t_chatter
-    late = np.max(err[:, after], axis=(1, 2)) if after.any() else np.full(err.shape[0], np.nan)
-    for i, name in enumerate(names):
-        part = slice(i * n, (i + 1) * n)
-        metrics["laws"][name]["mc_success"] = float(np.mean(ok[part]))
-        metrics["laws"][name]["mc_worst_late_error"] = float(np.max(np.where(mc.status[part] == 0, late[part],
-                                                                              np.inf)))
+    results, curves = {}, {}
+    for g, group in enumerate(_groups(built)):
+        nom = simulate([plant] * len(group), [built[name].controller for name in group], first.x0, **kw, seed=seed)
+        metrics["laws"].update(_per_law(nom, p, group))
+        mc = simulate(trues * len(group), [built[name].controller for name in group for _ in range(n)], first.x0,
+                      **{**kw, "record_every": p["record_every"]}, seed=seed)
+        err = _judged(mc, p)
+        ts = joint_settling_time(mc.t, err, np.ones(err.shape[-1]))
+        ok = (mc.status == 0) & (ts <= p["settle_within"])
+        after = mc.t >= p["t_chatter"]                        # no record there: a record_every past t_chatter
+        late = np.max(err[:, after], axis=(1, 2)) if after.any() else np.full(err.shape[0], np.nan)
+        for i, name in enumerate(group):
+            part = slice(i * n, (i + 1) * n)
+            metrics["laws"][name]["mc_success"] = float(np.mean(ok[part]))
+            metrics["laws"][name]["mc_worst_late_error"] = float(np.max(np.where(mc.status[part] == 0, late[part],
+                                                                                  np.inf)))
+        e = _judged(nom, p).max(axis=2)
+        for i, name in enumerate(group):
+            curves[name] = (nom.t, e[i], nom.u[i, :, 0])
+        suffix = "" if g == 0 else f":{type(built[group[0]].controller).__name__}"
+        results.update({f"nominal{suffix}": nom, f"montecarlo{suffix}": mc})
+    metrics["laws"] = {name: metrics["laws"][name] for name in names}
     table = pd.DataFrame([{"law": name, **metrics["laws"][name]} for name in names])
-    e = _judged(nom, p).max(axis=2)
-    fig = stacked(nom.t, [("max |x - x_r| / tol (log)", [(e[i] + 1e-12, name) for i, name in enumerate(names)]),
-                          (input_label, [(nom.u[i, :, 0], name) for i, name in enumerate(names)])],
+    t = curves[names[0]][0]
+    fig = stacked(t, [("max |x - x_r| / tol (log)", [(curves[name][1] + 1e-12, name) for name in names]),
+                      (input_label, [(curves[name][2], name) for name in names])],
                   title=title)
     note = (f"Monte Carlo: {n} true plants per law, each of {', '.join(plant.uncertain)} times "
             f"U({1 - p['spread']:g}, {1 + p['spread']:g}), seed {seed}")
     return ScenarioOutput(metrics=metrics, claims=[], figures={"comparison": fig}, tables={"laws": table},
-                          results={"nominal": nom, "montecarlo": mc}, notes=[note], units={"laws": UNITS})
+                          results=results, notes=[note], units={"laws": UNITS})
 
 
-def channel_laws(p: dict, nominal: dict) -> dict:
-    """One :class:`~robustctl.controllers.composed_smc.ComposedSMC` per ``[laws.NAME]`` table (its surface,
-    reaching law and gains), each with the plant's nominal channel model ``nominal`` and ``n`` channels."""
-    from ..controllers.composed_smc import ComposedSMC
-    return {name: ComposedSMC(n=p["channels"], **gains, **nominal) for name, gains in p["laws"].items()}
+#: the laws a ``[laws.NAME]`` table may name with ``law = "CLASS"`` (instead of a ComposedSMC's surface and
+#: reaching law): module under robustctl, and which nominal model it takes: "nominal" (``A_v``, ``B_nominal``,
+#: as ComposedSMC), "scalar" (per-channel ``a_v``, ``b``), "none" (the r-sliding laws, which read
+#: [sigma, sigma', ...] = the plant's [q, q'] against the set point's [q_r, 0])
+LAWS = {"ComposedSMC": ("controllers.composed_smc", "nominal"),
+        "AdaptiveSMC": ("controllers.adaptive_smc", "nominal"),
+        "AdaptiveSuperTwisting": ("controllers.adaptive_super_twisting", "nominal"),
+        "UnitVectorSTA": ("controllers.unit_vector_sta", "nominal"),
+        "EventTriggeredSMC": ("controllers.event_triggered_smc", "nominal"),
+        "ContinuousTwisting": ("controllers.continuous_twisting", "nominal"),
+        "GeneralizedSuperTwisting": ("controllers.generalized_super_twisting", "nominal"),
+        "ImplicitSuperTwisting": ("controllers.implicit_super_twisting", "scalar"),
+        "NestedHOSM": ("controllers.nested_hosm", "none"),
+        "QuasiContinuousHOSM": ("controllers.quasi_continuous", "none")}
+#: the estimators an ``estimator = {class = "CLASS", ...}`` subtable may name (the law then runs on the
+#: estimate, ``observed(estimator, law)``): module, and whether it takes the nominal ``a_v``, ``b``
+ESTIMATORS = {"SuperTwistingObserver": ("estimators.sta_observer", True),
+              "UtkinObserver": ("estimators.utkin_observer", True),
+              "LevantDifferentiator": ("estimators.levant", False),
+              "ImplicitLevantDifferentiator": ("estimators.implicit_levant", False)}
+
+
+def _cls(table: dict, name: str):
+    import importlib
+    mod, kind = table[name]
+    return getattr(importlib.import_module(f"{__package__.rsplit('.', 1)[0]}.{mod}"), name), kind
+
+
+def _channel_law(n: int, gains: dict, nominal: dict, scalar: dict | None):
+    gains = dict(gains)
+    est = gains.pop("estimator", None)
+    cls, kind = _cls(LAWS, gains.pop("law", "ComposedSMC"))
+    model = nominal if kind == "nominal" else scalar if kind == "scalar" else {}
+    if model is None:
+        raise ValueError(f"{cls.__name__} needs the plant's per-channel a_v and b")
+    law = cls(n=n, **gains, **model)
+    if est is None:
+        return law
+    from ..controllers.observed import observed
+    est = dict(est)
+    ecls, wants_model = _cls(ESTIMATORS, est.pop("class"))
+    return observed(ecls(n=n, **est, **(scalar if wants_model else {})), law)
+
+
+def channel_laws(p: dict, nominal: dict, scalar: dict | None = None) -> dict:
+    """One law per ``[laws.NAME]`` table, each with ``n`` channels and the plant's nominal channel model
+    ``nominal`` (``A_v``, ``B_nominal``): a :class:`~robustctl.controllers.composed_smc.ComposedSMC` (its
+    surface, reaching law and gains), or, with ``law = "CLASS"``, that class of :data:`LAWS` with its gains;
+    an ``estimator = {class = "CLASS", ...}`` subtable (:data:`ESTIMATORS`) feeds the law its estimate
+    through :func:`~robustctl.controllers.observed.observed`. ``scalar``: the per-channel ``a_v``, ``b`` the
+    "scalar" laws and the model-based observers take."""
+    return {name: _channel_law(p["channels"], gains, nominal, scalar) for name, gains in p["laws"].items()}
 
 
 def state_laws(p: dict, A, B) -> dict:

@@ -24,6 +24,12 @@ def _judged(p):
     for name, law in p["laws"].items():
         if "surface" in law:
             choice(f"laws.{name}.surface", law["surface"], [m.name.lower().replace("_", "-") for m in Surface])
+        if "law" in law:
+            from .compare import ESTIMATORS, LAWS
+            choice(f"laws.{name}.law", law["law"], list(LAWS))
+            if "estimator" in law:
+                choice(f"laws.{name}.estimator.class", law["estimator"].get("class"), list(ESTIMATORS))
+            continue
         choice(f"laws.{name}.reaching", law["reaching"], [m.name.lower().replace("_", "-") for m in Reaching])
 
 

@@ -1,5 +1,5 @@
 """Planar two-link arm: "
-"five laws to a joint set point, gravity and coupling unknown (:mod:`robustctl.plants.two_link_arm`)."""
+"six laws to a joint set point, gravity and coupling unknown (:mod:`robustctl.plants.two_link_arm`)."""
 from __future__ import annotations
 
 from ..plants.two_link_arm import TwoLinkArm
@@ -18,5 +18,5 @@ def run(p: dict, seed: int):
 
 SCENARIO = scenario("gallery-two-link-arm", "Sliding-mode laws on a two-link arm",
                     "two-link arm to a joint set point, gravity unknown: "
-                    "sign, boundary layer, super-twisting, nonsingular terminal, linear; +-30 % MC",
+                    "sign, boundary layer, super-twisting, nonsingular terminal, linear, unit-vector STA; +-30 % MC",
                     run, builder=build, quick={"n_samples": 50})
