@@ -84,7 +84,8 @@ def setups(plant, laws: dict, p: dict) -> dict:
 def compare(built: dict, p: dict, seed: int, *, title: str, input_label: str) -> ScenarioOutput:
     """Run the laws of ``built`` ({name: Setup}, from :func:`setups`) on its nominal plant and on the true
     plants drawn around it; see the module. Laws of different classes run in separate batches (one per
-    class, the same seed and the same true plants)."""
+    class, the same seed and the same true plants); figure ``comparison`` shows the first class's laws,
+    ``comparison_more`` (when there are others) the rest."""
     import pandas as pd
     names = list(built)
     first = built[names[0]]
@@ -117,12 +118,18 @@ def compare(built: dict, p: dict, seed: int, *, title: str, input_label: str) ->
     metrics["laws"] = {name: metrics["laws"][name] for name in names}
     table = pd.DataFrame([{"law": name, **metrics["laws"][name]} for name in names])
     t = curves[names[0]][0]
-    fig = stacked(t, [("max |x - x_r| / tol (log)", [(curves[name][1] + 1e-12, name) for name in names]),
-                      (input_label, [(curves[name][2], name) for name in names])],
-                  title=title)
+    first = _groups(built)[0]
+    rest = [name for name in names if name not in first]
+
+    def figure(which, heading):
+        return stacked(t, [("max |x - x_r| / tol (log)", [(curves[name][1] + 1e-12, name) for name in which]),
+                           (input_label, [(curves[name][2], name) for name in which])], title=heading)
+    figures = {"comparison": figure(first, title)}
+    if rest:                                              # the other classes' laws, in a figure of their own
+        figures["comparison_more"] = figure(rest, f"{title} (the other laws)")
     note = (f"Monte Carlo: {n} true plants per law, each of {', '.join(plant.uncertain)} times "
             f"U({1 - p['spread']:g}, {1 + p['spread']:g}), seed {seed}")
-    return ScenarioOutput(metrics=metrics, claims=[], figures={"comparison": fig}, tables={"laws": table},
+    return ScenarioOutput(metrics=metrics, claims=[], figures=figures, tables={"laws": table},
                           results=results, notes=[note], units={"laws": UNITS})
 
 
