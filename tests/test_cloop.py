@@ -178,3 +178,42 @@ def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch):
     n, left = kernels.clear_cache()
     assert n >= 1 and not left
     assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())
+
+
+# ---- powers: numba's code does not call pow for an integer exponent (exponentiation by squaring) nor for the
+# constant operands LLVM rewrites (2**n base: exp2; 0.5: sqrt; -1.0: reciprocal); the C library's pow differs
+# from those in the last bit, so the translation must compute what numba computes
+def _pow_deriv(t, x, u, d, p, dx):
+    a = abs(x[0]) + 0.37
+    dx[0] = -0.5 * x[0] + u[0]
+    dx[1] = a ** 3 - a ** -2 + a ** p.n + a ** 5 - a ** 0.5 + math.pow(a, 0.5)
+    dx[2] = 2.0 ** (-a) + 0.5 ** a + 4 ** (-a) + a ** -1.0 + a ** 1.5 + math.pow(2.0, -a)
+
+
+def _pow_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] + 0.01 * (y[1] ** 3) - 0.001 * y[2] ** -1
+
+
+import math  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+
+
+@dataclass(frozen=True)
+class _PowPlant(rc.Plant):
+    n: int = 7
+    state_names = ("a", "b", "c")
+    input_names = ("f",)
+    deriv = staticmethod(_pow_deriv)
+
+
+@dataclass(frozen=True)
+class _PowLaw(rc.Controller):
+    nu, ny = 1, 3
+    step = staticmethod(_pow_step)
+
+
+def test_powers_give_the_numba_kernels_bits(monkeypatch):
+    x0 = np.array([[0.9, 1.3, 2.1], [-1.7, 0.4, 3.3], [0.05, -2.0, 1.0]])
+    c, n = _both(monkeypatch, _PowPlant(), _PowLaw(), x0, t_final=0.5, Ts=1e-3, method="rk4")
+    assert c.info["build"] == "c"
+    _same(c, n)

@@ -60,6 +60,13 @@ HELPERS = {
     "iabs": "static int rc_iabs(int a) { return a < 0 ? -a : a; }",
     "rsign": "static {R} rc_rsign({R} a) {{ return a > 0 ? ({R})1 : (a < 0 ? ({R})-1 : a); }}",
     "isign": "static int rc_isign(int a) { return (a > 0) - (a < 0); }",
+    # a real to an integer power as numba computes it (exponentiation by squaring, 1/r for a negative
+    # exponent; pow beyond 2**16), not the C library's pow, which differs in the last bit
+    "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; long long e = b < 0 ? -b : b; "
+             "if (e > 0x10000) return {pow}(a, ({R})b); "
+             "while (e != 0) {{ if (e & 1) r *= a; e >>= 1; a *= a; }} return b < 0 ? ({R})1 / r : r; }}"),
+    # pow(a, 0.5) as LLVM rewrites it in numba's code (sqrt, with pow's answers for -0.0 and -inf)
+    "pow_half": "static {R} rc_pow_half({R} a) {{ return a == -INFINITY ? INFINITY : {fabs}({sqrt}(a)); }}",
 }
 
 
@@ -186,7 +193,9 @@ class Translator:
         return f
 
     def source(self) -> str:
-        helpers = [HELPERS[h].format(R=self.real) if "{R}" in HELPERS[h] else HELPERS[h] for h in self.helpers]
+        helpers = [HELPERS[h].format(R=self.real, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
+                                     sqrt=self.mathf("sqrt")) if "{R}" in HELPERS[h] else HELPERS[h]
+                   for h in self.helpers]
         return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
@@ -543,9 +552,11 @@ class _FuncBody:
                         self.fail(e, "int ** int with an exponent other than a non-negative literal (Python "
                                      "returns a float for a negative one); write float(a) ** b")
                     return "(" + " * ".join([f"({a})"] * n) + ")" if n else "1"
-                if isinstance(e.right, ast.Constant) and e.right.value == 2:
-                    return f"(({a}) * ({a}))"
-                return f"{tr.mathf('pow')}({a}, {b})"
+                if kb == INT:                     # numba: exponentiation by squaring, as rc_powi
+                    if _int_literal(e.right) == 2:
+                        return f"(({a}) * ({a}))"
+                    return f"{tr.helper('powi')}({a}, {b})"
+                return self.pow(e.left, e.right, a, b)
             if isinstance(e.op, ast.Div):
                 if (ka, kb) == (INT, INT):
                     a = f"({tr.real})({a})"
@@ -591,6 +602,39 @@ class _FuncBody:
         if isinstance(e, ast.Call):
             return self.call(e)
         self.fail(e, type(e).__name__)
+
+    def number(self, e):
+        """The value of a numeric literal or of a global number numba freezes as a constant, else None."""
+        if isinstance(e, ast.UnaryOp) and isinstance(e.op, (ast.USub, ast.UAdd)):
+            v = self.number(e.operand)
+            return None if v is None else (-v if isinstance(e.op, ast.USub) else v)
+        if isinstance(e, ast.Constant):
+            v = e.value
+        elif isinstance(e, ast.Name) and e.id not in self.kinds:
+            v = self._global(e.id)
+        else:
+            return None
+        if isinstance(v, (int, float)) and not isinstance(v, (bool, enum.Enum)):
+            return float(v)
+        return None
+
+    def pow(self, base, expo, a, b) -> str:
+        """``base ** expo`` on reals (and ``math.pow``) as numba's code computes it: LLVM rewrites its
+        ``llvm.pow`` with a constant operand (pow(2**n, x) -> exp2(x * n), pow(x, 2.0) -> x * x,
+        pow(x, -1.0) -> 1 / x, pow(x, 0.5) -> sqrt), which differ from the C library's pow in the last bit."""
+        tr = self.tr
+        cb, ce = self.number(base), self.number(expo)
+        if cb is not None and cb > 0.0 and cb != 1.0:
+            m, n = math.frexp(cb)
+            if m == 0.5 and n - 1 != 0:              # an exact power of two other than 1
+                return f"{tr.mathf('exp2')}(({b}) * {tr.const(float(n - 1))})"
+        if ce == 2.0:
+            return f"(({a}) * ({a}))"
+        if ce == -1.0:
+            return f"({tr.const(1.0)} / ({a}))"
+        if ce == 0.5:
+            return f"{tr.helper('pow_half')}({a})"
+        return f"{tr.mathf('pow')}({a}, {b})"
 
     def view(self, e) -> _ArrayView:
         """The :class:`_ArrayView` of an array-valued expression."""
@@ -709,6 +753,8 @@ class _FuncBody:
         if isinstance(fn, str) and fn in MATH2:
             if len(args) != 2:
                 self.fail(e, f"math.{fn} of {len(args)} arguments")
+            if fn == "pow":
+                return self.pow(args[0], args[1], self.expr(args[0]), self.expr(args[1]))
             return f"{tr.mathf(fn)}({self.expr(args[0])}, {self.expr(args[1])})"
         if callable(fn):
             sig, cargs = [], []
