@@ -217,3 +217,47 @@ def test_powers_give_the_numba_kernels_bits(monkeypatch):
     c, n = _both(monkeypatch, _PowPlant(), _PowLaw(), x0, t_final=0.5, Ts=1e-3, method="rk4")
     assert c.info["build"] == "c"
     _same(c, n)
+
+
+_BIG = textwrap.dedent('''
+    import sys
+    from dataclasses import dataclass
+    import numpy as np
+    import robustctl as rc
+    NX = 150000
+
+    def deriv(t, x, u, d, p, dx):
+        for j in range(x.shape[0]):
+            dx[j] = -p.a * x[j] + u[0]
+
+    def step(t, Ts, y, r, c, z, u, znew):
+        u[0] = -c.k * y[0]
+
+    @dataclass(frozen=True)
+    class Chain(rc.Plant):
+        a: float = 1.0
+        state_names = tuple(f"x{i}" for i in range(NX))
+        input_names = ("f",)
+        deriv = staticmethod(deriv)
+
+    @dataclass(frozen=True)
+    class Gain(rc.Controller):
+        k: float = 1.0
+        nu, ny = 1, NX
+        step = staticmethod(step)
+
+    res = rc.simulate(Chain(), Gain(), np.ones(NX), t_final=0.002, Ts=1e-3, record_every=2)
+    print(res.info["build"], int(res.status[0]), repr(float(res.x[0, -1, -1])))
+''')
+
+
+def test_a_large_state_runs_on_the_c_build_without_overflowing_the_stack(tmp_path):
+    """150 000 states: the C loop's per-sample vectors (about 8 MB with rk4's stages) live on the heap."""
+    script = tmp_path / "big.py"
+    script.write_text(_BIG)
+    env = {**os.environ, "ROBUSTCTL_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("ROBUSTCTL_SCALAR", None)
+    r = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    build, status, last = r.stdout.split()
+    assert (build, status) == ("c", "0") and 0.99 < float(last) < 1.0

@@ -51,7 +51,7 @@ from ..errors import RobustCtlError
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared")
 #: bumped when :data:`LOOP` or the way it is assembled changes (part of the key, as the source is)
-VERSION = 1
+VERSION = 2
 
 
 class CUnavailable(RobustCtlError):
@@ -187,8 +187,8 @@ static int rc_state_status(const double *x, double div_lim) {
     return RC_OK;
 }
 
-/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared) */
-RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
+/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared); 1 where out of memory */
+RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
                             const double *X0, const uint64_t *seeds, const rc_cfg *cfg, const double *rtab,
                             double *out_x, double *out_u, double *out_v, double *out_r, double *out_z, double *out_y,
                             signed char *status, double *t_fail, double *u_peak, long long i0, long long i1) {
@@ -196,27 +196,27 @@ RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *
     const int any_dnoise = rc_any_positive(cfg->noise_std, RC_ND), any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
     const int any_rate = rc_any_finite_rate(cfg->rate, RC_NU);
     const long long nt = cfg->nt;
-    double *ybuf = (double *)calloc((size_t)((cfg->delay + 1) * RC_BUF(RC_NY)), sizeof(double));
+    /* the per-sample vectors and the delay line in one heap block (a large state would overflow the stack) */
+    const size_t nbuf = (size_t)RC_BUF(RC_NX), nk = (size_t)RC_BUF(RC_NS * RC_NX), nyb = (size_t)RC_BUF(RC_NY);
+    const size_t nrb = (size_t)RC_BUF(RC_NR), nzb = (size_t)RC_BUF(RC_NZ), nub = (size_t)RC_BUF(RC_NU);
+    const size_t ndb = (size_t)RC_BUF(RC_ND), nline = (size_t)(cfg->delay + 1) * nyb;
+    const size_t nwork = 2 * nbuf + nk + 3 * nyb + nrb + 2 * nzb + 4 * nub + 3 * ndb + nline;
+    double *work = (double *)calloc(nwork, sizeof(double));
+    double *x, *xs, *K, *y, *yo, *mnoise, *r, *z, *znew, *u, *ulim, *uprev, *v, *dn, *dd, *d, *ybuf;
     long long i;
-    if (ybuf == NULL) return;
+    if (work == NULL) return 1;
+    x = work; xs = x + nbuf; K = xs + nbuf; y = K + nk; yo = y + nyb; mnoise = yo + nyb; r = mnoise + nyb;
+    z = r + nrb; znew = z + nzb; u = znew + nzb; ulim = u + nub; uprev = ulim + nub; v = uprev + nub;
+    dn = v + nub; dd = dn + ndb; d = dd + ndb; ybuf = d + ndb;
     for (i = i0; i < i1; i++) {
         RC_P_T *p = (RC_P_T *)(P + i * sP);
         RC_C_T *c = (RC_C_T *)(C + i * sC);
         RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
         RC_A_T *ap = (RC_A_T *)(AP + i * sA);
         uint64_t seed = seeds[i];
-        double x[RC_BUF(RC_NX)], xs[RC_BUF(RC_NX)], K[RC_BUF(RC_NS * RC_NX)];
-        double y[RC_BUF(RC_NY)], yo[RC_BUF(RC_NY)], mnoise[RC_BUF(RC_NY)], r[RC_BUF(RC_NR)];
-        double z[RC_BUF(RC_NZ)], znew[RC_BUF(RC_NZ)], u[RC_BUF(RC_NU)], ulim[RC_BUF(RC_NU)], uprev[RC_BUF(RC_NU)];
-        double v[RC_BUF(RC_NU)], dn[RC_BUF(RC_ND)], dd[RC_BUF(RC_ND)], d[RC_BUF(RC_ND)];
         long long k, rec = 0;
         int j;
-        memset(K, 0, sizeof K); memset(xs, 0, sizeof xs);
-        memset(y, 0, sizeof y); memset(yo, 0, sizeof yo); memset(mnoise, 0, sizeof mnoise); memset(r, 0, sizeof r);
-        memset(z, 0, sizeof z); memset(znew, 0, sizeof znew); memset(u, 0, sizeof u); memset(ulim, 0, sizeof ulim);
-        memset(uprev, 0, sizeof uprev); memset(v, 0, sizeof v); memset(dn, 0, sizeof dn); memset(dd, 0, sizeof dd);
-        memset(d, 0, sizeof d);
-        memset(ybuf, 0, (size_t)((cfg->delay + 1) * RC_BUF(RC_NY)) * sizeof(double));
+        memset(work, 0, nwork * sizeof(double));
         for (j = 0; j < RC_NX; j++) x[j] = X0[i * RC_NX + j];
         for (k = 0; k <= cfg->nsteps; k++) {
             double t = cfg->t0 + (double)k * Ts;
@@ -259,7 +259,8 @@ RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *
             }
         }
     }
-    free(ybuf);
+    free(work);
+    return 0;
 }
 
 /* calls.tabulate: the reference on the period grid (nsteps + 1, nr) */
@@ -412,7 +413,7 @@ class CLoop:
         vp, ll = ctypes.c_void_p, ctypes.c_longlong
         lib.rc_run_range.argtypes = [vp, ll, vp, ll, vp, ll, vp, ll, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp,
                                      vp, ll, ll]
-        lib.rc_run_range.restype = None
+        lib.rc_run_range.restype = ctypes.c_int
         lib.rc_tabulate.argtypes = [vp, vp, vp]
         lib.rc_tabulate.restype = None
 
@@ -573,10 +574,12 @@ def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task) -> None:
     assert outs.status.dtype == np.int8 and seeds.dtype == np.uint64
 
     def call(a, b):
-        cl.lib.rc_run_range(_ptr(P), stride[0], _ptr(C), stride[1], _ptr(Q), stride[2], _ptr(AP), stride[3],
+        failed = cl.lib.rc_run_range(_ptr(P), stride[0], _ptr(C), stride[1], _ptr(Q), stride[2], _ptr(AP), stride[3],
                             _ptr(X0), _ptr(seeds), cref, _ptr(rtab), _ptr(outs.x), _ptr(outs.u), _ptr(outs.v),
                             _ptr(outs.r), _ptr(outs.z), _ptr(outs.y), _ptr(outs.status), _ptr(outs.t_fail),
                             _ptr(outs.u_peak), a, b)
+        if failed:
+            raise MemoryError(f"the C loop could not allocate its work vectors (samples {a} .. {b - 1})")
 
     on_threads(call, N, per_task)
     del keep
