@@ -58,6 +58,9 @@ def test_generated_law_refuses_the_blocked_kernel_and_differing_laws():
         rc.simulate(PLANTS[:2], [sil(RiseQuadrotor()), sil(RiseQuadrotor(k1=(2.0, 6.0, 3.0, 3.0)))], X0, **KW)
     with pytest.raises(ParameterError, match="identifier"):
         sil(RiseQuadrotor(), name="../x")
+    for clash in ("rc_ctrl", "rcc", "RC"):        # rc_ctrl_init, the struct rcc_params, RC_NU ... are the loop's
+        with pytest.raises(ParameterError, match="prefix of the C loop"):
+            sil(RiseQuadrotor(), name=clash)
 
 
 def test_generated_law_without_a_compiler_is_an_error_not_the_python_law(monkeypatch):

@@ -35,7 +35,8 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
     precision : {"float64", "float32"}
         The precision of the generated code.
     name : str
-        The C prefix of its symbols (a C identifier), as ``robustctl codegen --name``.
+        The C prefix of its symbols (a C identifier not beginning with ``rc``, the C loop's prefix), as
+        ``robustctl codegen --name``.
 
     Examples
     --------
@@ -55,6 +56,9 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
     precision = choice("precision", precision, ("float64", "float32"))
     if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
         fail("name", name, "is not a C identifier", "give letters, digits and _, not starting with a digit")
+    if name[:2].lower() == "rc":
+        fail("name", name, "begins with rc, the prefix of the C loop's own symbols (rc_ctrl_init, rcc_params ...) "
+             "that the law's header would clash with", "give another name (law, quad, ...)")
     base = type(law)
     while getattr(base, "_rc_generated", None) is not None:
         base = base.__mro__[1]
