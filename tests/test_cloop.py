@@ -261,3 +261,29 @@ def test_a_large_state_runs_on_the_c_build_without_overflowing_the_stack(tmp_pat
     assert r.returncode == 0, r.stderr[-2000:]
     build, status, last = r.stdout.split()
     assert (build, status) == ("c", "0") and 0.99 < float(last) < 1.0
+
+
+def test_a_failed_compile_leaves_a_folder_cache_clear_removes_and_temporaries_it_recognises(tmp_path, monkeypatch):
+    """The compiler fails (``ROBUSTCTL_CC=false``, or a process killed mid-compile): the folder carries the
+    marker, its temporaries the names `cache clear` treats as leftovers, and the run is numba's."""
+    from robustctl.engine import kernels
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    monkeypatch.setattr(cloop, "_CC", [["false"]])
+    seen = []
+    real = cloop._compile
+
+    def spy(cmd, src, out, extra=()):
+        seen.extend([src.name, out.name])
+        real(cmd, src, out, extra)
+    monkeypatch.setattr(cloop, "_compile", spy)
+    res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"
+    assert seen and all(kernels._TEMPORARY.fullmatch(n) for n in seen), seen
+    entries = [k for k in kernels.cache_info()["kernels"] if k["name"].startswith("cloop-")]
+    assert entries and all(k["foreign"] is None for k in entries), entries
+    kernels.clear_cache()
+    assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())

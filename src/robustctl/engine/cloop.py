@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._fs import write_marker
+from .._fs import tmp_prefix, write_marker
 from ..errors import RobustCtlError
 
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
@@ -435,16 +435,18 @@ def _sha(path: Path) -> str:
 
 
 def _write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
     with os.fdopen(fd, "w") as f:
         f.write(text)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 
 def _write_json(path: Path, data: dict) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
     with os.fdopen(fd, "w") as f:
         json.dump(data, f, indent=1)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 
@@ -484,12 +486,17 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
             with _locked(folder):
                 so, src, info = folder / "kernel.so", folder / "kernel.c", folder / "info.json"
                 if not _intact(folder, text, extra):
+                    # the marker first: a folder whose compile fails (or is killed) is still robustctl's, and
+                    # `cache clear` removes it; temporaries carry the pid (kernels._TEMPORARY)
+                    write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
+                                 template="cloop")
                     for n, t in extra.items():
                         _write_text(folder / n, t)
-                    fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=".kernel.c.tmp-", suffix=".c")
+                    fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=tmp_prefix("kernel.c"), suffix=".c")
                     with os.fdopen(fd, "w") as f:
                         f.write(text)
-                    tmp_so = folder / f".kernel.so.tmp-{os.getpid()}"
+                    os.chmod(tmp_c, 0o644)
+                    tmp_so = folder / f"{tmp_prefix('kernel.so')}so"
                     try:
                         _compile(cmd, Path(tmp_c), tmp_so, extra)
                         digest = _sha(tmp_so)
@@ -501,8 +508,6 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                                 os.unlink(t)
                     _write_json(info, {"template": "cloop", "label": label, "so_sha256": digest,
                                        "compiler": " ".join(cmd), "cflags": list(CFLAGS)})
-                    write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
-                                 template="cloop")
                 lib = ctypes.CDLL(str(so))
         except OSError as e:
             _cache_unusable(root, e)
