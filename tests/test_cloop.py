@@ -287,3 +287,42 @@ def test_a_failed_compile_leaves_a_folder_cache_clear_removes_and_temporaries_it
     assert entries and all(k["foreign"] is None for k in entries), entries
     kernels.clear_cache()
     assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())
+
+
+# ---- a division by zero: numba's kernel raises ZeroDivisionError (Python's error model); so does the C build
+def _inv_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = c.k / y[0] + 1.0 / (y[1] + 2.0)
+
+
+@dataclass(frozen=True)
+class _InvLaw(rc.Controller):
+    k: float = -1.0
+    nu, ny = 1, 2
+    step = staticmethod(_inv_step)
+
+
+def _powneg_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = u[0] + 1e-3 * x[0] ** -2
+
+
+@dataclass(frozen=True)
+class _PowNegPlant(rc.Plant):
+    state_names = ("q", "qd")
+    input_names = ("f",)
+    deriv = staticmethod(_powneg_deriv)
+
+
+def test_a_division_by_zero_raises_on_both_builds_and_only_there(monkeypatch):
+    from robustctl.controllers.state_feedback import StateFeedback
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    kw = dict(t_final=0.05, Ts=1e-3)
+    for plant, law, x0 in ((DoubleIntegrator(), _InvLaw(), [[0.5, 0.0], [0.0, 0.0]]),
+                           (_PowNegPlant(), StateFeedback(K=[[1.0, 1.0]]), [[0.0, 1.0]])):   # 0.0 ** -2
+        for build in ("c", "numba"):
+            monkeypatch.setenv("ROBUSTCTL_SCALAR", build)
+            with pytest.raises(ZeroDivisionError):
+                rc.simulate(plant, law, x0, **kw)
+    c, n = _both(monkeypatch, DoubleIntegrator(), _InvLaw(), [[0.5, 0.0], [-0.25, 1.0]], **kw)   # no zero: inf-free
+    assert c.info["build"] == "c"
+    _same(c, n)

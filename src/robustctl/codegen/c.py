@@ -64,7 +64,10 @@ HELPERS = {
     # exponent; pow beyond 2**16), not the C library's pow, which differs in the last bit
     "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; long long e = b < 0 ? -b : b; "
              "if (e > 0x10000) return {pow}(a, ({R})b); "
-             "while (e != 0) {{ if (e & 1) r *= a; e >>= 1; a *= a; }} return b < 0 ? ({R})1 / r : r; }}"),
+             "while (e != 0) {{ if (e & 1) r *= a; e >>= 1; a *= a; }} "
+             "if (b < 0) {{ {zerodiv_r}return ({R})1 / r; }} return r; }}"),
+    # a division that notes a zero divisor (the C loop raises ZeroDivisionError after the range, as numba does)
+    "div": "static {R} rc_div({R} a, {R} b) {{ if (b == ({R})0) rc_zerodiv = 1; return a / b; }}",
     # pow(a, 0.5) as LLVM rewrites it in numba's code (sqrt, with pow's answers for -0.0 and -inf)
     "pow_half": "static {R} rc_pow_half({R} a) {{ return a == -INFINITY ? INFINITY : {fabs}({sqrt}(a)); }}",
 }
@@ -131,6 +134,10 @@ class _Func:
 @dataclass
 class Translator:
     precision: str = "float64"
+    #: numba raises ZeroDivisionError where a real division (or a negative integer power) divides by zero:
+    #: True notes it in the flag ``rc_zerodiv`` (declared by the file that includes the translation: the C
+    #: loop, :mod:`robustctl.engine.cloop`); False (hardware) divides as C does (inf or NaN)
+    zero_division: bool = False
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
@@ -193,9 +200,10 @@ class Translator:
         return f
 
     def source(self) -> str:
+        zerodiv = f"if (r == ({self.real})0) rc_zerodiv = 1; " if self.zero_division else ""
         helpers = [HELPERS[h].format(R=self.real, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
-                                     sqrt=self.mathf("sqrt")) if "{R}" in HELPERS[h] else HELPERS[h]
-                   for h in self.helpers]
+                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv) if "{R}" in HELPERS[h]
+                   else HELPERS[h] for h in self.helpers]
         return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
@@ -560,6 +568,8 @@ class _FuncBody:
             if isinstance(e.op, ast.Div):
                 if (ka, kb) == (INT, INT):
                     a = f"({tr.real})({a})"
+                if tr.zero_division and not self.number(e.right):
+                    return f"{tr.helper('div')}({a}, {b})"
                 return f"({a} / {b})"
             if isinstance(e.op, (ast.FloorDiv, ast.Mod)):
                 sym = "//" if isinstance(e.op, ast.FloorDiv) else "%"
