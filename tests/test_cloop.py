@@ -326,3 +326,24 @@ def test_a_division_by_zero_raises_on_both_builds_and_only_there(monkeypatch):
     c, n = _both(monkeypatch, DoubleIntegrator(), _InvLaw(), [[0.5, 0.0], [-0.25, 1.0]], **kw)   # no zero: inf-free
     assert c.info["build"] == "c"
     _same(c, n)
+
+
+# ---- integers are numba's int64 in the C loop (C's int would wrap beyond 2**31)
+def _big_step(t, Ts, y, r, c, z, u, znew):
+    m = c.n * 3
+    k = int(t * 4.0e9)
+    u[0] = -2.0 * y[0] - y[1] + 1e-9 * (m - 9000000000) + 1e-12 * float(abs(k) - max(k, 0))
+
+
+@dataclass(frozen=True)
+class _BigIntLaw(rc.Controller):
+    n: int = 3_000_000_000
+    nu, ny = 1, 2
+    step = staticmethod(_big_step)
+
+
+def test_integers_beyond_32_bits_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _BigIntLaw(), [[0.5, 0.0]], t_final=1.0, Ts=1e-2)
+    assert c.info["build"] == "c"
+    _same(c, n)

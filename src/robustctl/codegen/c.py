@@ -55,11 +55,11 @@ MATH2 = {"atan2", "copysign", "hypot", "pow"}
 HELPERS = {
     "rmax": "static {R} rc_rmax({R} a, {R} b) {{ return b > a ? b : a; }}",
     "rmin": "static {R} rc_rmin({R} a, {R} b) {{ return b < a ? b : a; }}",
-    "imax": "static int rc_imax(int a, int b) { return b > a ? b : a; }",
-    "imin": "static int rc_imin(int a, int b) { return b < a ? b : a; }",
-    "iabs": "static int rc_iabs(int a) { return a < 0 ? -a : a; }",
+    "imax": "static {I} rc_imax({I} a, {I} b) {{ return b > a ? b : a; }}",
+    "imin": "static {I} rc_imin({I} a, {I} b) {{ return b < a ? b : a; }}",
+    "iabs": "static {I} rc_iabs({I} a) {{ return a < 0 ? -a : a; }}",
     "rsign": "static {R} rc_rsign({R} a) {{ return a > 0 ? ({R})1 : (a < 0 ? ({R})-1 : a); }}",
-    "isign": "static int rc_isign(int a) { return (a > 0) - (a < 0); }",
+    "isign": "static {I} rc_isign({I} a) {{ return (a > 0) - (a < 0); }}",
     # a real to an integer power as numba computes it (exponentiation by squaring, 1/r for a negative
     # exponent; pow beyond 2**16), not the C library's pow, which differs in the last bit
     "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; long long e = b < 0 ? -b : b; "
@@ -138,6 +138,8 @@ class Translator:
     #: True notes it in the flag ``rc_zerodiv`` (declared by the file that includes the translation: the C
     #: loop, :mod:`robustctl.engine.cloop`); False (hardware) divides as C does (inf or NaN)
     zero_division: bool = False
+    #: the C type of an integer scalar: ``int`` for hardware; the C loop's ``long long``, numba's int64
+    integer: str = "int"
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
@@ -154,7 +156,7 @@ class Translator:
         return "double" if self.precision == "float64" else "float"
 
     def ctype(self, kind):
-        return {INT: "int", REAL: self.real}[kind]
+        return {INT: self.integer, REAL: self.real}[kind]
 
     def mathf(self, name):
         return name if self.precision == "float64" else name + "f"
@@ -201,9 +203,8 @@ class Translator:
 
     def source(self) -> str:
         zerodiv = f"if (r == ({self.real})0) rc_zerodiv = 1; " if self.zero_division else ""
-        helpers = [HELPERS[h].format(R=self.real, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
-                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv) if "{R}" in HELPERS[h]
-                   else HELPERS[h] for h in self.helpers]
+        helpers = [HELPERS[h].format(R=self.real, I=self.integer, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
+                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv) for h in self.helpers]
         return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
@@ -739,7 +740,7 @@ class _FuncBody:
         if e.keywords:
             self.fail(e, "keyword arguments")
         if fn == "int":
-            return f"((int)({self.expr(args[0])}))"
+            return f"(({tr.integer})({self.expr(args[0])}))"
         if fn == "float":
             return f"(({tr.real})({self.expr(args[0])}))"
         if fn in ("abs", "np.sign") or (isinstance(fn, str) and fn in MATH1):

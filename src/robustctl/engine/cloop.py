@@ -51,7 +51,7 @@ from ..errors import RobustCtlError
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared")
 #: bumped when :data:`LOOP` or the way it is assembled changes (part of the key, as the source is)
-VERSION = 3
+VERSION = 4
 
 
 class CUnavailable(RobustCtlError):
@@ -325,7 +325,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     from ..codegen.c import Translator, _Record
     from . import contract
     from .result import Status
-    tr = Translator("float64", zero_division=True)
+    tr = Translator("float64", zero_division=True, integer="long long")
     structs, enums, entries, kinds = [], [], [], {}
     for kind, idx in contract.OWNER.items():
         prefix = _PREFIX[kind]
