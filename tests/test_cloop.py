@@ -347,3 +347,30 @@ def test_integers_beyond_32_bits_give_the_numba_kernels_bits(monkeypatch):
     c, n = _both(monkeypatch, DoubleIntegrator(), _BigIntLaw(), [[0.5, 0.0]], t_final=1.0, Ts=1e-2)
     assert c.info["build"] == "c"
     _same(c, n)
+
+
+# ---- a helper numba compiles with fastmath (or error_model="numpy") has bits (or exceptions) the C loop does not
+# reproduce: that combination runs on numba
+import numba  # noqa: E402
+
+
+@numba.njit(fastmath=True)
+def _fm_dot(y):
+    return 0.3 * y[0] * y[1] + 0.7 * y[0] + 1.1 * y[1] * y[1]
+
+
+def _fm_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] - y[1] - 0.01 * _fm_dot(y)
+
+
+@dataclass(frozen=True)
+class _FastMathLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_fm_step)
+
+
+def test_a_fastmath_helper_runs_on_the_numba_kernel(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    res = rc.simulate(DoubleIntegrator(), _FastMathLaw(), [0.5, 0.1], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"

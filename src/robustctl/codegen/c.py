@@ -186,6 +186,12 @@ class Translator:
         key = (py, sig)
         if key in self.funcs:
             return self.funcs[key]
+        opts = getattr(fn, "targetoptions", None) or {}
+        if self.zero_division and (opts.get("fastmath") or opts.get("error_model", "python") != "python"):
+            # the C loop gives numba's bits and exceptions for numba's defaults only
+            raise CodegenError(f"{getattr(py, '__qualname__', py)} is compiled by numba with "
+                               f"{', '.join(f'{k}={opts[k]!r}' for k in ('fastmath', 'error_model') if k in opts)}, "
+                               f"which the C loop does not reproduce")
         name = f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
         try:
             src = textwrap.dedent(inspect.getsource(py))
