@@ -12,10 +12,13 @@ and loads it with :mod:`ctypes`.
 ``integrate``, ``state_status``) in the same order with the same operands; the translator keeps
 Python's (numba's) meaning of every construct (``tests/test_codegen_corpus.py``); the file is
 compiled without contraction to fused multiply-adds (``-ffp-contract=off``) and without fast-math,
-and calls the C library's cos, sin, log, exp, pow as numba does. A sample therefore gives the same
-bits on either build (``tests/test_cloop.py`` checks every library combination with a default
-instance), and the numba kernel remains the path where no C compiler is found or a component uses
-a construct the translator refuses (:class:`~robustctl.codegen.c.CodegenError`).
+and calls the C library's cos, sin, log, exp as numba does (powers as numba's code computes them:
+integer exponents by squaring, LLVM's rewrites of a constant-operand pow; a division by zero raises
+ZeroDivisionError as numba's error model does; integers are 64-bit). A sample therefore gives the same
+bits on either build (``tests/test_cloop.py`` checks every phase and the hard cases; docs/engine.md),
+and the numba kernel remains the path where no C compiler is found, a component uses a construct the
+translator refuses (:class:`~robustctl.codegen.c.CodegenError`) or numba compiles one of its functions
+with ``fastmath`` or a non-default ``error_model``.
 
 **Cached under a key from the source.** The cache folder ``<cache>/cloop-<key>/`` holds
 ``kernel.c`` and ``kernel.so``; the key hashes the generated C, the compiler's version and flags
