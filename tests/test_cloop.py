@@ -374,3 +374,16 @@ def test_a_fastmath_helper_runs_on_the_numba_kernel(monkeypatch):
     monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
     res = rc.simulate(DoubleIntegrator(), _FastMathLaw(), [0.5, 0.1], t_final=0.05, Ts=1e-3)
     assert res.info["build"] == "numba"
+
+
+def test_a_named_compiler_that_does_not_run_warns_and_runs_numba(monkeypatch, tmp_path):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("ROBUSTCTL_CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    for name in ("_CC", "_BUILT", "_LOADED"):
+        monkeypatch.setattr(cloop, name, [] if name == "_CC" else {})
+    with pytest.warns(RuntimeWarning, match="ROBUSTCTL_CC=.*does not run.*numba"):
+        res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"

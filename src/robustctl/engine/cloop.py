@@ -27,8 +27,10 @@ and the machine, so a component defined in ``__main__`` or a notebook cell (whos
 a slot function or a helper gives another file, hence another key. Source read from stdin has no
 text to translate: that combination runs on the numba kernel, in memory.
 
-Compiler: ``$ROBUSTCTL_CC`` if set, else ``cc`` or ``gcc`` on PATH, else the ``ziglang`` package's
-``zig cc`` (``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off.
+Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails warns, and the
+numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
+(``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
+why a combination runs on numba.
 """
 from __future__ import annotations
 
@@ -554,6 +556,7 @@ def build(components, recs, sizes: dict, slots: dict, ns: int, Ts: float) -> CLo
         got = load(text, " + ".join(type(c).__name__ for c in components), extra)
     except CodegenError as e:
         got = CUnavailable(f"a component cannot be translated to C ({e})")
+        got.translation = True
     except CUnavailable as e:
         got = e
     _BUILT[memo] = got
@@ -602,5 +605,12 @@ def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task) -> None:
     del keep
 
 
-def unavailable_warning(why: str) -> None:
-    warnings.warn(why, RuntimeWarning, stacklevel=3)
+def unavailable_warning(err: CUnavailable) -> None:
+    """Warn where the C build was asked for by name (``$ROBUSTCTL_CC``) and that compiler cannot build it (it
+    does not run, or fails): the run goes on on the numba build, at numba's compile time. Translation
+    refusals and an unset or ``none`` ROBUSTCTL_CC stay silent (``ROBUSTCTL_CLOOP_DEBUG=1`` prints every
+    reason)."""
+    env = os.environ.get("ROBUSTCTL_CC", "").strip()
+    if env and env.lower() != "none" and not getattr(err, "translation", False):
+        warnings.warn(f"ROBUSTCTL_CC={env!r}: {str(err).splitlines()[0]}; the scalar kernel runs its numba build",
+                      RuntimeWarning, stacklevel=4)

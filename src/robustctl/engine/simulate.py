@@ -422,6 +422,7 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
                                        f"ROBUSTCTL_CC") from None
             if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
                 print(f"[cloop] {', '.join(c.__name__ for c in classes)}: {e}", file=sys.stderr)
+            _cloop.unavailable_warning(e)
         else:
             _cloop.run(cl, recs, X0, seed_arr, cfg, outs, _on_threads, per_task)
             return "c", cl.folder
