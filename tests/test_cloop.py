@@ -387,3 +387,23 @@ def test_a_named_compiler_that_does_not_run_warns_and_runs_numba(monkeypatch, tm
     with pytest.warns(RuntimeWarning, match="ROBUSTCTL_CC=.*does not run.*numba"):
         res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
     assert res.info["build"] == "numba"
+
+
+# ---- math.floor / math.ceil are int64 in numba: an infinite or NaN argument gives INT64_MIN, not inf or NaN
+def _floor_step(t, Ts, y, r, c, z, u, znew):
+    big = y[0] * 1e300 * 1e300                     # +inf for y[0] > 0, -inf below, 0 at 0
+    u[0] = -2.0 * y[0] - y[1] + 1e-20 * math.floor(big) - 1e-20 * math.ceil(-big) + 0.1 * math.floor(y[1])
+
+
+@dataclass(frozen=True)
+class _FloorLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_floor_step)
+
+
+def test_floor_and_ceil_of_non_finite_values_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _FloorLaw(), [[0.5, -0.3], [-0.5, 0.2], [0.0, -0.0]],
+                 t_final=0.05, Ts=1e-3)
+    assert c.info["build"] == "c" and (n.status == 0).all()
+    _same(c, n)

@@ -758,6 +758,10 @@ class _FuncBody:
                         else f"{tr.mathf('fabs')}({self.expr(args[0])})")
             if fn == "np.sign":
                 return f"{tr.helper('isign' if integer else 'rsign')}({self.expr(args[0])})"
+            if fn in ("floor", "ceil") and tr.integer != "int":
+                # numba's are int64 (the C loop's integer): a NaN, an infinity or |x| >= 2**63 converts as LLVM's
+                # fptosi does on this machine (x86-64: INT64_MIN), not to +-inf or NaN
+                return f"(({tr.real})({tr.integer})({tr.mathf(fn)}({self.expr(args[0])})))"
             if fn in ("floor", "ceil"):           # Python's are integers: no -0.0 (floor(-0.0), ceil(-0.5))
                 return f"({tr.mathf(fn)}({self.expr(args[0])}) + {tr.const(0.0)})"
             return f"{tr.mathf(fn)}({self.expr(args[0])})"
