@@ -407,3 +407,24 @@ def test_floor_and_ceil_of_non_finite_values_give_the_numba_kernels_bits(monkeyp
                  t_final=0.05, Ts=1e-3)
     assert c.info["build"] == "c" and (n.status == 0).all()
     _same(c, n)
+
+
+# ---- `and` / `or` give an operand's value in Python and numba (C's && and || give 0 or 1)
+def _boolop_step(t, Ts, y, r, c, z, u, znew):
+    a = y[0] > 0.2 and y[1]
+    b = (y[1] > 0.0) or -3.5
+    u[0] = -2.0 * y[0] - y[1] + 0.1 * a + 0.01 * b + 0.001 * (y[0] and 2.5) + 0.002 * (y[1] < 0.0 or y[0] > 0.0)
+
+
+@dataclass(frozen=True)
+class _BoolOpLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_boolop_step)
+
+
+def test_and_or_values_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _BoolOpLaw(), [[0.5, -0.3], [-0.5, 0.2], [0.0, 0.0]],
+                 t_final=0.3, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)

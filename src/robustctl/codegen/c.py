@@ -23,7 +23,9 @@ its line and its file, never silently wrong code.
 Python's (numba's) meaning is kept: ``max``/``min`` keep the first argument unless the second is
 strictly greater/smaller, ``np.sign`` returns its argument for 0, -0.0 and NaN, integer ``abs``
 is inlined, ``math.floor``/``ceil`` give no -0.0, ``a, b = b, a`` reads every value first, a
-negative literal index counts from the end, a ``range`` reads its bounds once. Refused: ``//``
+negative literal index counts from the end, a ``range`` reads its bounds once, powers are computed as
+numba's code computes them (integer exponents by squaring; LLVM's rewrites of a constant-operand
+``pow``), ``and``/``or`` of non-boolean values give an operand's value. Refused: ``//``
 and ``%`` unless the left operand is provably non-negative and the right one a positive literal
 (Python floors, C truncates), a ``range`` step other than a positive integer literal, ``int **
 int`` with an exponent other than a non-negative literal, chained assignment.
@@ -110,6 +112,23 @@ def _int_literal(e):
     if isinstance(e, ast.Constant) and isinstance(e.value, int) and not isinstance(e.value, bool):
         return e.value
     return None
+
+
+def _boolean(e) -> bool:
+    """``e`` is a truth value by its form (a comparison, ``not``, True/False, and/or of such): C's && and || give
+    Python's value for it."""
+    if isinstance(e, ast.Compare) or (isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.Not)):
+        return True
+    if isinstance(e, ast.Constant):
+        return isinstance(e.value, bool)
+    if isinstance(e, ast.BoolOp):
+        return all(_boolean(v) for v in e.values)
+    return False
+
+
+def _simple(e) -> bool:
+    """``e`` calls nothing, so reading it twice costs nothing and changes nothing."""
+    return not any(isinstance(n, ast.Call) for n in ast.walk(e))
 
 
 def _is_enum_class(g) -> bool:
@@ -394,6 +413,9 @@ class _FuncBody:
             return INT if (a, b) == (INT, INT) else REAL
         if isinstance(e, ast.UnaryOp):
             return INT if isinstance(e.op, ast.Not) else self.kind(e.operand, soft)
+        if isinstance(e, ast.BoolOp) and not _boolean(e):
+            ks = [self.kind(v, soft) for v in e.values]        # Python's and/or give an operand's value
+            return None if None in ks else (INT if all(k == INT for k in ks) else REAL)
         if isinstance(e, (ast.Compare, ast.BoolOp)):
             return INT
         if isinstance(e, ast.IfExp):
@@ -610,8 +632,21 @@ class _FuncBody:
                 left = right
             return "(" + " && ".join(parts) + ")"
         if isinstance(e, ast.BoolOp):
-            j = " && " if isinstance(e.op, ast.And) else " || "
-            return "(" + j.join(self.expr(v) for v in e.values) + ")"
+            if _boolean(e):
+                j = " && " if isinstance(e.op, ast.And) else " || "
+                return "(" + j.join(self.expr(v) for v in e.values) + ")"
+            # Python's value: `a and b` is b if a is true, else a; `a or b` is a if a is true, else b (numba too)
+            for v in e.values[:-1]:
+                if not _simple(v):
+                    self.fail(v, "`and` / `or` giving a value (an operand that is not a comparison) whose operand "
+                                 "calls a function (it would be evaluated twice): write it with if/else")
+            out = self.expr(e.values[-1])
+            for v in reversed(e.values[:-1]):
+                a = self.expr(v)
+                out = f"(({a}) ? ({out}) : ({a}))" if isinstance(e.op, ast.And) else f"(({a}) ? ({a}) : ({out}))"
+            if self.kind(e) == REAL:
+                out = f"(({tr.real}){out})"
+            return out
         if isinstance(e, ast.IfExp):
             return f"({self.expr(e.test)} ? {self.expr(e.body)} : {self.expr(e.orelse)})"
         if isinstance(e, ast.Subscript):
