@@ -428,3 +428,22 @@ def test_and_or_values_give_the_numba_kernels_bits(monkeypatch):
                  t_final=0.3, Ts=1e-3)
     assert c.info["build"] == "c"
     _same(c, n)
+
+
+def test_ranges_on_threads_give_the_one_thread_bits(monkeypatch):
+    """ctypes calls of the C loop from a thread pool (each range its own work block and zero-division flag)."""
+    import importlib
+    import numba as nb
+    sim = importlib.import_module("robustctl.engine.simulate")
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.smc import SlidingMode
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    plants = [Pendulum(a=1.0 + 0.01 * i) for i in range(24)]
+    kw = dict(t_final=0.3, Ts=1e-3, noise=rc.GaussianNoise(std=0.3), sensor=rc.Sensor(noise_std=1e-3, delay=2),
+              seed=7, kernel="scalar")
+    one = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
+    monkeypatch.setattr(sim, "PARALLEL_MIN_WORK", 1)
+    monkeypatch.setattr(nb.config, "NUMBA_NUM_THREADS", 4)
+    many = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
+    assert one.info["build"] == many.info["build"] == "c"
+    _same(one, many)
