@@ -447,3 +447,23 @@ def test_ranges_on_threads_give_the_one_thread_bits(monkeypatch):
     many = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
     assert one.info["build"] == many.info["build"] == "c"
     _same(one, many)
+
+
+# ---- an integer to a real power is a real (numba converts the base): n ** 2.0 / 3 is no integer division
+def _ipow_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] - y[1] + 1e-3 * (c.n ** 2.0 / 3) + 1e-12 * (c.m ** 2.0)
+
+
+@dataclass(frozen=True)
+class _IntPowLaw(rc.Controller):
+    n: int = 5
+    m: int = 3_000_000_000
+    nu, ny = 1, 2
+    step = staticmethod(_ipow_step)
+
+
+def test_an_integer_to_a_real_power_is_real(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _IntPowLaw(), [[0.5, -0.3]], t_final=0.05, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)

@@ -676,6 +676,8 @@ class _FuncBody:
         pow(x, -1.0) -> 1 / x, pow(x, 0.5) -> sqrt), which differ from the C library's pow in the last bit."""
         tr = self.tr
         cb, ce = self.number(base), self.number(expo)
+        if self.kind(base) == INT:                  # numba converts it: n ** 2.0 is a float (no int overflow)
+            a = f"(({tr.real})({a}))"
         if cb is not None and cb > 0.0 and cb != 1.0:
             m, n = math.frexp(cb)
             if m == 0.5 and n - 1 != 0:              # an exact power of two other than 1
