@@ -591,7 +591,7 @@ class _FuncBody:
                     return "(" + " * ".join([f"({a})"] * n) + ")" if n else "1"
                 if kb == INT:                     # numba: exponentiation by squaring, as rc_powi
                     if _int_literal(e.right) == 2:
-                        return f"(({a}) * ({a}))"
+                        return self.pow(e.left, e.right, a, b)          # x * x
                     return f"{tr.helper('powi')}({a}, {b})"
                 return self.pow(e.left, e.right, a, b)
             if isinstance(e.op, ast.Div):
