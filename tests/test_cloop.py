@@ -379,7 +379,6 @@ def test_a_fastmath_helper_runs_on_the_numba_kernel(monkeypatch):
 def test_a_named_compiler_that_does_not_run_warns_and_runs_numba(monkeypatch, tmp_path):
     from robustctl.plants.pendulum import Pendulum
     from robustctl.controllers.state_feedback import StateFeedback
-    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("ROBUSTCTL_CC", str(tmp_path / "no-such-cc"))
     monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
     for name in ("_CC", "_BUILT", "_LOADED"):
@@ -467,3 +466,18 @@ def test_an_integer_to_a_real_power_is_real(monkeypatch):
     c, n = _both(monkeypatch, DoubleIntegrator(), _IntPowLaw(), [[0.5, -0.3]], t_final=0.05, Ts=1e-3)
     assert c.info["build"] == "c"
     _same(c, n)
+
+
+def test_a_compiler_that_hangs_is_given_up_and_numba_runs(monkeypatch, tmp_path):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    cc = tmp_path / "slowcc"
+    cc.write_text('#!/bin/sh\nif [ "$1" = --version ]; then echo slowcc 1.0; exit 0; fi\nexec sleep 30\n')
+    cc.chmod(0o755)
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    monkeypatch.setattr(cloop, "COMPILE_TIMEOUT", 1)
+    monkeypatch.setattr(cloop, "_CC", [[str(cc)]])
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"

@@ -429,11 +429,20 @@ class CLoop:
         lib.rc_tabulate.restype = ctypes.c_int
 
 
+#: seconds a compile may take before the numba build runs instead (a hung compiler never hangs a run)
+COMPILE_TIMEOUT = 300
+
+
 def _compile(cmd, src: Path, out: Path, extra=()) -> None:
     """``src`` and the C files ``extra`` (beside it) into the shared library ``out``."""
     others = [str(src.parent / n) for n in extra if n.endswith(".c")]
-    r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
-                       capture_output=True, text=True)
+    try:
+        r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
+                           capture_output=True, text=True, timeout=COMPILE_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise CUnavailable(f"the C compiler {' '.join(cmd)} did not finish in {COMPILE_TIMEOUT} s") from None
+    except OSError as e:
+        raise CUnavailable(f"the C compiler {' '.join(cmd)} does not run ({e})") from None
     if r.returncode:
         raise CUnavailable(f"the C compiler failed on the generated loop ({src}):\n{r.stderr[:2000]}")
 
