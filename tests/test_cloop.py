@@ -178,3 +178,306 @@ def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch):
     n, left = kernels.clear_cache()
     assert n >= 1 and not left
     assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())
+
+
+# ---- powers: numba's code does not call pow for an integer exponent (exponentiation by squaring) nor for the
+# constant operands LLVM rewrites (2**n base: exp2; 0.5: sqrt; -1.0: reciprocal); the C library's pow differs
+# from those in the last bit, so the translation must compute what numba computes
+def _pow_deriv(t, x, u, d, p, dx):
+    a = abs(x[0]) + 0.37
+    dx[0] = -0.5 * x[0] + u[0]
+    dx[1] = a ** 3 - a ** -2 + a ** p.n + a ** 5 - a ** 0.5 + math.pow(a, 0.5)
+    dx[2] = 2.0 ** (-a) + 0.5 ** a + 4 ** (-a) + a ** -1.0 + a ** 1.5 + math.pow(2.0, -a)
+
+
+def _pow_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] + 0.01 * (y[1] ** 3) - 0.001 * y[2] ** -1
+
+
+import math  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+
+
+@dataclass(frozen=True)
+class _PowPlant(rc.Plant):
+    n: int = 7
+    state_names = ("a", "b", "c")
+    input_names = ("f",)
+    deriv = staticmethod(_pow_deriv)
+
+
+@dataclass(frozen=True)
+class _PowLaw(rc.Controller):
+    nu, ny = 1, 3
+    step = staticmethod(_pow_step)
+
+
+def test_powers_give_the_numba_kernels_bits(monkeypatch):
+    x0 = np.array([[0.9, 1.3, 2.1], [-1.7, 0.4, 3.3], [0.05, -2.0, 1.0]])
+    c, n = _both(monkeypatch, _PowPlant(), _PowLaw(), x0, t_final=0.5, Ts=1e-3, method="rk4")
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+_BIG = textwrap.dedent('''
+    import sys
+    from dataclasses import dataclass
+    import numpy as np
+    import robustctl as rc
+    NX = 150000
+
+    def deriv(t, x, u, d, p, dx):
+        for j in range(x.shape[0]):
+            dx[j] = -p.a * x[j] + u[0]
+
+    def step(t, Ts, y, r, c, z, u, znew):
+        u[0] = -c.k * y[0]
+
+    @dataclass(frozen=True)
+    class Chain(rc.Plant):
+        a: float = 1.0
+        state_names = tuple(f"x{i}" for i in range(NX))
+        input_names = ("f",)
+        deriv = staticmethod(deriv)
+
+    @dataclass(frozen=True)
+    class Gain(rc.Controller):
+        k: float = 1.0
+        nu, ny = 1, NX
+        step = staticmethod(step)
+
+    res = rc.simulate(Chain(), Gain(), np.ones(NX), t_final=0.002, Ts=1e-3, record_every=2)
+    print(res.info["build"], int(res.status[0]), repr(float(res.x[0, -1, -1])))
+''')
+
+
+def test_a_large_state_runs_on_the_c_build_without_overflowing_the_stack(tmp_path):
+    """150 000 states: the C loop's per-sample vectors (about 8 MB with rk4's stages) live on the heap."""
+    script = tmp_path / "big.py"
+    script.write_text(_BIG)
+    env = {**os.environ, "ROBUSTCTL_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("ROBUSTCTL_SCALAR", None)
+    r = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    build, status, last = r.stdout.split()
+    assert (build, status) == ("c", "0") and 0.99 < float(last) < 1.0
+
+
+def test_a_failed_compile_leaves_a_folder_cache_clear_removes_and_temporaries_it_recognises(tmp_path, monkeypatch):
+    """The compiler fails (``ROBUSTCTL_CC=false``, or a process killed mid-compile): the folder carries the
+    marker, its temporaries the names `cache clear` treats as leftovers, and the run is numba's."""
+    from robustctl.engine import kernels
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    monkeypatch.setattr(cloop, "_CC", [["false"]])
+    seen = []
+    real = cloop._compile
+
+    def spy(cmd, src, out, extra=()):
+        seen.extend([src.name, out.name])
+        real(cmd, src, out, extra)
+    monkeypatch.setattr(cloop, "_compile", spy)
+    res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"
+    assert seen and all(kernels._TEMPORARY.fullmatch(n) for n in seen), seen
+    entries = [k for k in kernels.cache_info()["kernels"] if k["name"].startswith("cloop-")]
+    assert entries and all(k["foreign"] is None for k in entries), entries
+    kernels.clear_cache()
+    assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())
+
+
+# ---- a division by zero: numba's kernel raises ZeroDivisionError (Python's error model); so does the C build
+def _inv_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = c.k / y[0] + 1.0 / (y[1] + 2.0)
+
+
+@dataclass(frozen=True)
+class _InvLaw(rc.Controller):
+    k: float = -1.0
+    nu, ny = 1, 2
+    step = staticmethod(_inv_step)
+
+
+def _powneg_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = u[0] + 1e-3 * x[0] ** -2
+
+
+@dataclass(frozen=True)
+class _PowNegPlant(rc.Plant):
+    state_names = ("q", "qd")
+    input_names = ("f",)
+    deriv = staticmethod(_powneg_deriv)
+
+
+def test_a_division_by_zero_raises_on_both_builds_and_only_there(monkeypatch):
+    from robustctl.controllers.state_feedback import StateFeedback
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    kw = dict(t_final=0.05, Ts=1e-3)
+    for plant, law, x0 in ((DoubleIntegrator(), _InvLaw(), [[0.5, 0.0], [0.0, 0.0]]),
+                           (_PowNegPlant(), StateFeedback(K=[[1.0, 1.0]]), [[0.0, 1.0]])):   # 0.0 ** -2
+        for build in ("c", "numba"):
+            monkeypatch.setenv("ROBUSTCTL_SCALAR", build)
+            with pytest.raises(ZeroDivisionError):
+                rc.simulate(plant, law, x0, **kw)
+    c, n = _both(monkeypatch, DoubleIntegrator(), _InvLaw(), [[0.5, 0.0], [-0.25, 1.0]], **kw)   # no zero: inf-free
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+# ---- integers are numba's int64 in the C loop (C's int would wrap beyond 2**31)
+def _big_step(t, Ts, y, r, c, z, u, znew):
+    m = c.n * 3
+    k = int(t * 4.0e9)
+    u[0] = -2.0 * y[0] - y[1] + 1e-9 * (m - 9000000000) + 1e-12 * float(abs(k) - max(k, 0))
+
+
+@dataclass(frozen=True)
+class _BigIntLaw(rc.Controller):
+    n: int = 3_000_000_000
+    nu, ny = 1, 2
+    step = staticmethod(_big_step)
+
+
+def test_integers_beyond_32_bits_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _BigIntLaw(), [[0.5, 0.0]], t_final=1.0, Ts=1e-2)
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+# ---- a helper numba compiles with fastmath (or error_model="numpy") has bits (or exceptions) the C loop does not
+# reproduce: that combination runs on numba
+import numba  # noqa: E402
+
+
+@numba.njit(fastmath=True)
+def _fm_dot(y):
+    return 0.3 * y[0] * y[1] + 0.7 * y[0] + 1.1 * y[1] * y[1]
+
+
+def _fm_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] - y[1] - 0.01 * _fm_dot(y)
+
+
+@dataclass(frozen=True)
+class _FastMathLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_fm_step)
+
+
+def test_a_fastmath_helper_runs_on_the_numba_kernel(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    res = rc.simulate(DoubleIntegrator(), _FastMathLaw(), [0.5, 0.1], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"
+
+
+def test_a_named_compiler_that_does_not_run_warns_and_runs_numba(monkeypatch, tmp_path):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.setenv("ROBUSTCTL_CC", str(tmp_path / "no-such-cc"))
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    for name in ("_CC", "_BUILT", "_LOADED"):
+        monkeypatch.setattr(cloop, name, [] if name == "_CC" else {})
+    with pytest.warns(RuntimeWarning, match="ROBUSTCTL_CC=.*does not run.*numba"):
+        res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"
+
+
+# ---- math.floor / math.ceil are int64 in numba: an infinite or NaN argument gives INT64_MIN, not inf or NaN
+def _floor_step(t, Ts, y, r, c, z, u, znew):
+    big = y[0] * 1e300 * 1e300                     # +inf for y[0] > 0, -inf below, 0 at 0
+    u[0] = -2.0 * y[0] - y[1] + 1e-20 * math.floor(big) - 1e-20 * math.ceil(-big) + 0.1 * math.floor(y[1])
+
+
+@dataclass(frozen=True)
+class _FloorLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_floor_step)
+
+
+def test_floor_and_ceil_of_non_finite_values_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _FloorLaw(), [[0.5, -0.3], [-0.5, 0.2], [0.0, -0.0]],
+                 t_final=0.05, Ts=1e-3)
+    assert c.info["build"] == "c" and (n.status == 0).all()
+    _same(c, n)
+
+
+# ---- `and` / `or` give an operand's value in Python and numba (C's && and || give 0 or 1)
+def _boolop_step(t, Ts, y, r, c, z, u, znew):
+    a = y[0] > 0.2 and y[1]
+    b = (y[1] > 0.0) or -3.5
+    u[0] = -2.0 * y[0] - y[1] + 0.1 * a + 0.01 * b + 0.001 * (y[0] and 2.5) + 0.002 * (y[1] < 0.0 or y[0] > 0.0)
+
+
+@dataclass(frozen=True)
+class _BoolOpLaw(rc.Controller):
+    nu, ny = 1, 2
+    step = staticmethod(_boolop_step)
+
+
+def test_and_or_values_give_the_numba_kernels_bits(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _BoolOpLaw(), [[0.5, -0.3], [-0.5, 0.2], [0.0, 0.0]],
+                 t_final=0.3, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+def test_ranges_on_threads_give_the_one_thread_bits(monkeypatch):
+    """ctypes calls of the C loop from a thread pool (each range its own work block and zero-division flag)."""
+    import importlib
+    import numba as nb
+    sim = importlib.import_module("robustctl.engine.simulate")
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.smc import SlidingMode
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    plants = [Pendulum(a=1.0 + 0.01 * i) for i in range(24)]
+    kw = dict(t_final=0.3, Ts=1e-3, noise=rc.GaussianNoise(std=0.3), sensor=rc.Sensor(noise_std=1e-3, delay=2),
+              seed=7, kernel="scalar")
+    one = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
+    monkeypatch.setattr(sim, "PARALLEL_MIN_WORK", 1)
+    monkeypatch.setattr(nb.config, "NUMBA_NUM_THREADS", 4)
+    many = rc.simulate(plants, SlidingMode(s1=3.0, k=4.0), [0.5, 0.0], **kw)
+    assert one.info["build"] == many.info["build"] == "c"
+    _same(one, many)
+
+
+# ---- an integer to a real power is a real (numba converts the base): n ** 2.0 / 3 is no integer division
+def _ipow_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -2.0 * y[0] - y[1] + 1e-3 * (c.n ** 2.0 / 3) + 1e-12 * (c.m ** 2.0)
+
+
+@dataclass(frozen=True)
+class _IntPowLaw(rc.Controller):
+    n: int = 5
+    m: int = 3_000_000_000
+    nu, ny = 1, 2
+    step = staticmethod(_ipow_step)
+
+
+def test_an_integer_to_a_real_power_is_real(monkeypatch):
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _IntPowLaw(), [[0.5, -0.3]], t_final=0.05, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+def test_a_compiler_that_hangs_is_given_up_and_numba_runs(monkeypatch, tmp_path):
+    from robustctl.plants.pendulum import Pendulum
+    from robustctl.controllers.state_feedback import StateFeedback
+    cc = tmp_path / "slowcc"
+    cc.write_text('#!/bin/sh\nif [ "$1" = --version ]; then echo slowcc 1.0; exit 0; fi\nexec sleep 30\n')
+    cc.chmod(0o755)
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    monkeypatch.setattr(cloop, "COMPILE_TIMEOUT", 1)
+    monkeypatch.setattr(cloop, "_CC", [[str(cc)]])
+    monkeypatch.setattr(cloop, "_BUILT", {})
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"

@@ -23,7 +23,9 @@ its line and its file, never silently wrong code.
 Python's (numba's) meaning is kept: ``max``/``min`` keep the first argument unless the second is
 strictly greater/smaller, ``np.sign`` returns its argument for 0, -0.0 and NaN, integer ``abs``
 is inlined, ``math.floor``/``ceil`` give no -0.0, ``a, b = b, a`` reads every value first, a
-negative literal index counts from the end, a ``range`` reads its bounds once. Refused: ``//``
+negative literal index counts from the end, a ``range`` reads its bounds once, powers are computed as
+numba's code computes them (integer exponents by squaring; LLVM's rewrites of a constant-operand
+``pow``), ``and``/``or`` of non-boolean values give an operand's value. Refused: ``//``
 and ``%`` unless the left operand is provably non-negative and the right one a positive literal
 (Python floors, C truncates), a ``range`` step other than a positive integer literal, ``int **
 int`` with an exponent other than a non-negative literal, chained assignment.
@@ -55,11 +57,21 @@ MATH2 = {"atan2", "copysign", "hypot", "pow"}
 HELPERS = {
     "rmax": "static {R} rc_rmax({R} a, {R} b) {{ return b > a ? b : a; }}",
     "rmin": "static {R} rc_rmin({R} a, {R} b) {{ return b < a ? b : a; }}",
-    "imax": "static int rc_imax(int a, int b) { return b > a ? b : a; }",
-    "imin": "static int rc_imin(int a, int b) { return b < a ? b : a; }",
-    "iabs": "static int rc_iabs(int a) { return a < 0 ? -a : a; }",
+    "imax": "static {I} rc_imax({I} a, {I} b) {{ return b > a ? b : a; }}",
+    "imin": "static {I} rc_imin({I} a, {I} b) {{ return b < a ? b : a; }}",
+    "iabs": "static {I} rc_iabs({I} a) {{ return a < 0 ? -a : a; }}",
     "rsign": "static {R} rc_rsign({R} a) {{ return a > 0 ? ({R})1 : (a < 0 ? ({R})-1 : a); }}",
-    "isign": "static int rc_isign(int a) { return (a > 0) - (a < 0); }",
+    "isign": "static {I} rc_isign({I} a) {{ return (a > 0) - (a < 0); }}",
+    # a real to an integer power as numba computes it (exponentiation by squaring, 1/r for a negative
+    # exponent; pow beyond 2**16), not the C library's pow, which differs in the last bit
+    "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; long long e = b < 0 ? -b : b; "
+             "if (e > 0x10000) return {pow}(a, ({R})b); "
+             "while (e != 0) {{ if (e & 1) r *= a; e >>= 1; a *= a; }} "
+             "if (b < 0) {{ {zerodiv_r}return ({R})1 / r; }} return r; }}"),
+    # a division that notes a zero divisor (the C loop raises ZeroDivisionError after the range, as numba does)
+    "div": "static {R} rc_div({R} a, {R} b) {{ if (b == ({R})0) rc_zerodiv = 1; return a / b; }}",
+    # pow(a, 0.5) as LLVM rewrites it in numba's code (sqrt, with pow's answers for -0.0 and -inf)
+    "pow_half": "static {R} rc_pow_half({R} a) {{ return a == -INFINITY ? INFINITY : {fabs}({sqrt}(a)); }}",
 }
 
 
@@ -102,6 +114,23 @@ def _int_literal(e):
     return None
 
 
+def _boolean(e) -> bool:
+    """``e`` is a truth value by its form (a comparison, ``not``, True/False, and/or of such): C's && and || give
+    Python's value for it."""
+    if isinstance(e, ast.Compare) or (isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.Not)):
+        return True
+    if isinstance(e, ast.Constant):
+        return isinstance(e.value, bool)
+    if isinstance(e, ast.BoolOp):
+        return all(_boolean(v) for v in e.values)
+    return False
+
+
+def _simple(e) -> bool:
+    """``e`` calls nothing, so reading it twice costs nothing and changes nothing."""
+    return not any(isinstance(n, ast.Call) for n in ast.walk(e))
+
+
 def _is_enum_class(g) -> bool:
     return isinstance(g, type) and issubclass(g, enum.IntEnum)
 
@@ -124,6 +153,12 @@ class _Func:
 @dataclass
 class Translator:
     precision: str = "float64"
+    #: numba raises ZeroDivisionError where a real division (or a negative integer power) divides by zero:
+    #: True notes it in the flag ``rc_zerodiv`` (declared by the file that includes the translation: the C
+    #: loop, :mod:`robustctl.engine.cloop`); False (hardware) divides as C does (inf or NaN)
+    zero_division: bool = False
+    #: the C type of an integer scalar: ``int`` for hardware; the C loop's ``long long``, numba's int64
+    integer: str = "int"
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
@@ -140,7 +175,7 @@ class Translator:
         return "double" if self.precision == "float64" else "float"
 
     def ctype(self, kind):
-        return {INT: "int", REAL: self.real}[kind]
+        return {INT: self.integer, REAL: self.real}[kind]
 
     def mathf(self, name):
         return name if self.precision == "float64" else name + "f"
@@ -170,6 +205,12 @@ class Translator:
         key = (py, sig)
         if key in self.funcs:
             return self.funcs[key]
+        opts = getattr(fn, "targetoptions", None) or {}
+        if self.zero_division and (opts.get("fastmath") or opts.get("error_model", "python") != "python"):
+            # the C loop gives numba's bits and exceptions for numba's defaults only
+            raise CodegenError(f"{getattr(py, '__qualname__', py)} is compiled by numba with "
+                               f"{', '.join(f'{k}={opts[k]!r}' for k in ('fastmath', 'error_model') if k in opts)}, "
+                               f"which the C loop does not reproduce")
         name = f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
         try:
             src = textwrap.dedent(inspect.getsource(py))
@@ -186,7 +227,9 @@ class Translator:
         return f
 
     def source(self) -> str:
-        helpers = [HELPERS[h].format(R=self.real) if "{R}" in HELPERS[h] else HELPERS[h] for h in self.helpers]
+        zerodiv = f"if (r == ({self.real})0) rc_zerodiv = 1; " if self.zero_division else ""
+        helpers = [HELPERS[h].format(R=self.real, I=self.integer, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
+                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv) for h in self.helpers]
         return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
@@ -370,6 +413,9 @@ class _FuncBody:
             return INT if (a, b) == (INT, INT) else REAL
         if isinstance(e, ast.UnaryOp):
             return INT if isinstance(e.op, ast.Not) else self.kind(e.operand, soft)
+        if isinstance(e, ast.BoolOp) and not _boolean(e):
+            ks = [self.kind(v, soft) for v in e.values]        # Python's and/or give an operand's value
+            return None if None in ks else (INT if all(k == INT for k in ks) else REAL)
         if isinstance(e, (ast.Compare, ast.BoolOp)):
             return INT
         if isinstance(e, ast.IfExp):
@@ -543,12 +589,16 @@ class _FuncBody:
                         self.fail(e, "int ** int with an exponent other than a non-negative literal (Python "
                                      "returns a float for a negative one); write float(a) ** b")
                     return "(" + " * ".join([f"({a})"] * n) + ")" if n else "1"
-                if isinstance(e.right, ast.Constant) and e.right.value == 2:
-                    return f"(({a}) * ({a}))"
-                return f"{tr.mathf('pow')}({a}, {b})"
+                if kb == INT:                     # numba: exponentiation by squaring, as rc_powi
+                    if _int_literal(e.right) == 2:
+                        return self.pow(e.left, e.right, a, b)          # x * x
+                    return f"{tr.helper('powi')}({a}, {b})"
+                return self.pow(e.left, e.right, a, b)
             if isinstance(e.op, ast.Div):
                 if (ka, kb) == (INT, INT):
                     a = f"({tr.real})({a})"
+                if tr.zero_division and not self.number(e.right):
+                    return f"{tr.helper('div')}({a}, {b})"
                 return f"({a} / {b})"
             if isinstance(e.op, (ast.FloorDiv, ast.Mod)):
                 sym = "//" if isinstance(e.op, ast.FloorDiv) else "%"
@@ -582,8 +632,21 @@ class _FuncBody:
                 left = right
             return "(" + " && ".join(parts) + ")"
         if isinstance(e, ast.BoolOp):
-            j = " && " if isinstance(e.op, ast.And) else " || "
-            return "(" + j.join(self.expr(v) for v in e.values) + ")"
+            if _boolean(e):
+                j = " && " if isinstance(e.op, ast.And) else " || "
+                return "(" + j.join(self.expr(v) for v in e.values) + ")"
+            # Python's value: `a and b` is b if a is true, else a; `a or b` is a if a is true, else b (numba too)
+            for v in e.values[:-1]:
+                if not _simple(v):
+                    self.fail(v, "`and` / `or` giving a value (an operand that is not a comparison) whose operand "
+                                 "calls a function (it would be evaluated twice): write it with if/else")
+            out = self.expr(e.values[-1])
+            for v in reversed(e.values[:-1]):
+                a = self.expr(v)
+                out = f"(({a}) ? ({out}) : ({a}))" if isinstance(e.op, ast.And) else f"(({a}) ? ({a}) : ({out}))"
+            if self.kind(e) == REAL:
+                out = f"(({tr.real}){out})"
+            return out
         if isinstance(e, ast.IfExp):
             return f"({self.expr(e.test)} ? {self.expr(e.body)} : {self.expr(e.orelse)})"
         if isinstance(e, ast.Subscript):
@@ -591,6 +654,41 @@ class _FuncBody:
         if isinstance(e, ast.Call):
             return self.call(e)
         self.fail(e, type(e).__name__)
+
+    def number(self, e):
+        """The value of a numeric literal or of a global number numba freezes as a constant, else None."""
+        if isinstance(e, ast.UnaryOp) and isinstance(e.op, (ast.USub, ast.UAdd)):
+            v = self.number(e.operand)
+            return None if v is None else (-v if isinstance(e.op, ast.USub) else v)
+        if isinstance(e, ast.Constant):
+            v = e.value
+        elif isinstance(e, ast.Name) and e.id not in self.kinds:
+            v = self._global(e.id)
+        else:
+            return None
+        if isinstance(v, (int, float)) and not isinstance(v, (bool, enum.Enum)):
+            return float(v)
+        return None
+
+    def pow(self, base, expo, a, b) -> str:
+        """``base ** expo`` on reals (and ``math.pow``) as numba's code computes it: LLVM rewrites its
+        ``llvm.pow`` with a constant operand (pow(2**n, x) -> exp2(x * n), pow(x, 2.0) -> x * x,
+        pow(x, -1.0) -> 1 / x, pow(x, 0.5) -> sqrt), which differ from the C library's pow in the last bit."""
+        tr = self.tr
+        cb, ce = self.number(base), self.number(expo)
+        if self.kind(base) == INT:                  # numba converts it: n ** 2.0 is a float (no int overflow)
+            a = f"(({tr.real})({a}))"
+        if cb is not None and cb > 0.0 and cb != 1.0:
+            m, n = math.frexp(cb)
+            if m == 0.5 and n - 1 != 0:              # an exact power of two other than 1
+                return f"{tr.mathf('exp2')}(({b}) * {tr.const(float(n - 1))})"
+        if ce == 2.0:
+            return f"(({a}) * ({a}))"
+        if ce == -1.0:
+            return f"({tr.const(1.0)} / ({a}))"
+        if ce == 0.5:
+            return f"{tr.helper('pow_half')}({a})"
+        return f"{tr.mathf('pow')}({a}, {b})"
 
     def view(self, e) -> _ArrayView:
         """The :class:`_ArrayView` of an array-valued expression."""
@@ -685,7 +783,7 @@ class _FuncBody:
         if e.keywords:
             self.fail(e, "keyword arguments")
         if fn == "int":
-            return f"((int)({self.expr(args[0])}))"
+            return f"(({tr.integer})({self.expr(args[0])}))"
         if fn == "float":
             return f"(({tr.real})({self.expr(args[0])}))"
         if fn in ("abs", "np.sign") or (isinstance(fn, str) and fn in MATH1):
@@ -697,6 +795,10 @@ class _FuncBody:
                         else f"{tr.mathf('fabs')}({self.expr(args[0])})")
             if fn == "np.sign":
                 return f"{tr.helper('isign' if integer else 'rsign')}({self.expr(args[0])})"
+            if fn in ("floor", "ceil") and tr.integer != "int":
+                # numba's are int64 (the C loop's integer): a NaN, an infinity or |x| >= 2**63 converts as LLVM's
+                # fptosi does on this machine (x86-64: INT64_MIN), not to +-inf or NaN
+                return f"(({tr.real})({tr.integer})({tr.mathf(fn)}({self.expr(args[0])})))"
             if fn in ("floor", "ceil"):           # Python's are integers: no -0.0 (floor(-0.0), ceil(-0.5))
                 return f"({tr.mathf(fn)}({self.expr(args[0])}) + {tr.const(0.0)})"
             return f"{tr.mathf(fn)}({self.expr(args[0])})"
@@ -709,6 +811,8 @@ class _FuncBody:
         if isinstance(fn, str) and fn in MATH2:
             if len(args) != 2:
                 self.fail(e, f"math.{fn} of {len(args)} arguments")
+            if fn == "pow":
+                return self.pow(args[0], args[1], self.expr(args[0]), self.expr(args[1]))
             return f"{tr.mathf(fn)}({self.expr(args[0])}, {self.expr(args[1])})"
         if callable(fn):
             sig, cargs = [], []

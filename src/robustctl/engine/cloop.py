@@ -12,10 +12,13 @@ and loads it with :mod:`ctypes`.
 ``integrate``, ``state_status``) in the same order with the same operands; the translator keeps
 Python's (numba's) meaning of every construct (``tests/test_codegen_corpus.py``); the file is
 compiled without contraction to fused multiply-adds (``-ffp-contract=off``) and without fast-math,
-and calls the C library's cos, sin, log, exp, pow as numba does. A sample therefore gives the same
-bits on either build (``tests/test_cloop.py`` checks every library combination with a default
-instance), and the numba kernel remains the path where no C compiler is found or a component uses
-a construct the translator refuses (:class:`~robustctl.codegen.c.CodegenError`).
+and calls the C library's cos, sin, log, exp as numba does (powers as numba's code computes them:
+integer exponents by squaring, LLVM's rewrites of a constant-operand pow; a division by zero raises
+ZeroDivisionError as numba's error model does; integers are 64-bit). A sample therefore gives the same
+bits on either build (``tests/test_cloop.py`` checks every phase and the hard cases; docs/engine.md),
+and the numba kernel remains the path where no C compiler is found, a component uses a construct the
+translator refuses (:class:`~robustctl.codegen.c.CodegenError`) or numba compiles one of its functions
+with ``fastmath`` or a non-default ``error_model``.
 
 **Cached under a key from the source.** The cache folder ``<cache>/cloop-<key>/`` holds
 ``kernel.c`` and ``kernel.so``; the key hashes the generated C, the compiler's version and flags
@@ -24,8 +27,10 @@ and the machine, so a component defined in ``__main__`` or a notebook cell (whos
 a slot function or a helper gives another file, hence another key. Source read from stdin has no
 text to translate: that combination runs on the numba kernel, in memory.
 
-Compiler: ``$ROBUSTCTL_CC`` if set, else ``cc`` or ``gcc`` on PATH, else the ``ziglang`` package's
-``zig cc`` (``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off.
+Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails warns, and the
+numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
+(``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
+why a combination runs on numba.
 """
 from __future__ import annotations
 
@@ -45,13 +50,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .._fs import write_marker
+from .._fs import tmp_prefix, write_marker
 from ..errors import RobustCtlError
 
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared")
 #: bumped when :data:`LOOP` or the way it is assembled changes (part of the key, as the source is)
-VERSION = 1
+VERSION = 4
 
 
 class CUnavailable(RobustCtlError):
@@ -187,8 +192,9 @@ static int rc_state_status(const double *x, double div_lim) {
     return RC_OK;
 }
 
-/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared) */
-RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
+/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared); 1 where out of memory,
+   2 where a component divided by zero (numba raises ZeroDivisionError: the caller raises it) */
+RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
                             const double *X0, const uint64_t *seeds, const rc_cfg *cfg, const double *rtab,
                             double *out_x, double *out_u, double *out_v, double *out_r, double *out_z, double *out_y,
                             signed char *status, double *t_fail, double *u_peak, long long i0, long long i1) {
@@ -196,27 +202,28 @@ RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *
     const int any_dnoise = rc_any_positive(cfg->noise_std, RC_ND), any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
     const int any_rate = rc_any_finite_rate(cfg->rate, RC_NU);
     const long long nt = cfg->nt;
-    double *ybuf = (double *)calloc((size_t)((cfg->delay + 1) * RC_BUF(RC_NY)), sizeof(double));
+    /* the per-sample vectors and the delay line in one heap block (a large state would overflow the stack) */
+    const size_t nbuf = (size_t)RC_BUF(RC_NX), nk = (size_t)RC_BUF(RC_NS * RC_NX), nyb = (size_t)RC_BUF(RC_NY);
+    const size_t nrb = (size_t)RC_BUF(RC_NR), nzb = (size_t)RC_BUF(RC_NZ), nub = (size_t)RC_BUF(RC_NU);
+    const size_t ndb = (size_t)RC_BUF(RC_ND), nline = (size_t)(cfg->delay + 1) * nyb;
+    const size_t nwork = 2 * nbuf + nk + 3 * nyb + nrb + 2 * nzb + 4 * nub + 3 * ndb + nline;
+    double *work = (double *)calloc(nwork, sizeof(double));
+    double *x, *xs, *K, *y, *yo, *mnoise, *r, *z, *znew, *u, *ulim, *uprev, *v, *dn, *dd, *d, *ybuf;
     long long i;
-    if (ybuf == NULL) return;
+    if (work == NULL) return 1;
+    rc_zerodiv = 0;
+    x = work; xs = x + nbuf; K = xs + nbuf; y = K + nk; yo = y + nyb; mnoise = yo + nyb; r = mnoise + nyb;
+    z = r + nrb; znew = z + nzb; u = znew + nzb; ulim = u + nub; uprev = ulim + nub; v = uprev + nub;
+    dn = v + nub; dd = dn + ndb; d = dd + ndb; ybuf = d + ndb;
     for (i = i0; i < i1; i++) {
         RC_P_T *p = (RC_P_T *)(P + i * sP);
         RC_C_T *c = (RC_C_T *)(C + i * sC);
         RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
         RC_A_T *ap = (RC_A_T *)(AP + i * sA);
         uint64_t seed = seeds[i];
-        double x[RC_BUF(RC_NX)], xs[RC_BUF(RC_NX)], K[RC_BUF(RC_NS * RC_NX)];
-        double y[RC_BUF(RC_NY)], yo[RC_BUF(RC_NY)], mnoise[RC_BUF(RC_NY)], r[RC_BUF(RC_NR)];
-        double z[RC_BUF(RC_NZ)], znew[RC_BUF(RC_NZ)], u[RC_BUF(RC_NU)], ulim[RC_BUF(RC_NU)], uprev[RC_BUF(RC_NU)];
-        double v[RC_BUF(RC_NU)], dn[RC_BUF(RC_ND)], dd[RC_BUF(RC_ND)], d[RC_BUF(RC_ND)];
         long long k, rec = 0;
         int j;
-        memset(K, 0, sizeof K); memset(xs, 0, sizeof xs);
-        memset(y, 0, sizeof y); memset(yo, 0, sizeof yo); memset(mnoise, 0, sizeof mnoise); memset(r, 0, sizeof r);
-        memset(z, 0, sizeof z); memset(znew, 0, sizeof znew); memset(u, 0, sizeof u); memset(ulim, 0, sizeof ulim);
-        memset(uprev, 0, sizeof uprev); memset(v, 0, sizeof v); memset(dn, 0, sizeof dn); memset(dd, 0, sizeof dd);
-        memset(d, 0, sizeof d);
-        memset(ybuf, 0, (size_t)((cfg->delay + 1) * RC_BUF(RC_NY)) * sizeof(double));
+        memset(work, 0, nwork * sizeof(double));
         for (j = 0; j < RC_NX; j++) x[j] = X0[i * RC_NX + j];
         for (k = 0; k <= cfg->nsteps; k++) {
             double t = cfg->t0 + (double)k * Ts;
@@ -258,14 +265,18 @@ RC_EXPORT void rc_run_range(char *P, long long sP, char *C, long long sC, char *
                 }
             }
         }
+        if (rc_zerodiv) break;
     }
-    free(ybuf);
+    free(work);
+    return rc_zerodiv ? 2 : 0;
 }
 
 /* calls.tabulate: the reference on the period grid (nsteps + 1, nr) */
-RC_EXPORT void rc_tabulate(char *R, const rc_cfg *cfg, double *rtab) {
+RC_EXPORT int rc_tabulate(char *R, const rc_cfg *cfg, double *rtab) {
     long long k;
+    rc_zerodiv = 0;
     for (k = 0; k <= cfg->nsteps; k++) rc_ref_eval(cfg->t0 + (double)k * cfg->Ts, (RC_R_T *)R, rtab + k * RC_NR);
+    return rc_zerodiv ? 2 : 0;
 }
 """
 
@@ -319,7 +330,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     from ..codegen.c import Translator, _Record
     from . import contract
     from .result import Status
-    tr = Translator("float64")
+    tr = Translator("float64", zero_division=True, integer="long long")
     structs, enums, entries, kinds = [], [], [], {}
     for kind, idx in contract.OWNER.items():
         prefix = _PREFIX[kind]
@@ -346,6 +357,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()] + [f"#define RC_NS {int(ns)}"]
     defs += [f"#define RC_{prefix}_T {kinds[prefix].ctype}" for prefix in "PCRQA"]
     defs += [f"#define RC_{s.name} {int(s)}" for s in Status]
+    defs += ["static __thread int rc_zerodiv;   /* a component divided by zero in this range (numba raises) */"]
     defs += ["#define RC_BUF(n) ((n) > 0 ? (n) : 1)", "#define RC_TWO_PI 6.283185307179586", "#define RC_EXPORT __attribute__((visibility(\"default\")))"]
     head = ["/* Generated by robustctl from the component functions below: do not edit. */",
             "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
@@ -412,16 +424,25 @@ class CLoop:
         vp, ll = ctypes.c_void_p, ctypes.c_longlong
         lib.rc_run_range.argtypes = [vp, ll, vp, ll, vp, ll, vp, ll, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp, vp,
                                      vp, ll, ll]
-        lib.rc_run_range.restype = None
+        lib.rc_run_range.restype = ctypes.c_int
         lib.rc_tabulate.argtypes = [vp, vp, vp]
-        lib.rc_tabulate.restype = None
+        lib.rc_tabulate.restype = ctypes.c_int
+
+
+#: seconds a compile may take before the numba build runs instead (a hung compiler never hangs a run)
+COMPILE_TIMEOUT = 300
 
 
 def _compile(cmd, src: Path, out: Path, extra=()) -> None:
     """``src`` and the C files ``extra`` (beside it) into the shared library ``out``."""
     others = [str(src.parent / n) for n in extra if n.endswith(".c")]
-    r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
-                       capture_output=True, text=True)
+    try:
+        r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
+                           capture_output=True, text=True, timeout=COMPILE_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise CUnavailable(f"the C compiler {' '.join(cmd)} did not finish in {COMPILE_TIMEOUT} s") from None
+    except OSError as e:
+        raise CUnavailable(f"the C compiler {' '.join(cmd)} does not run ({e})") from None
     if r.returncode:
         raise CUnavailable(f"the C compiler failed on the generated loop ({src}):\n{r.stderr[:2000]}")
 
@@ -434,16 +455,18 @@ def _sha(path: Path) -> str:
 
 
 def _write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
     with os.fdopen(fd, "w") as f:
         f.write(text)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 
 def _write_json(path: Path, data: dict) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
     with os.fdopen(fd, "w") as f:
         json.dump(data, f, indent=1)
+    os.chmod(tmp, 0o644)
     os.replace(tmp, path)
 
 
@@ -483,12 +506,17 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
             with _locked(folder):
                 so, src, info = folder / "kernel.so", folder / "kernel.c", folder / "info.json"
                 if not _intact(folder, text, extra):
+                    # the marker first: a folder whose compile fails (or is killed) is still robustctl's, and
+                    # `cache clear` removes it; temporaries carry the pid (kernels._TEMPORARY)
+                    write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
+                                 template="cloop")
                     for n, t in extra.items():
                         _write_text(folder / n, t)
-                    fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=".kernel.c.tmp-", suffix=".c")
+                    fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=tmp_prefix("kernel.c"), suffix=".c")
                     with os.fdopen(fd, "w") as f:
                         f.write(text)
-                    tmp_so = folder / f".kernel.so.tmp-{os.getpid()}"
+                    os.chmod(tmp_c, 0o644)
+                    tmp_so = folder / f"{tmp_prefix('kernel.so')}so"
                     try:
                         _compile(cmd, Path(tmp_c), tmp_so, extra)
                         digest = _sha(tmp_so)
@@ -500,8 +528,6 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                                 os.unlink(t)
                     _write_json(info, {"template": "cloop", "label": label, "so_sha256": digest,
                                        "compiler": " ".join(cmd), "cflags": list(CFLAGS)})
-                    write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
-                                 template="cloop")
                 lib = ctypes.CDLL(str(so))
         except OSError as e:
             _cache_unusable(root, e)
@@ -539,6 +565,7 @@ def build(components, recs, sizes: dict, slots: dict, ns: int, Ts: float) -> CLo
         got = load(text, " + ".join(type(c).__name__ for c in components), extra)
     except CodegenError as e:
         got = CUnavailable(f"a component cannot be translated to C ({e})")
+        got.translation = True
     except CUnavailable as e:
         got = e
     _BUILT[memo] = got
@@ -567,20 +594,32 @@ def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task) -> None:
     c, keep = cfg_struct(cfg, nt)
     cref = ctypes.byref(c)
     rtab = np.empty((cfg.nsteps + 1, cfg.nr))
-    cl.lib.rc_tabulate(_ptr(R), cref, _ptr(rtab))
+    if cl.lib.rc_tabulate(_ptr(R), cref, _ptr(rtab)) == 2:
+        raise ZeroDivisionError("division by zero")
     stride = [0 if r.shape[0] == 1 else r.dtype.itemsize for r in (P, C, Q, AP)]
     N = X0.shape[0]
     assert outs.status.dtype == np.int8 and seeds.dtype == np.uint64
 
     def call(a, b):
-        cl.lib.rc_run_range(_ptr(P), stride[0], _ptr(C), stride[1], _ptr(Q), stride[2], _ptr(AP), stride[3],
+        failed = cl.lib.rc_run_range(_ptr(P), stride[0], _ptr(C), stride[1], _ptr(Q), stride[2], _ptr(AP), stride[3],
                             _ptr(X0), _ptr(seeds), cref, _ptr(rtab), _ptr(outs.x), _ptr(outs.u), _ptr(outs.v),
                             _ptr(outs.r), _ptr(outs.z), _ptr(outs.y), _ptr(outs.status), _ptr(outs.t_fail),
                             _ptr(outs.u_peak), a, b)
+        if failed == 2:
+            raise ZeroDivisionError("division by zero")          # numba's exception, where numba raises it
+        if failed:
+            raise MemoryError(f"the C loop could not allocate its work vectors (samples {a} .. {b - 1})")
 
     on_threads(call, N, per_task)
     del keep
 
 
-def unavailable_warning(why: str) -> None:
-    warnings.warn(why, RuntimeWarning, stacklevel=3)
+def unavailable_warning(err: CUnavailable) -> None:
+    """Warn where the C build was asked for by name (``$ROBUSTCTL_CC``) and that compiler cannot build it (it
+    does not run, or fails): the run goes on on the numba build, at numba's compile time. Translation
+    refusals and an unset or ``none`` ROBUSTCTL_CC stay silent (``ROBUSTCTL_CLOOP_DEBUG=1`` prints every
+    reason)."""
+    env = os.environ.get("ROBUSTCTL_CC", "").strip()
+    if env and env.lower() != "none" and not getattr(err, "translation", False):
+        warnings.warn(f"ROBUSTCTL_CC={env!r}: {str(err).splitlines()[0]}; the scalar kernel runs its numba build",
+                      RuntimeWarning, stacklevel=4)
