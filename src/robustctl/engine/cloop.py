@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from .._fs import tmp_prefix, write_marker
+from ..output import atomic_text
 from ..errors import RobustCtlError
 
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
@@ -454,22 +455,6 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
-
-
-def _write_json(path: Path, data: dict) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=tmp_prefix(path.name))
-    with os.fdopen(fd, "w") as f:
-        json.dump(data, f, indent=1)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
-
-
 def _intact(folder: Path, text: str, extra: dict) -> bool:
     """The cached build in ``folder`` is this source's, whole: its ``kernel.c`` is ``text`` and its
     ``kernel.so`` has the checksum recorded when it was compiled (a truncated or foreign library is
@@ -511,7 +496,7 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                     write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
                                  template="cloop")
                     for n, t in extra.items():
-                        _write_text(folder / n, t)
+                        atomic_text(folder / n, t)
                     fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=tmp_prefix("kernel.c"), suffix=".c")
                     with os.fdopen(fd, "w") as f:
                         f.write(text)
@@ -526,8 +511,8 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                         for t in (tmp_c, tmp_so):
                             with contextlib.suppress(FileNotFoundError):
                                 os.unlink(t)
-                    _write_json(info, {"template": "cloop", "label": label, "so_sha256": digest,
-                                       "compiler": " ".join(cmd), "cflags": list(CFLAGS)})
+                    atomic_text(info, json.dumps({"template": "cloop", "label": label, "so_sha256": digest,
+                                                  "compiler": " ".join(cmd), "cflags": list(CFLAGS)}, indent=1))
                 lib = ctypes.CDLL(str(so))
         except OSError as e:
             _cache_unusable(root, e)
