@@ -2,7 +2,7 @@
 
 The closed loop is the one of :mod:`.loop` (same order of operations, so the same bits per sample
 as the blocked kernel has always given), written out for one combination of component classes,
-record layouts and integration tableau, so that everything the generic loop looked up at run time
+record layouts and integration tableau, so that everything a loop over run-time sizes would look up
 is a constant in the generated code:
 
 * the sizes (nx, nu, nz, nd), the lanes of a block (``W``) and the tableau's coefficients;
