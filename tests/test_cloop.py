@@ -164,7 +164,7 @@ def test_sample_zero_has_the_same_bits_at_every_batch_size_under_the_default_ker
         assert np.array_equal(getattr(res, name)[:1], getattr(alone, name), equal_nan=True), name
 
 
-def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch):
+def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch, capsys):
     from robustctl.engine import kernels
     from robustctl.plants.pendulum import Pendulum
     from robustctl.controllers.state_feedback import StateFeedback
@@ -175,6 +175,12 @@ def test_cache_info_lists_and_clear_removes_c_builds(tmp_path, monkeypatch):
     names = [k["name"] for k in kernels.cache_info()["kernels"]]
     assert any(n.startswith("cloop-") for n in names)
     assert all(k["foreign"] is None for k in kernels.cache_info()["kernels"] if k["name"].startswith("cloop-"))
+    from robustctl.cli import main
+    main(["cache", "info"])
+    head = capsys.readouterr().out.splitlines()[0]
+    n = sum(1 for p in (tmp_path / "kernels").iterdir() if not p.name.startswith("engine-"))
+    c = sum(1 for p in (tmp_path / "kernels").iterdir() if p.name.startswith("cloop-"))
+    assert f"({n} kernels, {c} of them C builds," in head and c >= 1
     n, left = kernels.clear_cache()
     assert n >= 1 and not left
     assert not any(p.name.startswith("cloop-") for p in (tmp_path / "kernels").iterdir())

@@ -321,9 +321,10 @@ def cmd_cache(args) -> int:
             print(f"  left {entry}")
         return 0
     info = cache_info()
-    n = sum(1 for k in info["kernels"] if not k["label"] and not k["foreign"])
-    print(f"kernel cache: {info['folder']} ({n} kernels, {info['bytes'] / 2**20:.1f} MiB; "
-          "ROBUSTCTL_CACHE_DIR moves it)")
+    ours = [k for k in info["kernels"] if not k["foreign"] and not k["name"].startswith("engine-")]
+    nc = sum(1 for k in ours if k["name"].startswith("cloop-"))
+    print(f"kernel cache: {info['folder']} ({len(ours)} kernels, {nc} of them C builds, "
+          f"{info['bytes'] / 2**20:.1f} MiB; ROBUSTCTL_CACHE_DIR moves it)")
     for k in info["kernels"]:
         slots = k["label"] or ", ".join(v.rsplit(".", 2)[-2] + "." + v.rsplit(".", 1)[-1] for v in k["slots"].values())
         state = (f"not robustctl's: {k['foreign']}; `cache clear` leaves it" if k["foreign"] else
