@@ -586,3 +586,17 @@ def test_divisions_by_parameters_become_reciprocal_rows():
     np.testing.assert_allclose(b.x, a.x, rtol=1e-12, atol=1e-14)   # one more rounding per division, no more
     one = rc.simulate(plants[41], law, [1.0, 0.0], kernel="blocked", seeds=[b.seeds[41]], **{**kw, "seed": 0})
     np.testing.assert_array_equal(one.x[0], b.x[41])               # and a sample's bits alone = in the batch
+
+
+def test_the_generated_module_names_each_row_of_its_parameter_tables():
+    """The blocked kernel's kernel.py carries the field-to-row map of every table it indexes, reciprocals
+    included: a reader can tell which parameter `_rc_F_c[(10 + j) * 32 + _rc_j]` is."""
+    import os
+    sim = _sim_module()
+    rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 2, RiseQuadrotor(beta=(1.5, 1.0, 1.0, 1.0)), X0_Q,
+                kernel="blocked", **dict(KW, t_final=0.01))
+    memo = _blocked_memo(sim, 1, RiseQuadrotor)
+    fast = sim._BLOCKED[memo][0]
+    text = fast.generated[0] if fast.folder is None else open(os.path.join(fast.folder, "kernel.py")).read()
+    assert "#   _rc_F_c row 6-9: k1 [4]" in text and "#   _rc_F_c row 10-13: beta [4]" in text
+    assert "#   _rc_F_p row 6-9: b [4]" in text and "#   _rc_R_c row 0: 1 / nominal.m" in text

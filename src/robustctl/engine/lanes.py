@@ -115,6 +115,19 @@ class Layout:
             else:
                 raise Unsupported(f"a {base} field ({'.'.join(p)})")
 
+    def field_map(self, root: str) -> list[str]:
+        """Comment lines naming each field's rows in the tables of record ``root`` (``_rc_F_<root>``,
+        ``_rc_I_<root>``): the generated code reads a field as ``_rc_F_c[(row + j) * 32 + _rc_j]`` and this map
+        says which field ``row`` is (the generated module carries it, so a reader can tell ``beta`` from
+        ``k1``)."""
+        out = []
+        for path, leaf in sorted(self.leaves.items(), key=lambda kv: (kv[1].table, kv[1].offset)):
+            n = int(np.prod(leaf.shape)) if leaf.shape else 1
+            rows = str(leaf.offset) if n == 1 else f"{leaf.offset}-{leaf.offset + n - 1}"
+            shape = "" if not leaf.shape else f" {list(leaf.shape)}"
+            out.append(f"#   _rc_{leaf.table}_{root} row {rows}: {'.'.join(path)}{shape}")
+        return out
+
     def tables(self, recs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(float table (nF, rows), int table (nI, rows)) of a record array, C-contiguous."""
         rows = recs.shape[0]

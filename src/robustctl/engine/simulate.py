@@ -541,7 +541,7 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             text, glob, recips, small = generate(slots, layouts, sizes, _blocked.BLOCK, variant, small=small)
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
                                    {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
-            return text + "\n" + loop, glob
+            return _field_map(classes, layouts, recips) + "\n" + text + "\n" + loop, glob
         fast = build(template, slots, desc, generated=generated("fast"))
         safe_text = generated("safe")
         got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
@@ -550,6 +550,23 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
         return None
     _BLOCKED[memo] = got
     return got
+
+
+def _field_map(classes, layouts, recips) -> str:
+    """The generated blocked module's header: which parameter each row of its tables holds (the code reads
+    row r of ``_rc_F_<root>`` for lane j at ``[r * 32 + j]``: ``_rc_F_p[160 + _rc_j]`` is row 5), and of
+    which parameter each row of ``_rc_R_<root>`` is the reciprocal."""
+    names = dict(zip("pcqa", (classes[0], classes[1], classes[3], classes[4])))
+    lines = [f"# parameter tables: lane j reads row r of _rc_F_<root>, _rc_I_<root>, _rc_R_<root> at [r * "
+             f"{_blocked.BLOCK} + j]"]
+    for r, lay in layouts.items():
+        lines += [f"# {r}: {names[r].__name__}"] + lay.field_map(r)
+        for k, off in enumerate(recips.get(r, ())):
+            field = next(".".join(path) + ("" if not leaf.shape else f"[{off - leaf.offset}]")
+                         for path, leaf in lay.leaves.items() if leaf.table == "F"
+                         and leaf.offset <= off < leaf.offset + (int(np.prod(leaf.shape)) if leaf.shape else 1))
+            lines.append(f"#   _rc_R_{r} row {k}: 1 / {field}")
+    return "\n".join(lines)
 
 
 def _slots(classes) -> tuple[dict, dict]:
