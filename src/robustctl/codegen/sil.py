@@ -59,9 +59,7 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
     if name[:2].lower() == "rc":
         fail("name", name, "begins with rc, the prefix of the C loop's own symbols (rc_ctrl_init, rcc_params ...) "
              "that the law's header would clash with", "give another name (law, quad, ...)")
-    base = type(law)
-    while getattr(base, "_rc_generated", None) is not None:
-        base = base.__mro__[1]
+    base = _law_class(type(law))
     key = (base, precision, name)
     cls = _CLASSES.get(key)
     if cls is None:
@@ -69,21 +67,25 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
                                                                     "__module__": base.__module__,
                                                                     "__doc__": base.__doc__})
         _CLASSES[key] = cls
-    obj = object.__new__(cls)
-    for k, v in vars(law).items():
-        if not k.startswith("_rc_"):
-            object.__setattr__(obj, k, v)
-    return obj
+    return _copy_as(law, cls)
 
 
 def plain(law):
     """The law itself of a :func:`sil` copy (its own class), or ``law`` if it is not one."""
-    base = type(law)
-    if getattr(base, "_rc_generated", None) is None:
-        return law
-    while getattr(base, "_rc_generated", None) is not None:
-        base = base.__mro__[1]
-    obj = object.__new__(base)
+    base = _law_class(type(law))
+    return law if base is type(law) else _copy_as(law, base)
+
+
+def _law_class(cls):
+    """The law's own class beneath any :func:`sil` subclass."""
+    while getattr(cls, "_rc_generated", None) is not None:
+        cls = cls.__mro__[1]
+    return cls
+
+
+def _copy_as(law, cls):
+    """``law``'s fields (not its cached compiled entries) on an instance of ``cls`` (frozen: no __init__ rerun)."""
+    obj = object.__new__(cls)
     for k, v in vars(law).items():
         if not k.startswith("_rc_"):
             object.__setattr__(obj, k, v)

@@ -412,11 +412,12 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
     (the build that ran, "c" or "numba"; the C build's cache folder or None)."""
     N = X0.shape[0]
     per_task = N if work < PARALLEL_MIN_WORK else max(1, -(-N // (4 * _threads())))
-    if _scalar_build() == "c" or _cloop.generated_law(components[1]) is not None:
+    generated = _cloop.generated_law(components[1]) is not None      # robustctl.codegen.sil: C or nothing
+    if generated or _scalar_build() == "c":
         try:
             cl = _cloop.build(components, recs, sizes, _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
         except _cloop.CUnavailable as e:
-            if _cloop.generated_law(components[1]) is not None:
+            if generated:
                 raise KernelBuildError(f"the generated C of {type(components[1]).__name__} cannot run here: {e}. "
                                        f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
                                        f"ROBUSTCTL_CC") from None
@@ -528,13 +529,12 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
                               "full state)")
         layouts = {root: Layout(r.dtype) for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4]))}
         # a function of the time loop that makes arrays (an allocation per lane and period) runs on the scalar
-        # kernel, as fast there (the cart-pole's laws: 4.1-4.2 M sample-steps per CPU s on its C build, 3.9-4.4
-        # on the loop that ran them in lanes before); the controller's init runs once per sample and may
+        # kernel, as fast there as in lanes (the cart-pole's laws: 4.1-4.2 M sample-steps per CPU s on its C
+        # build, 3.9-4.4 in a lane loop, docs/performance.md); the controller's init runs once per sample and may
         made = allocating(slots, layouts, sizes, _blocked.BLOCK) - {"ctrl_init"}
         if made:
             raise Unsupported(f"{', '.join(sorted(made))} makes arrays (np.empty, np.zeros...) inside the time "
                               f"loop")
-        template = _blocked
 
         def generated(variant):
             small = ("plant_deriv", "ctrl_step") if variant == "fast" else ()
@@ -542,9 +542,9 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
                                    {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
             return _field_map(classes, layouts, recips) + "\n" + text + "\n" + loop, glob
-        fast = build(template, slots, desc, generated=generated("fast"))
+        fast = build(_blocked, slots, desc, generated=generated("fast"))
         safe_text = generated("safe")
-        got = (fast, lambda: build(template, slots, desc, generated=safe_text), layouts)
+        got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None
