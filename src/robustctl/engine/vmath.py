@@ -28,13 +28,16 @@ C library, whose error is below 1e-3 ulp of a double):
   period whose angles leave +-3 rad again with the ones above (the same bits wherever both are
   defined).
 * :func:`vsincos` (the noise generator's): at most 2 ulp (1.5 measured), fdlibm's kernels (a
-  three-part reduction by pi/2, both polynomials), the noise's bits since the first release.
+  three-part reduction by pi/2, both polynomials, in plain arithmetic as fdlibm writes them: no
+  fused multiply-adds), the noise's bits.
 * :func:`vsign`: exactly ``np.sign`` (-1.0, 0.0 with the sign of a zero argument, 1.0, nan).
 
 Every result depends on its argument alone, never on the lane or block it runs in, so a sample
-gives the same bits alone, in a block of 32 or in a batch of any size. They compile with
-``contract`` (mul + add into fused multiply-adds where the processor has them) and nothing else
-of fast-math; the reductions use explicit fused multiply-adds.
+gives the same bits alone, in a block of 32 or in a batch of any size. They compile without
+fast-math: every fused multiply-add is explicit (:func:`_fma`, ``llvm.fma``: the sine-cosine
+polynomial, the reduction by pi, the logarithm's polynomial) and nothing else of fast-math is used
+(no contraction, no reassociation), so the bits are those of the IEEE operations as written, in
+numba and in the C twin alike (:mod:`.cvmath`, which must change with this module).
 """
 import math
 
@@ -44,10 +47,11 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.core.extending import intrinsic
 
-#: how every function here compiles: inlined, no zero-division checks, and mul + add contracted into
-#: fused multiply-adds (one rounding instead of two: never less accurate, and the reductions'
-#: exact products stay exact; the ulp bounds above are measured with it)
-_vjit = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath={"contract"})
+#: how every function here compiles: inlined, no zero-division checks, and no fast-math at all (no
+#: contraction of mul + add either: each fused multiply-add is an explicit :func:`_fma`, so every
+#: rounding is the one written here and :mod:`.cvmath` reproduces the bits; the ulp bounds above are
+#: measured so)
+_vjit = njit(forceinline=True, error_model="numpy", _nrt=False)
 
 __all__ = ["vcos", "vsin", "vsincos", "vlog", "vsign", "vcos_safe", "vsin_safe", "vlog_safe", "vsign_safe",
            "vsqrt", "fp_flag_clear", "REDUCTION_LIMIT", "vcos_small", "vsin_small", "SMALL_LIMIT"]
@@ -89,6 +93,19 @@ def vsqrt(typingctx, x):
     return types.float64(types.float64), codegen
 
 
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """a * b + c with one rounding (``llvm.fma``: one instruction where the processor has FMA)."""
+    if not (a == b == c == types.float64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.DoubleType(), [ir.DoubleType()] * 3)
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.fma.f64")
+        return builder.call(fn, args)
+    return types.float64(types.float64, types.float64, types.float64), codegen
+
+
 # ------------------------------------------------------------------ log (fdlibm e_log.c)
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
@@ -118,8 +135,8 @@ def vlog(x):
     dk = float(k)
     z = s * s
     w = z * z
-    t1 = w * (_LG2 + w * (_LG4 + w * _LG6))
-    t2 = z * (_LG1 + w * (_LG3 + w * (_LG5 + w * _LG7)))
+    t1 = w * _fma(w, _fma(w, _LG6, _LG4), _LG2)                         # the polynomials in fused multiply-adds
+    t2 = z * _fma(w, _fma(w, _fma(w, _LG7, _LG5), _LG3), _LG1)
     R = t2 + t1
     hfsq = 0.5 * f * f
     big = ((hm - 0x6147A) | (0x6B851 - hm)) > 0
@@ -154,27 +171,16 @@ REDUCTION_LIMIT = 1048576.0
 _OVERFLOW = 2.0 ** 1004
 
 
-@intrinsic
-def _fma(typingctx, a, b, c):
-    """a * b + c with one rounding (``llvm.fma``: one instruction where the processor has FMA)."""
-    if not (a == b == c == types.float64):
-        return None
-
-    def codegen(context, builder, signature, args):
-        fnty = ir.FunctionType(ir.DoubleType(), [ir.DoubleType()] * 3)
-        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.fma.f64")
-        return builder.call(fn, args)
-    return types.float64(types.float64, types.float64, types.float64), codegen
-
-
 @_vjit
 def _sin_poly(d):
-    """sin(d) for abs(d) <= pi/2 (a little beyond is fine): SLEEF's degree-19 odd polynomial, Estrin's scheme."""
+    """sin(d) for abs(d) <= pi/2 (a little beyond is fine): SLEEF's degree-19 odd polynomial, Estrin's scheme,
+    every ``a * s + b`` a fused multiply-add (SLEEF's ``mla``)."""
     s = d * d
     s2 = s * s
     s4 = s2 * s2
-    u = (((_P9 * s + _P8) * s2 + (_P7 * s + _P6)) * s4 + ((_P5 * s + _P4) * s2 + (_P3 * s + _P2))) * s + _P1
-    return s * (u * d) + d
+    u = _fma(_fma(_fma(_fma(_P9, s, _P8), s2, _fma(_P7, s, _P6)), s4,
+                  _fma(_fma(_P5, s, _P4), s2, _fma(_P3, s, _P2))), s, _P1)
+    return _fma(s, u * d, d)
 
 
 @_vjit
@@ -366,11 +372,11 @@ def _pick(q, s, c):
 def vsincos(x):
     """(sin(x), cos(x)), <= 2 ulp (1.5 measured) for abs(x) < REDUCTION_LIMIT, with one reduction and
     one pair of polynomials (fdlibm's); beyond it nan and the overflow flag. The noise generator's
-    (its angles lie in [0, 2 pi)); its bits are the noise's since the first release."""
+    (its angles lie in [0, 2 pi)); fdlibm's operations as written, without fused multiply-adds."""
     q, y0, y1 = _reduce(x)
     s = _ksin(y0, y1)
     c = _kcos(y0, y1)
-    f = _range_flag(x)                                      # +0.0 for x >= 0: the bits of the first release
+    f = _range_flag(x)                                      # +0.0 for x >= 0: x - 0.0 is x
     return _pick(q, s, c) - f, _pick(q + 1, s, c) - f
 
 
