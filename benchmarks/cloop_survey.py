@@ -1,4 +1,4 @@
-"""Survey: the scalar kernel's C build against its numba build, bit for bit, over the library's combinations.
+"""Survey: a kernel's C build against its numba build, bit for bit, over the library's combinations.
 
 Every plant and law of the library that builds with its defaults, paired where the sizes agree (at most
 ``--per-plant`` laws per plant and ``--per-law`` plants per law), each pair under four settings (defaults;
@@ -8,9 +8,12 @@ estimator composed with a law (``observed``), the quadrotor laws through ``Rotor
 plant, every plant with a disturbance under ``SumOfSines``, and the cases of ``robustctl.codegen.examples``.
 Prints one line per run (``ok`` / ``DIFF`` with the fields that differ / ``ERR``) and exits 1 on any DIFF.
 
-    python benchmarks/cloop_survey.py [--per-plant 3] [--per-law 2] [--t-final 0.5]
+    python benchmarks/cloop_survey.py [--per-plant 3] [--per-law 2] [--t-final 0.5] [--kernel blocked]
 
-Each new combination costs a numba compile (about 4 CPU s); the C builds about 0.3 s.
+``--kernel scalar`` (default) compares the scalar kernel's builds (``ROBUSTCTL_SCALAR=numba``), ``--kernel
+blocked`` the blocked kernel's (``ROBUSTCTL_BLOCKED=numba``; a combination the blocked kernel cannot rewrite
+runs scalar in both and says so). Each new combination costs a numba compile (about 4 CPU s scalar, 10-15
+blocked); the C builds about 0.3 s scalar, 1 s blocked.
 """
 from __future__ import annotations
 
@@ -47,15 +50,19 @@ def instances(pkg: str, base) -> list:
     return out
 
 
+KERNEL = ["scalar"]
+
+
 def both(*args, **kw):
-    """(C build, numba build) of the same run."""
-    os.environ.pop("ROBUSTCTL_SCALAR", None)
-    c = rc.simulate(*args, kernel="scalar", **kw)
-    os.environ["ROBUSTCTL_SCALAR"] = "numba"
+    """(C build, numba build) of the same run, on the kernel of ``--kernel``."""
+    env = "ROBUSTCTL_SCALAR" if KERNEL[0] == "scalar" else "ROBUSTCTL_BLOCKED"
+    os.environ.pop(env, None)
+    c = rc.simulate(*args, kernel=KERNEL[0], **kw)
+    os.environ[env] = "numba"
     try:
-        n = rc.simulate(*args, kernel="scalar", **kw)
+        n = rc.simulate(*args, kernel=KERNEL[0], **kw)
     finally:
-        os.environ.pop("ROBUSTCTL_SCALAR", None)
+        os.environ.pop(env, None)
     return c, n
 
 
@@ -72,7 +79,8 @@ def check(label, *args, **kw) -> None:
            and not np.array_equal(getattr(c, f), getattr(n, f), equal_nan=True)]
     if bad:
         BAD.append(label)
-    print(f"{'DIFF' if bad else 'ok  '} {label} [{c.info['build']} / {n.info['build']}] {' '.join(bad)}", flush=True)
+    print(f"{'DIFF' if bad else 'ok  '} {label} [{c.info['kernel']} {c.info['build']} / {n.info['kernel']} "
+          f"{n.info['build']}] {' '.join(bad)}", flush=True)
 
 
 def runs(plant, law, **kw) -> bool:
@@ -99,7 +107,9 @@ def main(argv=None) -> int:
     ap.add_argument("--per-plant", type=int, default=3)
     ap.add_argument("--per-law", type=int, default=2)
     ap.add_argument("--t-final", type=float, default=0.5)
+    ap.add_argument("--kernel", choices=("scalar", "blocked"), default="scalar")
     a = ap.parse_args(argv)
+    KERNEL[0] = a.kernel
     warnings.simplefilter("ignore")
     plants, laws = instances("plants", rc.Plant), instances("controllers", rc.Controller)
     T = dict(t_final=a.t_final, Ts=1e-3)

@@ -279,11 +279,25 @@ def _blocked_memo(sim, i, cls):
     return [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[i] is cls][0]
 
 
+class _Counting(dict):
+    """The generated texts of a blocked combination, counting each time the safe one is asked for (the C
+    build's rerun)."""
+
+    def __init__(self, texts, calls):
+        super().__init__(texts)
+        self.calls = calls
+
+    def __getitem__(self, k):
+        if k == "safe":
+            self.calls.append(1)
+        return super().__getitem__(k)
+
+
 def _count_reruns(sim, memo, calls):
-    """Wrap the builder of the safe kernel of a blocked combination: ``calls`` gets a 1 each time a rerun
-    asks for it."""
-    fast, make_safe, layouts = sim._BLOCKED[memo]
-    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts)
+    """Wrap the safe kernel of a blocked combination (the numba build's builder, the C build's text):
+    ``calls`` gets a 1 each time a rerun asks for it."""
+    fast, make_safe, layouts, texts = sim._BLOCKED[memo]
+    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts, _Counting(texts, calls))
 
 
 @pytest.mark.parametrize("limit", [1e6, 1e100])
@@ -357,9 +371,10 @@ def test_auto_falls_back_quietly_and_blocked_still_says_it(monkeypatch):
 @pytest.mark.parametrize("kernel", ["scalar", "blocked"])
 def test_one_thread_and_ranges_on_threads_give_the_same_bits(monkeypatch, kernel):
     """A batch in the calling thread, and in ranges (one sample, one block) on 3 threads: same bits,
-    one compiled entry for both (the scalar kernel's numba build; the C build: tests/test_cloop.py)."""
+    one compiled entry for both (the numba builds; the C builds: tests/test_cloop.py, tests/test_cblocked.py)."""
     from robustctl.engine import kernels
     monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
+    monkeypatch.setenv("ROBUSTCTL_BLOCKED", "numba")
     sim = _sim_module()
     plants = [Quadrotor(b=(0.3 + 0.01 * i, 0.5, 0.7, 0.6)) for i in range(150)]
     x0 = np.array([X0_Q] * 150)
@@ -596,7 +611,7 @@ def test_the_generated_module_names_each_row_of_its_parameter_tables():
     rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 2, RiseQuadrotor(beta=(1.5, 1.0, 1.0, 1.0)), X0_Q,
                 kernel="blocked", **dict(KW, t_final=0.01))
     memo = _blocked_memo(sim, 1, RiseQuadrotor)
-    fast = sim._BLOCKED[memo][0]
+    fast = sim._BLOCKED[memo][0]()                                  # the numba build (made, not compiled)
     text = fast.generated[0] if fast.folder is None else open(os.path.join(fast.folder, "kernel.py")).read()
     assert "#   _rc_F_c row 6-9: k1 [4]" in text and "#   _rc_F_c row 10-13: beta [4]" in text
     assert "#   _rc_F_p row 6-9: b [4]" in text and "#   _rc_R_c row 0: 1 / nominal.m" in text

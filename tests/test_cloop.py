@@ -282,9 +282,9 @@ def test_a_failed_compile_leaves_a_folder_cache_clear_removes_and_temporaries_it
     seen = []
     real = cloop._compile
 
-    def spy(cmd, src, out, extra=()):
+    def spy(cmd, src, out, extra=(), cflags=cloop.CFLAGS):
         seen.extend([src.name, out.name])
-        real(cmd, src, out, extra)
+        real(cmd, src, out, extra, cflags)
     monkeypatch.setattr(cloop, "_compile", spy)
     res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
     assert res.info["build"] == "numba"

@@ -322,7 +322,7 @@ def cmd_cache(args) -> int:
         return 0
     info = cache_info()
     ours = [k for k in info["kernels"] if not k["foreign"] and not k["name"].startswith("engine-")]
-    nc = sum(1 for k in ours if k["name"].startswith("cloop-"))
+    nc = sum(1 for k in ours if k["name"].startswith(("cloop-", "cblocked-")))
     print(f"kernel cache: {info['folder']} ({len(ours)} kernels, {nc} of them C builds, "
           f"{info['bytes'] / 2**20:.1f} MiB; ROBUSTCTL_CACHE_DIR moves it)")
     for k in info["kernels"]:

@@ -38,6 +38,7 @@ from robustctl.engine.rng import _GOLDEN, _TWO_PI, _u01, mix64
 from robustctl.engine.vmath import fp_flag_clear, vcos, vlog, vsin, vsincos, vsqrt  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_safe, vlog_safe, vsign, vsign_safe, vsin_safe, vsqrt_safe  # noqa: F401 (generated code)
 from robustctl.engine.vmath import vcos_small, vsin_small  # noqa: F401 (generated code)
+from robustctl.engine.vmath import _fma  # noqa: F401 (generated code: cblocked.fuse's multiply-adds)
 
 #: no component function is bound directly (the reference is tabulated by its own kernel,
 #: :func:`.calls.tabulate`); the lane functions ``lane_<slot>`` and the loop ``run_blocks`` are
@@ -48,7 +49,7 @@ LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval
 GENERATED = LANES + ("run_blocks",)
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blockgen_source, _lanes_source, _rng_source, _vmath_source)
-_FAST = {"arcp", "contract"}
+_FAST = False
 #: decorators of the generated functions: lane functions inlined into the lane loops, the loop itself
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
 _rc_njit_inline_nrt = njit(forceinline=True, error_model="numpy", fastmath=_FAST, **_INNER)

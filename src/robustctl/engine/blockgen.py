@@ -192,6 +192,11 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("                stopped = True")
     e("                break")
     e("        rl = any_rate and k > 0")
+    # the rate limit's step this period: inf where it does not apply (k = 0, no rate), which leaves every
+    # command as it is (min(max(u, up - inf), up + inf) is u for every u and up, inf and nan included), so the
+    # lane loop has no select on a scalar flag (gcc vectorises none)
+    for j in range(nu):
+        e(f"        dk{j} = du{j} if rl else math.inf")
     e("        fp_flag_clear()")
     if sc:                                 # the small form; again with the full one where it flagged
         e("        if not full:")
@@ -217,7 +222,7 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
         e(f"                peak[{j * W} + l] = a")
         e(f"            uj = min(max(uj, lo{j}), hi{j})")
         e(f"            up = uprev[{j * W} + l]")
-        e(f"            uj = min(max(uj, up - du{j}), up + du{j}) if rl else uj")
+        e(f"            uj = min(max(uj, up - dk{j}), up + dk{j})")
         e(f"            ulim[{j * W} + l] = uj")
         e(f"            uprev[{j * W} + l] = uj")
     e("            lane_act_eval(ulim, v, Fa, Ia, Ra, l)")

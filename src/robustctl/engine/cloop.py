@@ -434,11 +434,11 @@ class CLoop:
 COMPILE_TIMEOUT = 300
 
 
-def _compile(cmd, src: Path, out: Path, extra=()) -> None:
+def _compile(cmd, src: Path, out: Path, extra=(), cflags=CFLAGS) -> None:
     """``src`` and the C files ``extra`` (beside it) into the shared library ``out``."""
     others = [str(src.parent / n) for n in extra if n.endswith(".c")]
     try:
-        r = subprocess.run([*cmd, *CFLAGS, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
+        r = subprocess.run([*cmd, *cflags, f"-I{src.parent}", str(src), *others, "-o", str(out), "-lm"],
                            capture_output=True, text=True, timeout=COMPILE_TIMEOUT)
     except subprocess.TimeoutExpired:
         raise CUnavailable(f"the C compiler {' '.join(cmd)} did not finish in {COMPILE_TIMEOUT} s") from None
@@ -467,16 +467,20 @@ def _intact(folder: Path, text: str, extra: dict) -> bool:
         return False
 
 
-def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
+def load(text: str, label: str = "", extra: dict | None = None, *, cflags=CFLAGS, template: str = "cloop",
+         wrap=None):
     """Compile (or find in the cache) and load the C file ``text`` with the files ``extra`` ({name: text}:
-    headers it includes, sources linked with it); ``label``: what it is, for ``cache info``."""
+    headers it includes, sources linked with it); ``label``: what it is, for ``cache info``. ``template``
+    names the cache folder (``<template>-<key>``) and ``wrap(lib, folder, key)`` makes the loaded object
+    (:class:`CLoop` by default; the blocked kernel's C build passes its own)."""
+    wrap = wrap or CLoop
     extra = dict(extra or {})
     from .kernels import _cache_unusable, _writable, cache_root
     cmd = compiler()
     if cmd is None:
         raise CUnavailable("no C compiler (set ROBUSTCTL_CC, install gcc, or pip install ziglang)")
     h = hashlib.sha256()
-    for part in (text, *[f"{n}\0{t}" for n, t in sorted(extra.items())], " ".join(CFLAGS), _compiler_version(cmd),
+    for part in (text, *[f"{n}\0{t}" for n, t in sorted(extra.items())], " ".join(cflags), _compiler_version(cmd),
                  platform.machine(), str(VERSION)):
         h.update(part.encode() + b"\0")
     key = h.hexdigest()[:24]
@@ -485,7 +489,7 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
         return got
     root = cache_root()
     if _writable(root):
-        folder = root / f"cloop-{key}"
+        folder = root / f"{template}-{key}"
         try:
             folder.mkdir(parents=True, exist_ok=True)
             with _locked(folder):
@@ -494,7 +498,7 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                     # the marker first: a folder whose compile fails (or is killed) is still robustctl's, and
                     # `cache clear` removes it; temporaries carry the pid (kernels._TEMPORARY)
                     write_marker(folder, "kernel", ("kernel.c", "kernel.so", "info.json", ".lock", *extra),
-                                 template="cloop")
+                                 template=template)
                     for n, t in extra.items():
                         atomic_text(folder / n, t)
                     fd, tmp_c = tempfile.mkstemp(dir=folder, prefix=tmp_prefix("kernel.c"), suffix=".c")
@@ -503,7 +507,7 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                     os.chmod(tmp_c, 0o644)
                     tmp_so = folder / f"{tmp_prefix('kernel.so')}so"
                     try:
-                        _compile(cmd, Path(tmp_c), tmp_so, extra)
+                        _compile(cmd, Path(tmp_c), tmp_so, extra, cflags)
                         digest = _sha(tmp_so)
                         os.replace(tmp_so, so)
                         os.replace(tmp_c, src)
@@ -511,22 +515,22 @@ def load(text: str, label: str = "", extra: dict | None = None) -> CLoop:
                         for t in (tmp_c, tmp_so):
                             with contextlib.suppress(FileNotFoundError):
                                 os.unlink(t)
-                    atomic_text(info, json.dumps({"template": "cloop", "label": label, "so_sha256": digest,
-                                                  "compiler": " ".join(cmd), "cflags": list(CFLAGS)}, indent=1))
+                    atomic_text(info, json.dumps({"template": template, "label": label, "so_sha256": digest,
+                                                  "compiler": " ".join(cmd), "cflags": list(cflags)}, indent=1))
                 lib = ctypes.CDLL(str(so))
         except OSError as e:
             _cache_unusable(root, e)
         else:
-            _LOADED[key] = got = CLoop(lib, folder, key)
+            _LOADED[key] = got = wrap(lib, folder, key)
             return got
-    with tempfile.TemporaryDirectory(prefix="robustctl-cloop-") as tmp:      # in memory: a private copy
+    with tempfile.TemporaryDirectory(prefix=f"robustctl-{template}-") as tmp:      # in memory: a private copy
         src, so = Path(tmp) / "kernel.c", Path(tmp) / "kernel.so"
         src.write_text(text)
         for n, t in extra.items():
             (Path(tmp) / n).write_text(t)
-        _compile(cmd, src, so, extra)
+        _compile(cmd, src, so, extra, cflags)
         lib = ctypes.CDLL(str(so))
-    _LOADED[key] = got = CLoop(lib, None, key)
+    _LOADED[key] = got = wrap(lib, None, key)
     return got
 
 

@@ -22,13 +22,12 @@ beyond REDUCTION_LIMIT exactly as vmath's do (a branch: not vectorised), and
 ``rc_fp_flag_clear``.
 
 ``rc_fp_flag_clear()`` is ``vmath.fp_flag_clear``: whether the overflow and the invalid-operation
-flags are both raised, then every exception flag cleared. It uses ``<fenv.h>``
-(``fetestexcept``, ``feclearexcept``; link with ``-lm``), opaque calls that gcc cannot move
-memory accesses across: the flag-raising arithmetic of a function here feeds its result, which
-the caller stores before the check, so it cannot be sunk past the call, nor can the loads of the
-arguments that follow a clear be hoisted above it. A caller that keeps a result only in a register
-and checks the flag before using it gets no such guarantee. fenv reads the x87 flags too (vmath
-reads the SSE register MXCSR alone); nothing here uses the x87 unit.
+flags are both raised, then, where either is, every exception flag cleared, read and written in the SSE control and
+status register MXCSR as vmath does (``stmxcsr``/``ldmxcsr``: gcc treats both as volatile, so no memory
+access moves across them; ``<fenv.h>``'s functions also save and restore the x87 environment and
+made the flag checks half of the blocked kernel's time). The flag-raising arithmetic of a function
+here feeds its result, which the caller stores before the check, so it cannot be sunk past it, nor
+can the loads of the arguments that follow a clear be hoisted above it. Nothing here uses the x87 unit.
 """
 
 #: the C99 source: ``rc_vcos``, ``rc_vsin``, ``rc_vcos_small``, ``rc_vsin_small``, ``rc_vlog``, ``rc_vsqrt``,
@@ -39,7 +38,7 @@ SOURCE = r"""
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
-#include <fenv.h>
+#include <xmmintrin.h>
 
 static inline int64_t rc__bits(double x) { int64_t i; memcpy(&i, &x, sizeof i); return i; }
 static inline double rc__from_bits(int64_t i) { double x; memcpy(&x, &i, sizeof x); return x; }
@@ -262,11 +261,11 @@ static inline double rc_vsign(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0
 
 static inline double rc_vsqrt(double x) { return sqrt(x); }
 
-/* vmath.fp_flag_clear: overflow and invalid both raised? then clear every flag (opaque calls: barriers) */
+/* vmath.fp_flag_clear: overflow (bit 3) and invalid (bit 0) both raised? then clear every flag (MXCSR) */
 static inline int rc_fp_flag_clear(void)
 {
-    int raised = fetestexcept(FE_OVERFLOW | FE_INVALID) == (FE_OVERFLOW | FE_INVALID);
-    feclearexcept(FE_ALL_EXCEPT);
-    return raised;
+    unsigned int v = _mm_getcsr();
+    if (v & 9u) _mm_setcsr(v & 0xFFFFFFC0u);   /* only where either flag it tests is up: ldmxcsr is slow */
+    return (v & 9u) == 9u;
 }
 """

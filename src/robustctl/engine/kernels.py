@@ -443,7 +443,7 @@ def cache_info() -> dict:
 
 
 #: what a kernel or engine folder holds (and temporaries); its ``__pycache__`` holds numba's files, a C build
-#: (:mod:`.cloop`) its ``kernel.c`` and ``kernel.so``
+#: (:mod:`.cloop`, :mod:`.cblocked`) its ``kernel.c`` and ``kernel.so``
 _ENTRIES = {"kernel.py", "kernel.c", "kernel.so", "info.json", "manifest.json", ".lock", MARKER, "__pycache__"}
 _TEMPORARY = re.compile(r".*\.tmp(\..*)?|.*\.tmp-\d+-.*")
 

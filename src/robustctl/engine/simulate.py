@@ -22,6 +22,7 @@ from ..references.base import Reference
 from ..sensor import Sensor
 from . import blocked as _blocked
 from . import blockgen, loop
+from . import cblocked as _cblocked
 from . import cloop as _cloop
 from .blockgen import Tableau
 from .footprint import check_run
@@ -278,10 +279,11 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
             if isinstance(out.get(name), np.ndarray):
                 out[name].fill(0.0)
     else:
-        reruns = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked") \
+        got = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked") \
             if kind != "scalar" else None
-        ran = "scalar" if reruns is None else "blocked"
-    build_ran, folder = ran, None
+        ran = "scalar" if got is None else "blocked"
+        reruns, build_ran = got if got is not None else (None, ran)
+    folder = None
     if ran == "scalar":
         build_ran, folder = _run_scalar(classes, (p0, c0, ref, dists[0], acts[0]), recs, {**sizes, "ny": ny, "nyrec": nyrec},
                                 X0, seed_arr, cfg, outs, N * nsteps * substeps)
@@ -445,16 +447,18 @@ _WARNED: set = set()
 _BLOCKED: dict = {}
 
 
-def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> dict | None:
+def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> tuple | None:
     """Run the fast blocked kernel; a block that raised the range flags runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
-    block). Returns the number of blocks rerun ({"safe": 1}, or {}), or None (nothing run) when the
-    combination has no blocked kernel (said once when ``warn``)."""
+    block). Returns (the number of blocks rerun ({"safe": 1}, or {}), the build that ran: "c" or
+    "numba"), or None (nothing run) when the combination has no blocked kernel (said once when ``warn``).
+    The C build (:mod:`.cblocked`: the generated module translated, compiled by the system's compiler)
+    runs where it can be made, the numba build elsewhere; both give the same bits."""
     tableau = Tableau.of(cfg.TA, cfg.TB, cfg.TC)
     blocked = _blocked_kernel(classes, recs, sizes, tableau, warn)
     if blocked is None:
         return None
-    fast, make_safe, layouts = blocked
+    make_fast, make_safe, layouts, texts = blocked
     tables = []
     for root, r in zip("pcqa", (recs[0], recs[1], recs[3], recs[4])):
         tables += layouts[root].tables(r)
@@ -462,17 +466,24 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     N = X0.shape[0]
     nblocks = (N + _blocked.BLOCK - 1) // _blocked.BLOCK
     flagged = np.zeros(nblocks, dtype=np.bool_)
+    per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
+    label = " + ".join(c.__name__ for c in classes)
+    cb = _c_blocked(texts["fast"], sizes, label)
     try:
         rtab = _reference_table(classes[2], recs[2], cfg)
-        entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
+        if cb is None:
+            fast = make_fast()
+            entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
     except KernelBuildError as e:              # generated code numba does not compile: the scalar path, said once
         _fallback(classes, recs, sizes, f"numba cannot compile the generated code: {e}", 4, warn, tableau)
         return None
-    per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
-    _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
+    if cb is not None:
+        _cblocked.run(cb, ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, _on_threads, nblocks, per_task)
+    else:
+        _on_threads(lambda a, b: entry(ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, a, b), nblocks, per_task)
     bad = np.flatnonzero(flagged)
     if not bad.size:
-        return {}
+        return {}, "numba" if cb is None else "c"
     B = _blocked.BLOCK                          # those blocks again with the safe kernel (the others gave its bits)
     for b in bad:
         i0, i1 = b * B, min(N, (b + 1) * B)
@@ -480,13 +491,33 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
             getattr(outs, name)[i0:i1] = np.nan
         outs.status[i0:i1] = 0
         outs.u_peak[i0:i1] = 0.0
+    cs = _c_blocked(texts["safe"], sizes, label) if cb is not None else None
+    if cs is not None:
+        _cblocked.run(cs, ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, _on_threads, nblocks,
+                      bad.size if per_task == nblocks else 1, blocks=bad)
+        return {"safe": int(bad.size)}, "c"
     safe = make_safe().prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, 0, 1)
 
     def rerun(a, b):
         for j in range(a, b):
             safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, int(bad[j]), int(bad[j]) + 1)
     _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
-    return {"safe": int(bad.size)}
+    return {"safe": int(bad.size)}, "numba" if cb is None else "c+numba"
+
+
+def _c_blocked(generated, sizes, label):
+    """The C build of a generated blocked module, or None where it cannot be made here (no compiler, a
+    construct the translator does not handle: the numba build runs; ``ROBUSTCTL_BLOCKED=numba`` asks for
+    numba)."""
+    if os.environ.get("ROBUSTCTL_BLOCKED", "").strip().lower() == "numba":
+        return None
+    text, glob = generated
+    try:
+        return _cblocked.build(text, glob, sizes, label)
+    except _cloop.CUnavailable as e:
+        if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
+            print(f"robustctl: blocked C build of {label} unavailable: {e}", file=sys.stderr)
+        return None
 
 
 def _memo(classes, recs, sizes, tableau=None) -> tuple:
@@ -541,10 +572,22 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             text, glob, recips, small = generate(slots, layouts, sizes, _blocked.BLOCK, variant, small=small)
             loop = blockgen.source(sizes, tableau, {r: max(lay.nF, 1) for r, lay in layouts.items()},
                                    {r: max(lay.nI, 1) for r, lay in layouts.items()}, recips, small)
-            return _field_map(classes, layouts, recips) + "\n" + text + "\n" + loop, glob
-        fast = build(_blocked, slots, desc, generated=generated("fast"))
-        safe_text = generated("safe")
-        got = (fast, lambda: build(_blocked, slots, desc, generated=safe_text), layouts)
+            code = text + "\n" + loop
+            try:
+                code = _cblocked.fuse(code, glob)       # explicit multiply-adds: the same bits in both builds
+            except _cblocked.Untranslatable:
+                pass
+            return _field_map(classes, layouts, recips) + "\n" + code, glob
+        fast_text, safe_text = generated("fast"), generated("safe")
+        made: dict = {}
+
+        def kernel(variant, text):                 # the numba build, made where the C build cannot be
+            def make():
+                if variant not in made:
+                    made[variant] = build(_blocked, slots, desc, generated=text)
+                return made[variant]
+            return make
+        got = (kernel("fast", fast_text), kernel("safe", safe_text), layouts, {"fast": fast_text, "safe": safe_text})
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None

@@ -394,7 +394,8 @@ vsqrt_safe = vsqrt
 @intrinsic
 def fp_flag_clear(typingctx):
     """Whether the processor's overflow and invalid-operation flags (x86 MXCSR bits 3 and 0) are both
-    raised; clears every exception flag. Called around a block's component calls to detect an
+    raised; where either is, clears every exception flag (writing MXCSR costs more than a cosine, and
+    only these two are ever tested). Called around a block's component calls to detect an
     out-of-range argument of sin or cos, which raises both (:func:`_range_flag`: an overflow, then
     0 * inf). Either alone is ordinary arithmetic a component may do: a law's cosh(x) ** 2 that
     overflows to inf and divides (the cart-pole law of Chapter 3 on a cart that runs away), or
@@ -407,7 +408,8 @@ def fp_flag_clear(typingctx):
         ld = cgutils.get_or_insert_function(builder.module, fnty, "llvm.x86.sse.ldmxcsr")
         builder.call(st, [slot])
         v = builder.load(slot)
-        builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)
-        builder.call(ld, [slot])
+        with builder.if_then(builder.icmp_unsigned("!=", builder.and_(v, i32(9)), i32(0)), likely=False):
+            builder.store(builder.and_(v, i32(0xFFFFFFC0)), slot)       # ldmxcsr is slow: only where needed
+            builder.call(ld, [slot])
         return builder.icmp_unsigned("==", builder.and_(v, i32(9)), i32(9))
     return types.boolean(), codegen

@@ -1,0 +1,1128 @@
+"""The blocked kernel built as C: the generated module's Python (lane functions and ``run_blocks``) in C.
+
+:mod:`.lanes` rewrites the component functions into lane form and :mod:`.blockgen` writes the time
+loop around them, as Python for numba (:mod:`.blocked`). This module translates that generated
+Python, statement for statement, into C99 that gcc vectorises (the loops over a block's lanes carry
+``#pragma omp simd``), around :data:`RUNTIME` (the blocked template's helpers in C) and the C twin of
+:mod:`.vmath` (:mod:`.cvmath`). It translates *generated* code only: the subset of Python a
+component may use is defined once, by what :mod:`.lanes` (and, for the scalar kernel and hardware,
+:mod:`robustctl.codegen.c`) accept; what comes out of them is the small, regular language handled
+here (flat arrays indexed by row and lane, scalars, calls of generated functions, the engine's
+helpers). Anything else raises :class:`Untranslatable`, and the numba build runs.
+
+**Bits.** Both builds compile every operation as written: no contraction into fused multiply-adds
+(gcc ``-ffp-contract=off``, numba without fast-math), the fused multiply-adds of :mod:`.vmath`
+written out as ``fma``, divisions as divisions, numba's ``min``/``max``, floor division and modulo,
+and powers as numba computes them (:data:`robustctl.codegen.c.HELPERS`). So the C build gives the
+numba build's bits (tested in ``tests/test_cblocked.py``); the vector width gcc picks changes none.
+"""
+from __future__ import annotations
+
+import ast
+import enum
+import math
+import re
+
+import numpy as np
+
+from ..codegen.c import HELPERS
+
+from .blockgen import W      # lanes per block
+
+
+class Untranslatable(Exception):
+    """A construct of the generated module outside what this translator handles (the numba build runs)."""
+
+
+F, I, B, U = "double", "long long", "int", "uint64_t"          # scalar types
+#: element types: "b" a flag per lane (8 bytes, as the doubles beside it: a byte array in a lane loop makes
+#: gcc pick 64 lanes per vector and give up), "c" numpy's bool (the flagged blocks, from Python)
+_PTR = {"f": "double", "i": "long long", "u": "uint64_t", "b": "long long", "c": "unsigned char"}
+
+
+class P:
+    """A pointer type: ``P("f")`` a double array (a row view of a block buffer, a parameter table, a row of
+    the reference table), with its length where the translation needs it (``n``: a C expression)."""
+
+    def __init__(self, elem: str, n: str | None = None, local: int | None = None):
+        self.elem, self.n, self.local = elem, n, local
+
+    def __eq__(self, o):
+        return isinstance(o, P) and o.elem == self.elem and o.n == self.n
+
+    def __hash__(self):
+        return hash(("P", self.elem, self.n))
+
+    def __repr__(self):
+        return f"P({self.elem})"
+
+
+#: vmath's functions in C (cvmath); sqrt is IEEE in both
+_NATIVE = {"vcos": "rc_vcos", "vsin": "rc_vsin", "vcos_small": "rc_vcos_small", "vsin_small": "rc_vsin_small",
+           "vcos_safe": "rc_vcos_safe", "vsin_safe": "rc_vsin_safe", "vlog": "rc_vlog", "vlog_safe": "rc_vlog",
+           "vsqrt": "sqrt", "vsqrt_safe": "sqrt", "vsign": "rc_vsign", "vsign_safe": "rc_vsign"}
+
+#: the math module's functions numba calls in the C library (lanes.py has made cos, sin, log, sqrt vmath's)
+_LIBM = {f"math.{n}" for n in ("tan", "tanh", "cosh", "sinh", "exp", "atan", "asin", "acos", "fabs", "log10",
+                               "log1p", "expm1", "atan2", "copysign", "hypot", "pow")}
+
+#: run_blocks' arguments and what they are in C
+_ARGS = {"tab": "tab", "X0": "X0", "seeds": "seeds", "cfg": "cfg", "rtab": "rtab", "out": "out",
+         "check": B, "flagged": P("c"), "b0": I, "b1": I}
+_CFG = {"t0": F, "Ts": F, "div_lim": F, "nsteps": I, "nsub": I, "rec_every": I, "delay": I, "noise_every": I,
+        "noise_std": P("f"), "meas_std": P("f"), "umin": P("f"), "umax": P("f"), "rate": P("f")}
+#: the blocked template's own constants the loop names (blocked._MSEED: the measurement noise's seed offset)
+_ENGINE_CONST = {"_MSEED": "0x5DEECE66DULL"}
+_OUT3 = ("x", "u", "v", "r", "z")
+_KEYWORDS = {"auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum",
+             "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return",
+             "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
+             "volatile", "while", "fma", "sqrt", "fabs", "isfinite", "INFINITY", "NAN"}
+
+
+def _cname(n: str) -> str:
+    return n + "_" if n in _KEYWORDS else n
+
+
+def _unify(a, b):
+    if a is None:
+        return b
+    if b is None or a == b:
+        return a
+    if isinstance(a, P) or isinstance(b, P):
+        raise Untranslatable(f"a name bound to both {a} and {b}")
+    if F in (a, b):
+        return F
+    if U in (a, b):
+        raise Untranslatable("an unsigned integer mixed with another type")
+    return I                                  # int and bool
+
+
+def _const(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "1" if v else "0"
+    if isinstance(v, (int, np.integer)):
+        return f"{int(v)}LL" if abs(int(v)) > 2 ** 31 - 1 else str(int(v))
+    s = repr(float(v))
+    if s in ("inf", "-inf", "nan"):
+        return {"inf": "INFINITY", "-inf": "(-INFINITY)", "nan": "NAN"}[s]
+    if "e" not in s and "." not in s:
+        s += ".0"
+    return s
+
+
+def _ctype(t) -> str:
+    if isinstance(t, P):
+        return _PTR[t.elem] + " *"
+    return t
+
+
+class _Module:
+    """The generated module's functions (by name) and globals; translations made on demand, per signature."""
+
+    def __init__(self, text: str, glob: dict, status):
+        self.tree = ast.parse(text)
+        self.defs = {n.name: n for n in self.tree.body if isinstance(n, ast.FunctionDef)}
+        self.glob, self.status = glob, status
+        self.done: dict = {}           # (name, sig) -> (C name, return type)
+        self.texts: list = []
+        self.helpers: list = []
+        self.busy: set = set()
+        self.seen: dict = {}           # id(BinOp or AugAssign node) -> {(operand types)} over every signature
+
+    def helper(self, name: str) -> str:
+        if name not in self.helpers:
+            self.helpers.append(name)
+        return f"rc_{name}"
+
+    def function(self, name: str, sig: tuple):
+        key = (name, sig)
+        if key in self.busy:
+            raise Untranslatable(f"{name} calls itself")
+        if key not in self.done:
+            self.busy.add(key)
+            cname = f"{name}_{len(self.done) + len(self.busy)}"
+            body = _Body(self, self.defs[name], sig)
+            text, ret = body.render(cname)
+            self.busy.discard(key)
+            self.done[key] = (cname, ret)
+            self.texts.append(text)
+        return self.done[key]
+
+
+class _Body:
+    """One generated function in C: its names' types inferred from assignments (int and float unify to
+    float, as numba types them), its statements translated one by one."""
+
+    def __init__(self, mod: _Module, tree: ast.FunctionDef, sig: tuple):
+        self.mod, self.tree = mod, tree
+        self.params = [a.arg for a in tree.args.args]
+        if len(sig) != len(self.params):
+            raise Untranslatable(f"{tree.name} called with {len(sig)} arguments")
+        self.types: dict = dict(zip(self.params, sig))
+        self.top = tree.name == "run_blocks"
+        self.local_arrays: dict = {}           # name -> (elem, size) fixed arrays (np.empty(n), _zeros64(n))
+        self.heap: dict = {}                   # name -> elem: arrays of a run-time size (freed at the end)
+        self.ret = None
+        self.in_simd = False
+        for _ in range(3):                      # to a fixed point (a name used before its later assignment)
+            before = dict(self.types)
+            self._infer(tree.body)
+            if before == self.types:
+                break
+
+    # ------------------------------------------------------------------ types
+    def fail(self, node, what):
+        raise Untranslatable(f"{self.tree.name}, line {getattr(node, 'lineno', '?')}: {what}: "
+                             f"{ast.unparse(node)[:120]}")
+
+    def _bind(self, name, t):
+        if name in self.params and self.types.get(name) is not None and isinstance(t, P) != isinstance(
+                self.types[name], P):
+            raise Untranslatable(f"{self.tree.name}: parameter {name} rebound")
+        self.types[name] = _unify(self.types.get(name), t)
+
+    def _infer(self, body):
+        for s in body:
+            if isinstance(s, ast.Assign):
+                for tgt in s.targets:
+                    self._infer_target(tgt, s.value)
+            elif isinstance(s, ast.AugAssign) and isinstance(s.target, ast.Name):
+                self._bind(s.target.id, _unify(self.type(s.target, soft=True), self.type(s.value, soft=True)))
+            elif isinstance(s, ast.For):
+                if isinstance(s.target, ast.Name):
+                    self._bind(s.target.id, I)
+                self._infer(s.body)
+            elif isinstance(s, (ast.If, ast.While)):
+                self._infer(s.body)
+                self._infer(s.orelse)
+            elif isinstance(s, ast.Return) and s.value is not None:
+                t = self.type(s.value, soft=True)
+                if t is not None:
+                    self.ret = _unify(self.ret, B if t == B else t)
+
+    def _infer_target(self, tgt, value):
+        if isinstance(tgt, ast.Name):
+            t = self.type(value, soft=True)
+            if t is not None:
+                self._bind(tgt.id, t)
+        elif isinstance(tgt, ast.Tuple):
+            if not (isinstance(value, ast.Tuple) and len(value.elts) == len(tgt.elts)):
+                self.fail(tgt, "a tuple assignment from something other than a tuple of the same length")
+            for a, b in zip(tgt.elts, value.elts):
+                self._infer_target(a, b)
+
+    def _glob(self, name):
+        if name in self.mod.glob:
+            return self.mod.glob[name]
+        return _MISSING
+
+    def type(self, e, soft=False):
+        """The C type of expression ``e`` (None when ``soft`` and a name is not typed yet)."""
+        if isinstance(e, ast.Constant):
+            if isinstance(e.value, bool):
+                return B
+            if isinstance(e.value, int):
+                return I
+            if isinstance(e.value, float):
+                return F
+            self.fail(e, "a constant")
+        if isinstance(e, ast.Name):
+            if e.id in self.types:
+                return self.types[e.id]
+            if e.id in self.local_arrays:
+                return P(self.local_arrays[e.id][0])
+            if e.id in _ENGINE_CONST:
+                return U
+            g = self._glob(e.id)
+            if isinstance(g, bool):
+                return B
+            if isinstance(g, enum.IntEnum) or isinstance(g, (int, np.integer)):
+                return I
+            if isinstance(g, (float, np.floating)):
+                return F
+            if soft:
+                return None
+            self.fail(e, "an unknown name")
+        if isinstance(e, ast.Attribute):
+            if self._math(e) is not None:
+                return F
+            if isinstance(e.value, ast.Name) and e.value.id == "cfg":
+                return _CFG[e.attr]
+            if self._enum(e) is not None:
+                return I
+            self.fail(e, "an attribute")
+        if isinstance(e, ast.BinOp):
+            a, b = self.type(e.left, soft), self.type(e.right, soft)
+            if a is None or b is None:
+                return None
+            if isinstance(e.op, ast.Div):
+                return F
+            if isinstance(e.op, ast.BitXor):
+                return U
+            if isinstance(e.op, ast.Pow):
+                return I if (a, b) == (I, I) else F
+            return F if F in (a, b) else I
+        if isinstance(e, ast.UnaryOp):
+            if isinstance(e.op, ast.Not):
+                return B
+            t = self.type(e.operand, soft)
+            return I if t == B else t
+        if isinstance(e, (ast.Compare,)):
+            return B
+        if isinstance(e, ast.BoolOp):
+            ts = [self.type(v, soft) for v in e.values]
+            if all(t == B for t in ts):
+                return B
+            if any(t is None for t in ts):
+                return None
+            out = None
+            for t in ts:
+                out = _unify(out, t)
+            return out
+        if isinstance(e, ast.IfExp):
+            a, b = self.type(e.body, soft), self.type(e.orelse, soft)
+            if a is None or b is None:
+                return a or b
+            return _unify(a, b)
+        if isinstance(e, ast.Subscript):
+            return self._subscript_type(e, soft)
+        if isinstance(e, ast.Call):
+            return self._call_type(e, soft)
+        self.fail(e, type(e).__name__)
+
+    def _math(self, e):
+        """The value of ``math.pi`` (``inf``, ``e``, ``tau``; also through a global alias of the module), else None."""
+        if isinstance(e.value, ast.Name) and (e.value.id == "math" or self._glob(e.value.id) is math) \
+                and e.attr in ("pi", "inf", "e", "tau"):
+            return getattr(math, e.attr)
+        return None
+
+    def _enum(self, e):
+        if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name):
+            if e.value.id == "Status":
+                return int(getattr(self.mod.status, e.attr))
+            g = self._glob(e.value.id)
+            if isinstance(g, type) and issubclass(g, enum.IntEnum):
+                return int(getattr(g, e.attr))
+        return None
+
+    def _subscript_type(self, e, soft):
+        v = e.value
+        if isinstance(v, ast.Attribute) and isinstance(v.value, ast.Name) and v.value.id == "out":
+            return {"status": I}.get(v.attr, F)
+        if isinstance(v, ast.Attribute) and v.attr == "shape":
+            return I
+        if isinstance(v, ast.Name):
+            if v.id == "X0":
+                return F
+            if v.id == "rtab":
+                return P("f", "RC_NR")                  # a row of the reference table: nr values
+            if v.id == "seeds":
+                return U
+            t = self.type(v, soft)
+            if t is None:
+                return None
+            if isinstance(t, P):
+                if isinstance(e.slice, ast.Slice):
+                    return P(t.elem)
+                return {"f": F, "i": I, "u": U, "b": B, "c": B}[t.elem]
+        self.fail(e, "a subscript")
+
+    def _call_type(self, e, soft):
+        fn = self._callee(e)
+        if fn in ("np.int64", "int", "len"):
+            return I
+        if fn == "np.uint64":
+            return U
+        if fn in ("float", "_fma") or fn in _NATIVE or fn in ("_u01",):
+            return F
+        if fn == "mix64":
+            return U
+        if fn in ("math.isfinite", "fp_flag_clear", "any_positive", "any_finite_rate"):
+            return B
+        if fn in ("math.floor", "math.ceil"):
+            return I                                    # numba's are int64, as Python's
+        if fn in _LIBM:
+            return F
+        if fn in ("math.isnan", "math.isinf"):
+            return B
+        if fn in ("abs",):
+            t = self.type(e.args[0], soft)
+            return I if t == B else t
+        if fn in ("min", "max"):
+            ts = [self.type(a, soft) for a in e.args]
+            if any(t is None for t in ts):
+                return None
+            out = None
+            for t in ts:
+                out = _unify(out, t)
+            return out
+        if fn == "_zeros64":
+            return P({"_F64": "f", "_I64": "i", "_U64": "u"}[e.args[1].id])
+        if fn == "_all_alive":
+            return P("b")
+        if fn in ("np.empty", "np.zeros"):
+            return P("f")
+        if fn in ("_fill", "_normals", "_kill"):
+            return None
+        if fn in self.mod.defs:
+            sig = tuple(self.type(a, soft) for a in e.args)
+            if any(t is None for t in sig):
+                return None
+            return self.mod.function(fn, sig)[1]
+        self.fail(e, "a call")
+
+    def _callee(self, e) -> str:
+        f = e.func
+        if isinstance(f, ast.Name):
+            return f.id
+        if isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name):
+            base = f.value.id
+            g = self._glob(base)
+            if g is np or base == "np":
+                return f"np.{f.attr}"
+            if g is math or base == "math":
+                return f"math.{f.attr}"
+            return f"{base}.{f.attr}"
+        self.fail(e, "a call of an expression")
+
+    # ------------------------------------------------------------------ expressions
+    def expr(self, e) -> str:
+        if isinstance(e, ast.Constant):
+            return _const(e.value)
+        if isinstance(e, ast.Name):
+            if e.id in self.types or e.id in self.local_arrays:
+                return _cname(e.id)
+            if e.id in _ENGINE_CONST:
+                return _ENGINE_CONST[e.id]
+            g = self._glob(e.id)
+            if isinstance(g, (bool, int, float, np.integer, np.floating)):
+                return _const(g)
+            self.fail(e, "a name")
+        if isinstance(e, ast.Attribute):
+            if self._math(e) is not None:
+                return _const(self._math(e))
+            if isinstance(e.value, ast.Name) and e.value.id == "cfg":
+                return f"cfg->{e.attr}"
+            m = self._enum(e)
+            if m is not None:
+                return str(m)
+            self.fail(e, "an attribute")
+        if isinstance(e, ast.BinOp):
+            return self._binop(e)
+        if isinstance(e, ast.UnaryOp):
+            v = self.expr(e.operand)
+            if isinstance(e.op, ast.USub):
+                return f"(-{v})"
+            if isinstance(e.op, ast.Not):
+                return f"(!{v})"
+            if isinstance(e.op, ast.UAdd):
+                return v
+            self.fail(e, "a unary operator")
+        if isinstance(e, ast.Compare):
+            ops = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
+            parts, left = [], e.left
+            for op, right in zip(e.ops, e.comparators):
+                if type(op) not in ops:
+                    self.fail(e, "a comparison")
+                parts.append(f"({self.expr(left)} {ops[type(op)]} {self.expr(right)})")
+                left = right
+            return "(" + " && ".join(parts) + ")"
+        if isinstance(e, ast.BoolOp):
+            if self.type(e) != B:
+                self.fail(e, "`and` / `or` giving a value")
+            j = " && " if isinstance(e.op, ast.And) else " || "
+            return "(" + j.join(self.expr(v) for v in e.values) + ")"
+        if isinstance(e, ast.IfExp):
+            t = self.type(e)
+            a, b = self.expr(e.body), self.expr(e.orelse)
+            if t == F:
+                a, b = self._as_float(e.body, a), self._as_float(e.orelse, b)
+            return f"({self.expr(e.test)} ? {a} : {b})"
+        if isinstance(e, ast.Subscript):
+            return self._subscript(e)
+        if isinstance(e, ast.Call):
+            return self._call(e)
+        self.fail(e, type(e).__name__)
+
+    def _as_float(self, node, text):
+        return text if self.type(node) == F else f"((double){text})"
+
+    def _binop(self, e):
+        a, b = self.expr(e.left), self.expr(e.right)
+        ta, tb = self.type(e.left), self.type(e.right)
+        self.mod.seen.setdefault(id(e), set()).add((ta, tb))
+        if isinstance(e.op, ast.Pow):
+            return self._pow(e, a, b, ta, tb)
+        if isinstance(e.op, ast.Div):
+            if ta != F and tb != F:
+                a = f"((double){a})"
+            return f"({a} / {b})"
+        if isinstance(e.op, (ast.FloorDiv, ast.Mod)):
+            if ta == F or tb == F:
+                if isinstance(e.op, ast.Mod):
+                    return f"{self.mod.helper('fmodpy')}({self._as_float(e.left, a)}, {self._as_float(e.right, b)})"
+                self.fail(e, "floor division of reals")
+            return f"{self.mod.helper('ifloordiv' if isinstance(e.op, ast.FloorDiv) else 'imod')}({a}, {b})"
+        if isinstance(e.op, ast.BitXor):
+            return f"((uint64_t)({a}) ^ (uint64_t)({b}))"
+        op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}.get(type(e.op))
+        if op is None:
+            self.fail(e, type(e.op).__name__)
+        return f"({a} {op} {b})"
+
+    def _number(self, e):
+        if isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.USub):
+            v = self._number(e.operand)
+            return None if v is None else -v
+        if isinstance(e, ast.Constant) and isinstance(e.value, (int, float)) and not isinstance(e.value, bool):
+            return float(e.value)
+        return None
+
+    def _pow(self, e, a, b, ta, tb):
+        """As numba computes it (see robustctl.codegen.c: LLVM's rewrites of pow with a constant operand)."""
+        if (ta, tb) == (I, I):
+            n = self._number(e.right)
+            if n is None or n < 0 or n != int(n):
+                self.fail(e, "int ** int other than a non-negative literal")
+            return "(" + " * ".join([f"({a})"] * int(n)) + ")" if n else "1"
+        if tb == I:
+            if self._number(e.right) == 2.0:
+                return f"(({a}) * ({a}))"
+            return f"{self.mod.helper('powi')}({a}, {b})"
+        if ta == I:
+            a = f"((double)({a}))"
+        cb, ce = self._number(e.left), self._number(e.right)
+        if cb is not None and cb > 0.0 and cb != 1.0:
+            m, n = math.frexp(cb)
+            if m == 0.5 and n - 1 != 0:
+                return f"exp2(({b}) * {_const(float(n - 1))})"
+        if ce == 2.0:
+            return f"(({a}) * ({a}))"
+        if ce == -1.0:
+            return f"(1.0 / ({a}))"
+        if ce == 0.5:
+            return f"{self.mod.helper('pow_half')}({a})"
+        return f"pow({a}, {b})"
+
+    def _subscript(self, e):
+        v = e.value
+        idx = e.slice
+        if isinstance(v, ast.Attribute) and isinstance(v.value, ast.Name) and v.value.id == "out":
+            parts = idx.elts if isinstance(idx, ast.Tuple) else [idx]
+            ix = [self.expr(p) for p in parts]
+            if v.attr in _OUT3 and len(ix) == 3:
+                return f"out->{v.attr}[(({ix[0]}) * out->nt + ({ix[1]})) * out->w_{v.attr} + ({ix[2]})]"
+            if v.attr == "u_peak" and len(ix) == 2:
+                return f"out->u_peak[({ix[0]}) * out->w_u + ({ix[1]})]"
+            if v.attr in ("status", "t_fail") and len(ix) == 1:
+                return f"out->{v.attr}[{ix[0]}]"
+            self.fail(e, "an output")
+        if isinstance(v, ast.Attribute) and v.attr == "shape":
+            base, k = ast.unparse(v.value), self._number(idx)
+            if base == "X0" and k == 0:
+                return "N"
+            if base == "rtab" and k == 1:
+                return "nr"
+            t = self.type(v.value)
+            if isinstance(t, P) and k == 0:
+                return self._length(v.value)
+            self.fail(e, "a shape")
+        if isinstance(v, ast.Name) and v.id == "X0":
+            i, j = idx.elts
+            return f"X0[({self.expr(i)}) * RC_NX + ({self.expr(j)})]"
+        if isinstance(v, ast.Name) and v.id == "rtab":
+            return f"(rtab + ({self.expr(idx)}) * nr)"
+        if isinstance(idx, ast.Slice):
+            if idx.step is not None or idx.lower is None:
+                self.fail(e, "a slice")
+            return f"({self.expr(v)} + {self.expr(idx.lower)})"
+        return f"{self.expr(v)}[{self.expr(idx)}]"
+
+    def _length(self, name_node):
+        n = name_node.id
+        t = self.types.get(n)
+        if isinstance(t, P) and t.n is not None:
+            return t.n
+        if n in self.heap:
+            return f"{n}_len"
+        if n in self.local_arrays:
+            return str(self.local_arrays[n][1])
+        self.fail(name_node, "the length of an array")
+
+    def _call(self, e):
+        fn = self._callee(e)
+        args = e.args
+        if e.keywords:
+            self.fail(e, "keyword arguments")
+        m = self.mod
+        if fn in ("np.int64", "int"):
+            return f"((long long)({self.expr(args[0])}))"
+        if fn == "np.uint64":
+            return f"((uint64_t)({self.expr(args[0])}))"
+        if fn == "float":
+            return f"((double)({self.expr(args[0])}))"
+        if fn in _NATIVE:
+            return f"{_NATIVE[fn]}({self._as_float(args[0], self.expr(args[0]))})"
+        if fn == "_fma":
+            return f"fma({', '.join(self._as_float(a, self.expr(a)) for a in args)})"
+        if fn == "abs":
+            t = self.type(args[0])
+            return f"fabs({self.expr(args[0])})" if t == F else f"{m.helper('iabs')}({self.expr(args[0])})"
+        if fn in ("min", "max"):
+            if len(args) != 2:
+                self.fail(e, f"{fn} of {len(args)} arguments")
+            t = self.type(e)
+            a, b = (self.expr(x) for x in args)
+            if t == F:
+                a, b = self._as_float(args[0], a), self._as_float(args[1], b)
+            return f"{m.helper(('r' if t == F else 'i') + fn)}({a}, {b})"
+        if fn in ("math.isfinite", "math.isnan", "math.isinf"):
+            return f"{fn[5:]}({self.expr(args[0])})"
+        if fn in ("math.floor", "math.ceil"):          # an int64, converted as LLVM's fptosi does on x86-64
+            return f"((long long){fn[5:]}({self._as_float(args[0], self.expr(args[0]))}))"
+        if fn in _LIBM:                                 # the C library's, as numba calls it
+            if fn == "math.pow":
+                ta, tb = self.type(args[0]), self.type(args[1])
+                return self._pow(ast.BinOp(args[0], ast.Pow(), args[1]), self.expr(args[0]), self.expr(args[1]), ta, tb)
+            return f"{fn[5:]}({', '.join(self._as_float(a, self.expr(a)) for a in args)})"
+        if fn == "fp_flag_clear":
+            return "rc_fp_flag_clear()"
+        if fn in ("any_positive", "any_finite_rate"):
+            n = {"noise_std": "RC_ND", "meas_std": "RC_NX", "rate": "RC_NU"}[args[0].id]
+            return f"rc_{fn}({self.expr(args[0])}, {n})"
+        if fn == "_fill":
+            src = args[0]
+            if not (isinstance(src, ast.Attribute) and isinstance(src.value, ast.Name) and src.value.id == "tab"):
+                self.fail(e, "_fill of something other than a table")
+            a = src.attr
+            return (f"rc_fill(tab->{a}, tab->rows_{a}, tab->cols_{a}, {self.expr(args[1])}, "
+                    f"{self.expr(args[2])}, {self.expr(args[3])})")
+        if fn == "_normals":
+            return f"rc_bnormals({', '.join(self.expr(a) for a in args)})"
+        if fn == "_kill":
+            a = [self.expr(x) for x in args]
+            return f"rc_kill({a[0]}, {a[1]}, {a[2]}, {self._length(args[2])}, {', '.join(a[3:])})"
+        if fn in m.defs:
+            sig = tuple(self.type(a) for a in args)
+            cname, _ = m.function(fn, sig)
+            return f"{cname}({', '.join(self.expr(a) for a in args)})"
+        self.fail(e, "a call")
+
+    # ------------------------------------------------------------------ statements
+    def render(self, cname: str):
+        lines = self.block(self.tree.body, 1)
+        params = []
+        for p in self.params:
+            t = self.types[p]
+            if self.top:
+                continue
+            params.append(f"{_ctype(t)}{'' if isinstance(t, P) else ' '}{_cname(p)}")
+        decl = []
+        for n, t in self.types.items():
+            if n in self.params or n in self.local_arrays or t is None or (self.top and n in ("N", "nr")):
+                continue
+            if n in self.heap:
+                decl.append(f"    {_ctype(t)}{_cname(n)} = NULL; long long {n}_len = 0;")
+            else:
+                decl.append(f"    {_ctype(t)}{'' if isinstance(t, P) else ' '}{_cname(n)} = 0;")
+        for n, (elem, size) in self.local_arrays.items():
+            decl.append(f"    {_PTR[elem]} {_cname(n)}[{size}] __attribute__((aligned(64)));")
+        if self.top:
+            frees = [f"    free({_cname(n)});" for n in self.heap]
+            return ("static int run_blocks_c(const rc_tables *tab, const double *X0, const uint64_t *seeds, "
+                    "const rc_cfg *cfg, double *rtab, long long nr, rc_out *out, int check, "
+                    "unsigned char *flagged, long long b0, long long b1, long long N) {\n"
+                    + "\n".join(decl + lines) + "\n  rc_end:\n" + "\n".join(frees) + "\n    return rc_err;\n}"), None
+        ret = "void" if self.ret is None else _ctype(self.ret)
+        head = f"static inline __attribute__((always_inline)) {ret} {cname}({', '.join(params) or 'void'})"
+        return head + " {\n" + "\n".join(decl + lines) + "\n}", self.ret
+
+    def block(self, body, d) -> list:
+        out = []
+        for s in body:
+            out += self.stmt(s, d)
+        return out
+
+    def stmt(self, s, d) -> list:
+        ind = "    " * d
+        if isinstance(s, ast.Expr):
+            if isinstance(s.value, ast.Constant):
+                return []
+            return [f"{ind}{self.expr(s.value)};"]
+        if isinstance(s, ast.Pass):
+            return []
+        if isinstance(s, ast.Assign):
+            out = []
+            for tgt in s.targets:
+                out += self.assign(tgt, s.value, ind)
+            return out
+        if isinstance(s, ast.AugAssign):
+            self.mod.seen.setdefault(id(s), set()).add((self.type(s.target), self.type(s.value)))
+            op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/"}.get(type(s.op))
+            if op is None:
+                return self.assign(s.target, ast.BinOp(s.target, s.op, s.value), ind)
+            v = self.expr(s.value)
+            if op == "/" and self.type(s.target) != F:
+                self.fail(s, "/= on an integer")
+            return [f"{ind}{self.target(s.target)} {op}= {v};"]
+        if isinstance(s, ast.If):
+            out = [f"{ind}if ({self.expr(s.test)}) {{"] + self.block(s.body, d + 1)
+            orelse = s.orelse
+            while len(orelse) == 1 and isinstance(orelse[0], ast.If):
+                out += [f"{ind}}} else if ({self.expr(orelse[0].test)}) {{"] + self.block(orelse[0].body, d + 1)
+                orelse = orelse[0].orelse
+            if orelse:
+                out += [f"{ind}}} else {{"] + self.block(orelse, d + 1)
+            return out + [f"{ind}}}"]
+        if isinstance(s, ast.For):
+            return self.for_(s, d)
+        if isinstance(s, ast.Return):
+            if self.top:
+                self.fail(s, "a return in run_blocks")
+            if s.value is None:
+                return [f"{ind}return;"]
+            v = self.expr(s.value)
+            if self.ret == F:
+                v = self._as_float(s.value, v)
+            return [f"{ind}return {v};"]
+        if isinstance(s, ast.Break):
+            return [f"{ind}break;"]
+        if isinstance(s, ast.Continue):
+            return [f"{ind}continue;"]
+        self.fail(s, type(s).__name__)
+
+    def target(self, t) -> str:
+        if isinstance(t, ast.Name):
+            return _cname(t.id)
+        if isinstance(t, ast.Subscript):
+            return self._subscript(t)
+        self.fail(t, "an assignment target")
+
+    def assign(self, t, v, ind) -> list:
+        if isinstance(t, ast.Tuple):
+            tmps, out = [], []
+            for k, (a, b) in enumerate(zip(t.elts, v.elts)):
+                ty = self.type(b)
+                tmp = f"_rc_t{id(t) % 100000}_{k}"
+                out.append(f"{ind}{_ctype(ty)}{'' if isinstance(ty, P) else ' '}{tmp} = {self.expr(b)};")
+                tmps.append((a, tmp))
+            for a, tmp in tmps:
+                out.append(f"{ind}{self.target(a)} = {tmp};")
+            return ["{ind}{{".format(ind=ind)] + ["    " + x for x in out] + [f"{ind}}}"]
+        if isinstance(t, ast.Name) and isinstance(v, ast.Call):
+            fn = self._callee(v)
+            if fn in ("_zeros64", "np.empty", "np.zeros", "_all_alive") or (
+                    fn.endswith((".empty", ".zeros")) and self._glob(fn.split(".")[0]) is np):
+                return self._array(t.id, fn, v, ind)
+        tt = self.types.get(t.id) if isinstance(t, ast.Name) else None
+        val = self.expr(v)
+        if tt == F or (isinstance(t, ast.Subscript) and self.type(t) == F):
+            val = self._as_float(v, val)
+        return [f"{ind}{self.target(t)} = {val};"]
+
+    def _array(self, name, fn, call, ind) -> list:
+        """An array made in the function: a fixed-size local (zeroed where numba's is) or, for a run-time
+        size, a 64-byte aligned allocation freed when the function ends."""
+        if fn == "_all_alive":
+            self.local_arrays[name] = ("b", W)
+            self.types.pop(name, None)
+            return [f"{ind}for (int _rc_i = 0; _rc_i < {W}; _rc_i++) {name}[_rc_i] = 1;"]
+        elem = "f"
+        if fn == "_zeros64":
+            elem = {"_F64": "f", "_I64": "i", "_U64": "u"}[call.args[1].id]
+        n = self._number(call.args[0])
+        zero = not fn.endswith("empty")
+        if n is not None:
+            self.local_arrays[name] = (elem, int(n))
+            self.types.pop(name, None)
+            return [f"{ind}memset({name}, 0, sizeof {name});"] if zero else []
+        self.heap[name] = elem
+        size = self.expr(call.args[0])
+        c = _cname(name)
+        return [f"{ind}free({c}); {name}_len = {size};",
+                f"{ind}{c} = rc_alloc({name}_len, sizeof *{c});",
+                f"{ind}if (!{c}) {{ rc_err = 1; goto rc_end; }}"]
+
+    def for_(self, s, d) -> list:
+        ind = "    " * d
+        it = s.iter
+        if not (isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and it.func.id == "range"
+                and isinstance(s.target, ast.Name) and not s.orelse):
+            self.fail(s, "a loop other than `for name in range(...)`")
+        a = [self.expr(x) for x in it.args]
+        start, stop, step = ("0", a[0], "1") if len(a) == 1 else (a[0], a[1], "1") if len(a) == 2 else tuple(a)
+        if len(a) == 3 and self._number(it.args[2]) is None:
+            self.fail(s, "a range with a run-time step")
+        v = _cname(s.target.id)
+        cmp = ">" if len(a) == 3 and self._number(it.args[2]) < 0 else "<"
+        inc = f"{v}++" if step == "1" else f"{v} += {step}"
+        nums = [self._number(x) for x in it.args]
+        if self.in_simd and all(n is not None for n in nums) and len(range(*map(int, nums))) <= 64:
+            # inside a lane loop a loop over rows is written out (gcc vectorises only innermost loops)
+            out = []
+            for k in range(*map(int, nums)):
+                out += [f"{ind}{{", f"{ind}    {v} = {k};"] + self.block(s.body, d + 1) + [f"{ind}}}"]
+            return out
+        self.sums = []
+        if self._simd(s):
+            # names the body assigns are private to a lane: declared in the body (they are read nowhere else)
+            sums = self.sums
+            shadow = sorted({n.id for n in ast.walk(ast.Module(body=s.body, type_ignores=[]))
+                             if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)} - set(sums))
+            decl = [f"{ind}    {_ctype(self.types[n])} {_cname(n)};" for n in shadow if n != s.target.id]
+            self.in_simd = True
+            try:
+                body = self.block(s.body, d + 1)
+            finally:
+                self.in_simd = False
+            red = f" reduction(+:{', '.join(_cname(n) for n in sums)})" if sums else ""
+            return [f"{ind}#pragma omp simd{red}", f"{ind}for ({v} = 0; {v} < {W}; {v}++) {{"] + decl + body + [f"{ind}}}"]
+        if self._number(it.args[-1 if len(a) < 3 else 1]) is not None:
+            return [f"{ind}for ({v} = {start}; {v} {cmp} {stop}; {inc}) {{"] + self.block(s.body, d + 1) + [f"{ind}}}"]
+        n = f"_rc_n{d}"                         # a run-time bound is evaluated once, as Python's range
+        return ([f"{ind}{{", f"{ind}    long long {n} = {stop};", f"{ind}    for ({v} = {start}; {v} {cmp} {n}; {inc}) {{"]
+                + self.block(s.body, d + 2) + [f"{ind}    }}", f"{ind}}}"])
+
+    def _simd(self, s) -> bool:
+        """``for l in range(W)`` that gcc may run lane-parallel: no exits, no scalar accumulated across
+        lanes, no calls with effects beyond the lane (the engine's helpers), and every name the body
+        assigns read nowhere outside it except under a loop that rebinds it (so it can be private)."""
+        if not (len(s.iter.args) == 1 and isinstance(s.iter.args[0], ast.Constant) and s.iter.args[0].value == W):
+            return False
+        stores, sums = set(), set()
+        for n in ast.walk(ast.Module(body=s.body, type_ignores=[])):
+            if isinstance(n, (ast.Break, ast.Continue, ast.Return)):
+                return False
+            if isinstance(n, ast.AugAssign) and isinstance(n.target, ast.Name):
+                if not (isinstance(n.op, ast.Add) and self.types.get(n.target.id) == I):
+                    return False
+                sums.add(n.target.id)           # an integer count over the lanes: a reduction
+            if isinstance(n, ast.Call) and self._callee(n) in ("_kill", "_fill", "_normals", "fp_flag_clear"):
+                return False
+            if isinstance(n, ast.Subscript) and isinstance(n.value, ast.Attribute):
+                return False                    # an output
+            if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
+                stores.add(n.id)
+        stores.discard(s.target.id)
+        if any(self._read_outside(n, s) for n in stores - sums):
+            return False
+        self.sums = sorted(sums)
+        return True
+
+    def _read_outside(self, name, loop) -> bool:
+        def walk(node, rebound):
+            if node is loop:
+                return False
+            if isinstance(node, ast.Name) and node.id == name and isinstance(node.ctx, ast.Load) and not rebound:
+                return True
+            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == name:
+                rebound = True
+            return any(walk(c, rebound) for c in ast.iter_child_nodes(node))
+        return walk(self.tree, False)
+
+
+_MISSING = object()
+
+
+#: the blocked template's helpers (robustctl.engine.blocked: _fill, _normals, _kill, _zeros64) and the
+#: engine's (rc_any_positive ...), in C; the structs the entry receives
+RUNTIME = r"""
+typedef struct {
+    double t0, Ts, div_lim;
+    long long nsteps, nsub, rec_every, delay, noise_every, nt;
+    double *noise_std, *meas_std, *umin, *umax, *rate, *TA, *TB, *TC;
+} rc_cfg;
+
+typedef struct {
+    const double *F_p; const long long *I_p; const double *F_c; const long long *I_c;
+    const double *F_q; const long long *I_q; const double *F_a; const long long *I_a;
+    long long rows_F_p, cols_F_p, rows_I_p, cols_I_p, rows_F_c, cols_F_c, rows_I_c, cols_I_c;
+    long long rows_F_q, cols_F_q, rows_I_q, cols_I_q, rows_F_a, cols_F_a, rows_I_a, cols_I_a;
+} rc_tables;
+
+typedef struct {
+    double *x, *u, *v, *r, *z;
+    signed char *status;
+    double *t_fail, *u_peak;
+    long long nt, w_x, w_u, w_v, w_r, w_z;
+} rc_out;
+
+static void *rc_alloc(long long n, size_t size) {
+    size_t bytes = ((size_t)(n > 0 ? n : 1) * size + 63) / 64 * 64;
+    void *p = aligned_alloc(64, bytes);
+    if (p) memset(p, 0, bytes);
+    return p;
+}
+
+static inline uint64_t rc_mix64(uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+static inline double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
+
+/* blocked._normals */
+static void rc_bnormals(const uint64_t *seeds, long long k, double *out, long long n) {
+    uint64_t kk = rc_mix64((uint64_t)k * 0x9E3779B97F4A7C15ULL + 1ULL);
+    #pragma omp simd
+    for (int l = 0; l < RC_W; l++) {
+        uint64_t base = rc_mix64(seeds[l] ^ kk);
+        for (long long p = 0; p < n / 2; p++) {
+            double a = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 1)));
+            double b = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 2)));
+            double r = sqrt(-2.0 * rc_vlog(a)), s, c;
+            rc_vsincos(RC_TWO_PI * b, &s, &c);
+            out[2 * p * RC_W + l] = r * c;
+            out[(2 * p + 1) * RC_W + l] = r * s;
+        }
+        if (n % 2 == 1) {
+            double a = rc_u01(rc_mix64(base + (uint64_t)n));
+            double b = rc_u01(rc_mix64(base + (uint64_t)(n + 1))), s, c;
+            rc_vsincos(RC_TWO_PI * b, &s, &c);
+            out[(n - 1) * RC_W + l] = sqrt(-2.0 * rc_vlog(a)) * c;
+        }
+    }
+}
+
+/* blocked._fill */
+static void rc_fill(const void *src, long long rows, long long cols, void *dst, long long i0, long long nb) {
+    const char *s = (const char *)src; char *o = (char *)dst;
+    for (long long f = 0; f < rows; f++)
+        for (long long l = 0; l < RC_W; l++) {
+            long long c = cols == 1 ? 0 : i0 + (l < nb - 1 ? l : nb - 1);
+            memcpy(o + (f * RC_W + l) * 8, s + (f * cols + c) * 8, 8);
+        }
+}
+
+/* blocked._kill */
+static void rc_kill(long long l, double *S, double *ybuf, long long ylen, long long *alive, long long xrow,
+                    long long nx, long long zrow, long long nz) {
+    alive[l] = 0;
+    for (long long j = 0; j < nx; j++) S[(xrow + j) * RC_W + l] = 0.0;
+    for (long long j = 0; j < nz; j++) S[(zrow + j) * RC_W + l] = 0.0;
+    for (long long i = 0; i < ylen / RC_W; i++) ybuf[i * RC_W + l] = 0.0;
+}
+
+static int rc_any_positive(const double *a, int n) {
+    for (int j = 0; j < n; j++) if (a[j] > 0.0) return 1;
+    return 0;
+}
+
+static int rc_any_finite_rate(const double *a, int n) {
+    for (int j = 0; j < n; j++) if (a[j] < INFINITY) return 1;
+    return 0;
+}
+
+static inline long long rc_ifloordiv(long long a, long long b) {
+    long long q = a / b;
+    return (q * b != a && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+static inline long long rc_imod(long long a, long long b) {
+    long long r = a % b;
+    return (r != 0 && ((r < 0) != (b < 0))) ? r + b : r;
+}
+static inline double rc_fmodpy(double a, double b) {
+    double m = fmod(a, b);
+    if (m != 0.0) { if ((b < 0.0) != (m < 0.0)) m += b; } else m = copysign(0.0, b);
+    return m;
+}
+"""
+
+#: the entry ctypes calls: blocks b0 .. b1 - 1; 1 where a work vector could not be allocated
+ENTRY = r"""
+RC_EXPORT int rc_run_blocks(const rc_tables *tab, const double *X0, const uint64_t *seeds, const rc_cfg *cfg,
+                            double *rtab, long long nr, rc_out *out, int check, unsigned char *flagged,
+                            long long b0, long long b1, long long N) {
+    return run_blocks_c(tab, X0, seeds, cfg, rtab, nr, out, check, flagged, b0, b1, N);
+}
+"""
+
+
+def source(text: str, glob: dict, sizes: dict) -> str:
+    """The C file of a generated blocked module (``text``: its lane functions and ``run_blocks``; ``glob``: the
+    globals they were generated with)."""
+    from . import cvmath
+    mod = _module_of(text, glob)
+    helpers = [HELPERS[h].format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt", zerodiv_r="")
+               for h in mod.helpers if h in HELPERS]
+    defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()]
+    defs += [f"#define RC_W {W}", "#define RC_TWO_PI 6.283185307179586",
+             "#define RC_EXPORT __attribute__((visibility(\"default\")))"]
+    head = ["/* Generated by robustctl from the blocked kernel's module (kernel.py): do not edit. */",
+            "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
+    return "\n".join(head + defs + [cvmath.SOURCE, RUNTIME] + helpers + mod.texts + [mod.loop, ENTRY])
+
+
+# ---------------------------------------------------------------------- fused multiply-adds
+def _module_of(text: str, glob: dict) -> _Module:
+    """The generated module with every function reachable from ``run_blocks`` translated (types known)."""
+    from .result import Status
+    mod = _Module(text, glob, Status)
+    if "run_blocks" not in mod.defs:
+        raise Untranslatable("no run_blocks")
+    body = _Body(mod, mod.defs["run_blocks"], tuple(_ARGS[a.arg] for a in mod.defs["run_blocks"].args.args))
+    body.types["rc_err"] = B
+    mod.loop = body.render("run_blocks_c")[0]
+    return mod
+
+
+def fuse(text: str, glob: dict) -> str:
+    """``text`` with every real ``a * b + c`` (``c + a * b``, ``a * b - c``, ``c - a * b``, ``x += a * b``)
+    written as one fused multiply-add, ``_fma(a, b, c)``: one rounding where the processor has them, and the
+    same bits in the numba and the C build (where it is left to the compiler, LLVM and gcc fuse different
+    pairs, and only on processors with FMA). A product on the left is fused before one on the right; an
+    operation fuses only where all three operands are reals under every signature the function is called
+    with. Comments and layout are kept (the rewrite replaces expressions in place)."""
+    mod = _module_of(text, glob)
+    seen = mod.seen
+
+    def real(node, *ts):
+        got = seen.get(id(node))
+        return bool(got) and all(all(t == F for t in pair) for pair in got)
+
+    def product(e):
+        return isinstance(e, ast.BinOp) and isinstance(e.op, ast.Mult) and real(e)
+
+    lines = text.split("\n")
+    starts = [0]
+    for ln in lines:
+        starts.append(starts[-1] + len(ln) + 1)
+
+    def off(line, col):                          # ast's columns count UTF-8 bytes
+        return starts[line - 1] + len(lines[line - 1].encode()[:col].decode(errors="ignore"))
+
+    def seg(node):
+        return off(node.lineno, node.col_offset), off(node.end_lineno, node.end_col_offset)
+
+    def render(node) -> str:
+        """The new source of ``node``: its own text with the fused children rewritten."""
+        if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub)) and real(node):
+            left, right = node.left, node.right
+            if product(left):
+                c = render(right)
+                return (f"_fma({render(left.left)}, {render(left.right)}, "
+                        f"{c if isinstance(node.op, ast.Add) else '-(' + c + ')'})")
+            if product(right):
+                a = render(right.left)
+                return (f"_fma({a if isinstance(node.op, ast.Add) else '-(' + a + ')'}, {render(right.right)}, "
+                        f"{render(left)})")
+        if isinstance(node, ast.AugAssign) and isinstance(node.op, ast.Add) and product(node.value) and real(node):
+            t = render(node.target)
+            return f"{t} = _fma({render(node.value.left)}, {render(node.value.right)}, {t})"
+        a, b = seg(node)
+        out, pos = [], a
+        for child in ast.iter_child_nodes(node):
+            if not hasattr(child, "lineno") or isinstance(child, (ast.expr_context, ast.arguments)):
+                continue
+            ca, cb = seg(child)
+            if ca < pos:                        # decorators and the like that precede: keep as they are
+                continue
+            out.append(text[pos:ca])
+            out.append(render(child))
+            pos = cb
+        out.append(text[pos:b])
+        return "".join(out)
+
+    pieces, pos = [], 0
+    for node in mod.tree.body:
+        if isinstance(node, ast.FunctionDef):
+            a, b = seg(node)
+            pieces += [text[pos:a], render(node)]
+            pos = b
+    pieces.append(text[pos:])
+    return "".join(pieces)
+
+
+# ---------------------------------------------------------------------- build and run
+#: gcc's flags: every operation as written (no contraction, no fast-math: the numba build's bits), the
+#: lane loops vectorised for this processor (``-march=native``: the cache key holds the processor's name
+#: and features, so a cache shared between machines never loads another processor's build)
+CFLAGS = ("-std=gnu11", "-O3", "-march=native", "-fopenmp-simd", "-ffp-contract=off", "-fno-math-errno",
+          "-fPIC", "-shared")
+
+
+def _host() -> str:
+    import llvmlite.binding as llvm
+    return f"{llvm.get_host_cpu_name()} {llvm.get_host_cpu_features().flatten()}"
+
+
+class CBlocked:
+    """A loaded C build of one blocked kernel: ``rc_run_blocks`` (ctypes), its cache folder and key."""
+
+    def __init__(self, lib, folder, key):
+        import ctypes
+        self.lib, self.folder, self.key = lib, folder, key
+        vp, ll = ctypes.c_void_p, ctypes.c_longlong
+        lib.rc_run_blocks.argtypes = [vp, vp, vp, vp, vp, ll, vp, ctypes.c_int, vp, ll, ll, ll]
+        lib.rc_run_blocks.restype = ctypes.c_int
+
+
+_BUILT: dict = {}
+
+
+def build(text: str, glob: dict, sizes: dict, label: str) -> CBlocked:
+    """The loaded C build of the generated blocked module ``text`` (translated, compiled or taken from the
+    cache); raises :class:`.cloop.CUnavailable` where it cannot be made (the numba build runs)."""
+    from .cloop import CUnavailable, load
+    key = (text, tuple(sorted(sizes.items())))
+    got = _BUILT.get(key)
+    if got is None:
+        try:
+            c = f"/* host: {_host()} */\n" + source(text, glob, sizes)
+            got = load(c, label, cflags=CFLAGS, template="cblocked", wrap=CBlocked)
+        except Untranslatable as e:
+            got = CUnavailable(f"the generated blocked module cannot be translated to C ({e})")
+            got.translation = True
+        except CUnavailable as e:
+            got = e
+        _BUILT[key] = got
+    if isinstance(got, Exception):
+        raise got
+    return got
+
+
+def run(cb: CBlocked, ptab, X0, seeds, cfg, rtab, outs, check: bool, flagged, on_threads, nblocks: int,
+        per_task: int, blocks=None) -> None:
+    """Blocks ``0 .. nblocks - 1`` (or the block numbers ``blocks``) on the C build, on threads as the numba
+    build's ranges (``on_threads(call, n, per_task)``)."""
+    import ctypes
+
+    from .cloop import cfg_struct
+
+    def ptr(a):
+        return a.ctypes.data
+
+    tabs = [np.ascontiguousarray(t) for t in ptab]
+    dims = []
+    for t in tabs:
+        dims += [t.shape[0], t.shape[1]]
+
+    class Tables(ctypes.Structure):
+        _fields_ = [(f"p{i}", ctypes.c_void_p) for i in range(8)] + [(f"d{i}", ctypes.c_longlong) for i in range(16)]
+
+    class Out(ctypes.Structure):
+        _fields_ = [(n, ctypes.c_void_p) for n in ("x", "u", "v", "r", "z", "status", "t_fail", "u_peak")] + \
+                   [(n, ctypes.c_longlong) for n in ("nt", "w_x", "w_u", "w_v", "w_r", "w_z")]
+
+    for a in (X0, seeds, rtab, outs.x, outs.u, outs.v, outs.r, outs.z, outs.status, outs.t_fail, outs.u_peak, flagged):
+        assert a.flags.c_contiguous
+    assert outs.status.dtype == np.int8 and seeds.dtype == np.uint64 and flagged.dtype == np.bool_
+    tb = Tables(*[ptr(t) for t in tabs], *dims)
+    ob = Out(*[ptr(getattr(outs, n)) for n in ("x", "u", "v", "r", "z", "status", "t_fail", "u_peak")],
+             outs.x.shape[1], *[getattr(outs, n).shape[2] for n in ("x", "u", "v", "r", "z")])
+    c, keep = cfg_struct(cfg, outs.x.shape[1])
+    args = (ctypes.byref(tb), ptr(X0), ptr(seeds), ctypes.byref(c), ptr(rtab), rtab.shape[1], ctypes.byref(ob),
+            int(bool(check)), ptr(flagged))
+    N = X0.shape[0]
+
+    def call(a, b):
+        for lo, hi in ([(a, b)] if blocks is None else [(int(blocks[j]), int(blocks[j]) + 1) for j in range(a, b)]):
+            if cb.lib.rc_run_blocks(*args, lo, hi, N):
+                raise MemoryError(f"the blocked kernel's C build could not allocate its work vectors (blocks {lo} .. "
+                                  f"{hi - 1})")
+
+    on_threads(call, nblocks if blocks is None else len(blocks), per_task)
+    del keep, tabs

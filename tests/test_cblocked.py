@@ -1,0 +1,205 @@
+"""The blocked kernel's C build (engine/cblocked.py): the generated module translated to C gives the numba
+build's bits in every phase, reruns a flagged block with the safe forms, writes every real multiply-add
+as one fused operation in both builds, and runs where no compiler is found on numba."""
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pytest
+
+import robustctl as rc
+from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+from robustctl.controllers.smc_quadrotor import SmcQuadrotor
+from robustctl.controllers.state_feedback import StateFeedback
+from robustctl.engine import cblocked, cloop
+from robustctl.engine.blocked import BLOCK
+from robustctl.plants.quadrotor import Quadrotor
+from robustctl.references.ramp_sine import quadrotor_trajectory
+
+pytestmark = pytest.mark.skipif(cloop.compiler() is None, reason="no C compiler")
+
+X0_Q = [0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0]
+FIELDS = ("x", "u", "v", "r", "z", "u_peak", "status", "t_fail")
+
+
+def _both(monkeypatch, *args, **kw):
+    """(C build, numba build) of the same blocked run."""
+    monkeypatch.delenv("ROBUSTCTL_BLOCKED", raising=False)
+    c = rc.simulate(*args, kernel="blocked", **kw)
+    monkeypatch.setenv("ROBUSTCTL_BLOCKED", "numba")
+    n = rc.simulate(*args, kernel="blocked", **kw)
+    monkeypatch.delenv("ROBUSTCTL_BLOCKED")
+    assert c.info["kernel"] == n.info["kernel"] == "blocked"
+    assert c.info["build"] == "c" and n.info["build"] == "numba"
+    return c, n
+
+
+def _same(a, b):
+    for name in FIELDS:
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    assert a.info["reruns"] == b.info["reruns"]
+
+
+def test_c_build_gives_the_numba_builds_bits_with_every_phase_in_use(monkeypatch):
+    """Two blocks (the second part-filled), per-sample plants, Gaussian disturbance held over 3 periods, sensor
+    noise and a 2-period delay, saturation and a rate limit that bind, 3 substeps of a 3-stage tableau, a
+    sample that diverges, one at 6 rad (its block leaves the small forms of cos)."""
+    n = BLOCK + 9
+    plants = [Quadrotor(b=(0.8 - 0.005 * i, 0.5 + 0.004 * i, 0.7, 0.6)) for i in range(n)]
+    x0 = np.array([X0_Q] * n)
+    x0[3, 1] = 50.0                                            # diverges at once
+    x0[BLOCK + 2, 3] = 6.0                                     # beyond +-3 rad: the full forms
+    kw = dict(t_final=0.4, Ts=2e-3, reference=quadrotor_trajectory(), substeps=3, method="rk3",
+              noise=rc.GaussianNoise(std=(1.0, 0.5, 0.5, 0.5), every=3), sensor=rc.Sensor(noise_std=1e-3, delay=2),
+              limits=rc.Limits(umin=-60.0, umax=90.0, rate=(1e3, 1.0, 1.0, 1.0)),
+              divergence_limit=40.0, seed=11)
+    c, nb = _both(monkeypatch, plants, RiseQuadrotor(k1=(2.0, 6.0, 3.0, 3.0)), x0, **kw)
+    assert c.status[3] != 0 and (np.delete(c.status, 3) == 0).all()
+    assert (np.abs(c.u) >= 89.9).any()                                            # saturation binds
+    steps = np.abs(np.diff(np.delete(c.u, 3, axis=0)[:, 1:], axis=1))            # after the first period
+    assert np.nanmax(steps[..., 1:]) <= 1.0 * 2e-3 + 1e-15                        # the rate limit holds ...
+    assert (steps[..., 1:] >= 1.0 * 2e-3 - 1e-15).any()                           # ... and binds
+    _same(c, nb)
+
+
+def test_a_sign_law_and_measurement_noise_alone_give_the_numba_bits(monkeypatch):
+    """A law that switches on the sign of its surface, sensor noise without delay, RK4, the default limits."""
+    plants = [Quadrotor(b=(0.6 + 0.01 * i, 0.5, 0.7, 0.6)) for i in range(BLOCK)]
+    kw = dict(t_final=0.5, Ts=1e-3, reference=quadrotor_trajectory(), sensor=rc.Sensor(noise_std=1e-2), seed=4,
+              record_every=5)
+    _same(*_both(monkeypatch, plants, SmcQuadrotor(), X0_Q, **kw))
+
+
+def far_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = math.cos(p.w * x[0]) + u[0] + d[1]
+
+
+@dataclass(frozen=True)
+class FarCos(rc.Plant):
+    """x1' = x2, x2' = u + cos(w x1) + d: w = 1e7 puts the cosine's argument beyond 2**20 rad."""
+
+    w: float = 1.0
+    state_names = ("x1", "x2")
+    input_names = ("u",)
+    deriv = staticmethod(far_deriv)
+
+
+def test_a_flagged_block_reruns_on_the_c_build_with_the_numba_bits(monkeypatch):
+    """A cosine argument beyond the reduction range in block 1 of 3: that block reruns with the safe forms
+    (the C library's cosine there) in both builds; every bit and the rerun count agree."""
+    ws = [1.0] * BLOCK + [1.0] * 10 + [1e7] + [1.0] * (BLOCK - 11) + [1.0] * 20
+    x0 = np.tile([[0.3, 0.0]], (len(ws), 1))
+    kw = dict(t_final=0.05, Ts=1e-3, seed=1, noise=rc.GaussianNoise(std=(0.0, 0.2)))
+    c, n = _both(monkeypatch, [FarCos(w=w) for w in ws], StateFeedback(K=[[1.0, 2.0]]), x0, **kw)
+    assert c.info["reruns"] == {"safe": 1} and np.isfinite(c.x).all()
+    _same(c, n)
+
+
+def test_ranges_of_blocks_on_threads_give_the_one_thread_bits(monkeypatch):
+    """ctypes calls of the C build from a thread pool, one block each, against one call for the batch."""
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")
+    plants = [Quadrotor(b=(0.3 + 0.01 * i, 0.5, 0.7, 0.6)) for i in range(3 * BLOCK + 5)]
+    kw = dict(t_final=0.3, Ts=1e-3, reference=quadrotor_trajectory(), noise=rc.GaussianNoise(std=0.5), seed=8,
+              kernel="blocked")
+    monkeypatch.setattr(sim, "PARALLEL_MIN_WORK", 10**12)
+    one = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
+    monkeypatch.setattr(sim, "PARALLEL_MIN_WORK", 1)
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 3)
+    many = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
+    assert one.info["build"] == many.info["build"] == "c"
+    _same(one, many)
+
+
+@pytest.mark.parametrize("n", [1, 40, 300])
+def test_sample_zero_keeps_its_bits_at_every_batch_size(n):
+    kw = dict(t_final=0.2, Ts=1e-3, reference=quadrotor_trajectory(), noise=rc.GaussianNoise(std=0.5),
+              kernel="blocked")
+    plants = [Quadrotor(b=(0.8 - 0.001 * i, 0.5, 0.7, 0.6)) for i in range(n)]
+    seeds = np.arange(100, 100 + n)
+    got = rc.simulate(plants, RiseQuadrotor(), X0_Q, seeds=seeds, **kw)
+    alone = rc.simulate(plants[0], RiseQuadrotor(), X0_Q, seeds=seeds[:1], **kw)
+    assert got.info["build"] == "c"
+    assert np.array_equal(got.x[0], alone.x[0]) and np.array_equal(got.u[0], alone.u[0])
+
+
+def test_no_compiler_runs_the_numba_build_with_the_same_bits(monkeypatch):
+    plants = [Quadrotor(b=(0.7, 0.5, 0.7, 0.6))] * 3
+    kw = dict(t_final=0.2, Ts=1e-3, reference=quadrotor_trajectory(), noise=rc.GaussianNoise(std=0.5), seed=2,
+              kernel="blocked")
+    c = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
+    monkeypatch.setenv("ROBUSTCTL_CC", "none")
+    monkeypatch.setattr(cloop, "_CC", [])
+    monkeypatch.setattr(cblocked, "_BUILT", {})
+    n = rc.simulate(plants, RiseQuadrotor(), X0_Q, **kw)
+    assert c.info["build"] == "c" and n.info["build"] == "numba"
+    _same(c, n)
+
+
+# -- the fused multiply-adds (cblocked.fuse) --
+
+def mixed_deriv(t, x, u, d, p, dx):
+    for j in range(2):
+        dx[2 * j + 1 - j] = x[j + 1] * p.k - x[2 * j] * p.c     # an index 2 j + 1 - j: integers
+    dx[0] = p.k * x[1] + u[0] - 3 * x[0]                       # 3 * x[0]: an integer times a real
+
+
+@dataclass(frozen=True)
+class Mixed(rc.Plant):
+    """Real multiply-adds beside integer index arithmetic: only the reals fuse."""
+
+    k: float = 0.7
+    c: float = 0.3
+    state_names = ("a", "b", "c")
+    input_names = ("u",)
+    deriv = staticmethod(mixed_deriv)
+
+
+def test_real_multiply_adds_are_written_fused_and_give_the_same_bits(monkeypatch):
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")
+    law = StateFeedback(K=[[1.0, 0.5, 0.25]])
+    x0 = np.array([[0.3, -0.2, 0.1]] * 5) * np.arange(1, 6)[:, None]
+    c, n = _both(monkeypatch, [Mixed(k=0.7 + 0.1 * i) for i in range(5)], law, x0, t_final=0.3, Ts=1e-3)
+    _same(c, n)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is Mixed][0]
+    text = sim._BLOCKED[memo][3]["fast"][0]
+    deriv = text[text.index("def lane_plant_deriv"):text.index("\n\n", text.index("def lane_plant_deriv"))]
+    assert "_fma(" in deriv and "_fma(" not in "".join(line.split("] = ", 1)[0] for line in deriv.splitlines())
+    assert "* 32 + _rc_j] = _fma(" in deriv or "+ _rc_j] = _fma(" in deriv
+    # the record stores of the loop and its index arithmetic are never fused
+    loop = text[text.index("def run_blocks"):]
+    assert "out.x[i, rec," in loop and "_fma(" not in loop.split("out.x[i, rec,")[1].split("\n")[0]
+
+
+def test_fuse_leaves_integers_and_comments_alone():
+    text = '''
+# a comment that stays
+def lane_plant_deriv(t, x, u, d, dx, _rc_F_p, _rc_I_p, _rc_R_p, _rc_j):
+    k = 2 * _rc_j + 1                       # integers: not fused
+    dx[0 * 32 + _rc_j] = x[32 + _rc_j] * _rc_F_p[_rc_j] + u[_rc_j]
+    dx[32 + _rc_j] = u[_rc_j] - _rc_F_p[_rc_j] * x[_rc_j] + float(k) * 0.0
+    dx[32 + _rc_j] += t * x[_rc_j]
+
+def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
+    S = _zeros64(512, _F64)
+    Si = _zeros64(32, _I64)
+    x = S[0:64]
+    u = S[64:96]
+    dx = S[96:160]
+    Fp = S[160:192]
+    Rp = S[192:224]
+    Ip = Si[0:32]
+    for l in range(32):
+        lane_plant_deriv(cfg.t0, x, u, u, dx, Fp, Ip, Rp, l)
+'''
+    out = cblocked.fuse(text, {})
+    assert "# a comment that stays" in out and "# integers: not fused" in out
+    assert "k = 2 * _rc_j + 1" in out
+    assert "dx[0 * 32 + _rc_j] = _fma(x[32 + _rc_j], _rc_F_p[_rc_j], u[_rc_j])" in out
+    assert "_fma(-(_rc_F_p[_rc_j]), x[_rc_j], u[_rc_j])" in out          # c - a * b
+    assert "dx[32 + _rc_j] = _fma(t, x[_rc_j], dx[32 + _rc_j])" in out     # x += a * b
+    c = cblocked.source(out, {}, {"nx": 2, "nu": 1, "nz": 0, "nr": 0, "nd": 1})
+    assert "fma(" in c and "#pragma omp simd" in c
