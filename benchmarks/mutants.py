@@ -93,6 +93,7 @@ TF, TE = _nodes("test_toolbox_formulas.py"), _nodes("test_toolbox_estimators.py"
 SWEEP, CLAIMS = _nodes("test_toolbox_sweep_spec.py"), _nodes("test_toolbox_claims.py")
 CLOOP = ("tests/test_toolbox_loops.py::test_c_build_of_the_scalar_loop_is_its_numba_build_with_every_option",)
 BLOCKGEN = ("tests/test_blocked.py::test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau",)
+CBLOCKED = ("tests/test_cblocked.py", "tests/test_cvmath.py")
 
 
 def CORPUS(*cases):
@@ -346,6 +347,18 @@ MUTANTS = (
            "for (j = 0; j < RC_NZ; j++) znew[j] = z[j];",
            ("tests/test_sil.py::test_generated_float64_law_gives_the_python_laws_bits_over_a_noisy_batch",),
            "a generated law's state never advances in the loop"),
+    Mutant("cblocked-unfused", "engine/cblocked.py",
+           'return f"fma({\', \'.join(self._as_float(a, self.expr(a)) for a in args)})"',
+           'return "(({}) * ({}) + ({}))".format(*(self._as_float(a, self.expr(a)) for a in args))',
+           CBLOCKED, "the blocked C build rounds a fused multiply-add twice"),
+    Mutant("cblocked-kill", "engine/cblocked.py", "    alive[l] = 0;\n", "", CBLOCKED,
+           "the blocked C build never stops a diverging lane"),
+    Mutant("cblocked-fill", "engine/cblocked.py", "long long c = cols == 1 ? 0 : i0 + (l < nb - 1 ? l : nb - 1);",
+           "long long c = cols == 1 ? 0 : i0;", CBLOCKED, "every lane of a block gets its first sample's parameters"),
+    Mutant("cblocked-fuse-sign", "engine/cblocked.py", "{a if isinstance(node.op, ast.Add) else '-(' + a + ')'}",
+           "{a}", CBLOCKED, "c - a * b fused as c + a * b (in both builds alike)"),
+    Mutant("cvmath-flag", "engine/cvmath.py", "return (v & 9u) == 9u;", "return (v & 9u) != 0u;", CBLOCKED,
+           "the C build's flag check takes either flag for both (reruns blocks the numba build does not)"),
     Mutant("blockgen-delay-slot", "engine/blockgen.py", "so = (k % (delay + 1))", "so = ((k + 1) % (delay + 1))",
            BLOCKGEN, "generated blocked loop writes the measurement where it reads it (no delay)"),
     Mutant("blockgen-noise-held", "engine/blockgen.py", "_normals(sd, k // noise_every, dn,", "_normals(sd, k, dn,",

@@ -147,9 +147,11 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
         compiler is found or a component uses a construct the C translator refuses, compiled by
         numba: the same bits (``result.info["build"]`` says which: ``"c"`` or ``"numba"``).
         ``"blocked"``: 32 samples at a time in vectorised code generated from the components'
-        functions (see ``docs/performance.md``), for large Monte Carlo batches; it agrees with the
-        scalar path to the last bits only (cos, sin, log are computed in arithmetic, multiply-adds
-        fused), and a combination the generator cannot rewrite runs scalar, with one
+        functions (see ``docs/performance.md``), for large Monte Carlo batches, built as C
+        (:mod:`robustctl.engine.cblocked`) or, where no compiler is found or the translator refuses a
+        construct, by numba: the same bits (``result.info["build"]``); it agrees with the scalar path
+        to the last bits only (cos, sin, log are computed in arithmetic, real multiply-adds fused
+        explicitly), and a combination the generator cannot rewrite runs scalar, with one
         :class:`~robustctl.engine.kernels.BlockedFallback` warning. ``"auto"``: the default of the
         caller, :func:`default_kernel` (``"scalar"`` unless a batch tool asked for ``"blocked"``:
         :func:`robustctl.analysis.montecarlo.run_chunked` and a sweep or tuning file's ``kernel``).
@@ -274,7 +276,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                  "give one law (or one sil(law) per simulate call)")
         kind = "scalar"
     if DRY_RUN.get():                    # every input checked above; no kernel built or run, records zero
-        ran, reruns = "dry", None
+        ran, reruns, build_ran = "dry", None, "dry"
         for name in ("x", "u", "v", "r", "z", "y"):
             if isinstance(out.get(name), np.ndarray):
                 out[name].fill(0.0)
