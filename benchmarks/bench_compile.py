@@ -6,8 +6,9 @@ in a script's ``__main__``, in a first and a second process.
 Each child imports robustctl and runs one 1 s quadrotor + RISE closed loop, and reports the CPU time of
 ``simulate`` *including its child processes* (the C compiler runs as one): ``resource.getrusage`` of the
 process and of its children. Paths: ``c`` (``kernel="scalar"``, the default: the C build of the loop,
-:mod:`robustctl.engine.cloop`), ``numba`` (``kernel="scalar"`` with ``ROBUSTCTL_SCALAR=numba``) and
-``blocked``. For each round and path, three children: an empty cache (a fresh install), a cache holding
+:mod:`robustctl.engine.cloop`), ``numba`` (``kernel="scalar"`` with ``ROBUSTCTL_SCALAR=numba``),
+``blocked`` (``kernel="blocked"``: its C build, :mod:`robustctl.engine.cblocked`) and ``blocked-numba``
+(``ROBUSTCTL_BLOCKED=numba``). For each round and path, three children: an empty cache (a fresh install), a cache holding
 only what any first run leaves (numba's shared engine functions: "a machine that has run robustctl
 before"; for the C path nothing is shared, so it is the empty case again), and the whole cache (the
 pair cached). Then a pair defined in ``__main__`` (a script's own plant and law): its first process and a
@@ -67,9 +68,12 @@ print(cpu() - c1, res.info["kernel"], res.info["build"])
 def child(code: str, cache: str, path: str) -> float:
     env = {**os.environ, "ROBUSTCTL_CACHE_DIR": cache}
     env.pop("ROBUSTCTL_SCALAR", None)
+    env.pop("ROBUSTCTL_BLOCKED", None)
     if path == "numba":
         env["ROBUSTCTL_SCALAR"] = "numba"
-    kernel = "blocked" if path == "blocked" else "scalar"
+    if path == "blocked-numba":
+        env["ROBUSTCTL_BLOCKED"] = "numba"
+    kernel = "blocked" if path.startswith("blocked") else "scalar"
     with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
         f.write(code.format(kernel=kernel))
     try:
@@ -77,7 +81,8 @@ def child(code: str, cache: str, path: str) -> float:
     finally:
         os.unlink(f.name)
     cpu, kern, build = out.stdout.split()[-3:]
-    want = {"c": ("scalar", "c"), "numba": ("scalar", "numba"), "blocked": ("blocked", "blocked")}[path]
+    want = {"c": ("scalar", "c"), "numba": ("scalar", "numba"), "blocked": ("blocked", "c"),
+            "blocked-numba": ("blocked", "numba")}[path]
     if (kern, build) != want:
         raise SystemExit(f"{path}: ran {kern}/{build}")
     return float(cpu)
@@ -86,7 +91,7 @@ def child(code: str, cache: str, path: str) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--paths", default="c,numba,blocked")
+    ap.add_argument("--paths", default="c,numba,blocked,blocked-numba")
     a = ap.parse_args()
     out = {}
     with tempfile.TemporaryDirectory() as root:

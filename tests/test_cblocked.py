@@ -203,3 +203,27 @@ def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     assert "dx[32 + _rc_j] = _fma(t, x[_rc_j], dx[32 + _rc_j])" in out     # x += a * b
     c = cblocked.source(out, {}, {"nx": 2, "nu": 1, "nz": 0, "nr": 0, "nd": 1})
     assert "fma(" in c and "#pragma omp simd" in c
+
+
+def runaway_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = u[0] + d[1] - x[0] / math.cosh(p.w * x[0]) ** 2      # cosh overflows to inf: the term is 0
+
+
+@dataclass(frozen=True)
+class Runaway(rc.Plant):
+    """A component whose own arithmetic overflows (the overflow flag alone, as the Chapter 3 law on a cart that
+    runs away): not a reason to rerun a block, in either build."""
+
+    w: float = 1e3
+    state_names = ("x1", "x2")
+    input_names = ("u",)
+    deriv = staticmethod(runaway_deriv)
+
+
+def test_a_components_own_overflow_reruns_no_block_in_either_build(monkeypatch):
+    x0 = np.tile([[1.0, 0.0]], (BLOCK + 3, 1)) * np.linspace(0.5, 1.5, BLOCK + 3)[:, None]
+    c, n = _both(monkeypatch, [Runaway()] * (BLOCK + 3), StateFeedback(K=[[1.0, 2.0]]), x0, t_final=0.05, Ts=1e-3,
+                 noise=rc.GaussianNoise(std=(0.0, 0.1)), seed=3)
+    assert c.info["reruns"] == {} and np.isfinite(c.x).all()
+    _same(c, n)

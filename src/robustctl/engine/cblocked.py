@@ -165,6 +165,8 @@ class _Body:
         self.heap: dict = {}                   # name -> elem: arrays of a run-time size (freed at the end)
         self.ret = None
         self.in_simd = False
+        self.ntmp = 0
+        self._loads = None
         for _ in range(3):                      # to a fixed point (a name used before its later assignment)
             before = dict(self.types)
             self._infer(tree.body)
@@ -703,9 +705,10 @@ class _Body:
     def assign(self, t, v, ind) -> list:
         if isinstance(t, ast.Tuple):
             tmps, out = [], []
+            self.ntmp += 1                      # names from a counter: the text (the cache key) is the same every run
             for k, (a, b) in enumerate(zip(t.elts, v.elts)):
                 ty = self.type(b)
-                tmp = f"_rc_t{id(t) % 100000}_{k}"
+                tmp = f"_rc_t{self.ntmp}_{k}"
                 out.append(f"{ind}{_ctype(ty)}{'' if isinstance(ty, P) else ' '}{tmp} = {self.expr(b)};")
                 tmps.append((a, tmp))
             for a, tmp in tmps:
@@ -812,15 +815,23 @@ class _Body:
         return True
 
     def _read_outside(self, name, loop) -> bool:
-        def walk(node, rebound):
-            if node is loop:
-                return False
-            if isinstance(node, ast.Name) and node.id == name and isinstance(node.ctx, ast.Load) and not rebound:
+        """Whether ``name`` is read outside ``loop`` other than under a ``for`` that rebinds it."""
+        if self._loads is None:                 # every read of every name, with the nodes above it (once)
+            self._loads = {}
+
+            def walk(node, above):
+                if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load):
+                    self._loads.setdefault(node.id, []).append(above)
+                for c in ast.iter_child_nodes(node):
+                    walk(c, above + (node,))
+            walk(self.tree, ())
+        for above in self._loads.get(name, ()):
+            if any(a is loop for a in above):
+                continue
+            if not any(isinstance(a, ast.For) and isinstance(a.target, ast.Name) and a.target.id == name
+                       for a in above):
                 return True
-            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == name:
-                rebound = True
-            return any(walk(c, rebound) for c in ast.iter_child_nodes(node))
-        return walk(self.tree, False)
+        return False
 
 
 _MISSING = object()
