@@ -227,3 +227,42 @@ def test_a_components_own_overflow_reruns_no_block_in_either_build(monkeypatch):
                  noise=rc.GaussianNoise(std=(0.0, 0.1)), seed=3)
     assert c.info["reruns"] == {} and np.isfinite(c.x).all()
     _same(c, n)
+
+
+_SCRIPT = '''
+import json, sys
+import numpy as np
+import robustctl as rc
+from robustctl.plants.quadrotor import Quadrotor
+from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+from robustctl.references.ramp_sine import quadrotor_trajectory
+res = rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 3, RiseQuadrotor(k1=(float(sys.argv[1]), 6.0, 3.0, 3.0)),
+                  [0, .1, .1, .1, 0, 0, 0, 0], t_final=0.1, Ts=1e-3, reference=quadrotor_trajectory(), kernel="blocked",
+                  noise=rc.GaussianNoise(std=0.3), seed=1)
+print(json.dumps({"build": res.info["build"], "x": res.x[:, -1].tolist()}))
+'''
+
+
+def test_a_second_process_loads_the_c_build_compiling_nothing(tmp_path):
+    """The generated C is the same text in every process (its cache key): a second process finds the build."""
+    import json
+    import os
+    import subprocess
+    import sys
+    script = tmp_path / "user.py"
+    script.write_text(_SCRIPT)
+    env = {**os.environ, "ROBUSTCTL_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("ROBUSTCTL_BLOCKED", None)
+
+    def run():
+        out = subprocess.run([sys.executable, str(script), "1.0"], env=env, capture_output=True, text=True,
+                             check=True).stdout
+        kernels = tmp_path / "cache" / "kernels"
+        folders = {p.name: (p / "kernel.so").stat().st_mtime_ns for p in kernels.iterdir()
+                   if p.name.startswith("cblocked-")}
+        return json.loads(out.splitlines()[-1]), folders
+
+    a, f1 = run()
+    b, f2 = run()
+    assert a["build"] == "c" and a == b
+    assert len(f1) == 1 and f1 == f2                  # the same folder, its library not compiled again
