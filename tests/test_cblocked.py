@@ -1,7 +1,6 @@
 """The blocked kernel's C build (engine/cblocked.py): the generated module translated to C gives the numba
 build's bits in every phase, reruns a flagged block with the safe forms, writes every real multiply-add
 as one fused operation in both builds, and runs where no compiler is found on numba."""
-import math
 from dataclasses import dataclass
 
 import numba
@@ -17,28 +16,21 @@ from robustctl.engine.blocked import BLOCK
 from robustctl.plants.quadrotor import Quadrotor
 from robustctl.references.ramp_sine import quadrotor_trajectory
 
+from builds import both, same  # noqa: E402 (tests/builds.py)
+from test_blocked import FarCos, Runaway  # noqa: E402 (plants whose cos leaves the range, whose cosh overflows)
+
 pytestmark = pytest.mark.skipif(cloop.compiler() is None, reason="no C compiler")
 
 X0_Q = [0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0]
-FIELDS = ("x", "u", "v", "r", "z", "u_peak", "status", "t_fail")
-
-
 def _both(monkeypatch, *args, **kw):
-    """(C build, numba build) of the same blocked run."""
-    monkeypatch.delenv("ROBUSTCTL_BLOCKED", raising=False)
-    c = rc.simulate(*args, kernel="blocked", **kw)
-    monkeypatch.setenv("ROBUSTCTL_BLOCKED", "numba")
-    n = rc.simulate(*args, kernel="blocked", **kw)
-    monkeypatch.delenv("ROBUSTCTL_BLOCKED")
+    """(C build, numba build) of the same blocked run, each on the blocked kernel."""
+    c, n = both(monkeypatch, "blocked", *args, **kw)
     assert c.info["kernel"] == n.info["kernel"] == "blocked"
     assert c.info["build"] == "c" and n.info["build"] == "numba"
     return c, n
 
 
-def _same(a, b):
-    for name in FIELDS:
-        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
-    assert a.info["reruns"] == b.info["reruns"]
+_same = same
 
 
 def test_c_build_gives_the_numba_builds_bits_with_every_phase_in_use(monkeypatch):
@@ -69,21 +61,6 @@ def test_a_sign_law_and_measurement_noise_alone_give_the_numba_bits(monkeypatch)
     kw = dict(t_final=0.5, Ts=1e-3, reference=quadrotor_trajectory(), sensor=rc.Sensor(noise_std=1e-2), seed=4,
               record_every=5)
     _same(*_both(monkeypatch, plants, SmcQuadrotor(), X0_Q, **kw))
-
-
-def far_deriv(t, x, u, d, p, dx):
-    dx[0] = x[1]
-    dx[1] = math.cos(p.w * x[0]) + u[0] + d[1]
-
-
-@dataclass(frozen=True)
-class FarCos(rc.Plant):
-    """x1' = x2, x2' = u + cos(w x1) + d: w = 1e7 puts the cosine's argument beyond 2**20 rad."""
-
-    w: float = 1.0
-    state_names = ("x1", "x2")
-    input_names = ("u",)
-    deriv = staticmethod(far_deriv)
 
 
 def test_a_flagged_block_reruns_on_the_c_build_with_the_numba_bits(monkeypatch):
@@ -205,25 +182,9 @@ def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     assert "fma(" in c and "#pragma omp simd" in c
 
 
-def runaway_deriv(t, x, u, d, p, dx):
-    dx[0] = x[1]
-    dx[1] = u[0] + d[1] - x[0] / math.cosh(p.w * x[0]) ** 2      # cosh overflows to inf: the term is 0
-
-
-@dataclass(frozen=True)
-class Runaway(rc.Plant):
-    """A component whose own arithmetic overflows (the overflow flag alone, as the Chapter 3 law on a cart that
-    runs away): not a reason to rerun a block, in either build."""
-
-    w: float = 1e3
-    state_names = ("x1", "x2")
-    input_names = ("u",)
-    deriv = staticmethod(runaway_deriv)
-
-
 def test_a_components_own_overflow_reruns_no_block_in_either_build(monkeypatch):
     x0 = np.tile([[1.0, 0.0]], (BLOCK + 3, 1)) * np.linspace(0.5, 1.5, BLOCK + 3)[:, None]
-    c, n = _both(monkeypatch, [Runaway()] * (BLOCK + 3), StateFeedback(K=[[1.0, 2.0]]), x0, t_final=0.05, Ts=1e-3,
+    c, n = _both(monkeypatch, [Runaway(w=1e3)] * (BLOCK + 3), StateFeedback(K=[[1.0, 2.0]]), x0, t_final=0.05, Ts=1e-3,
                  noise=rc.GaussianNoise(std=(0.0, 0.1)), seed=3)
     assert c.info["reruns"] == {} and np.isfinite(c.x).all()
     _same(c, n)

@@ -16,27 +16,17 @@ from robustctl.engine import cloop
 from robustctl.plants.quadrotor import Quadrotor, QuadrotorSignFlip
 from robustctl.references.ramp_sine import quadrotor_trajectory
 
+from builds import FIELDS, both, same  # noqa: E402,F401 (tests/builds.py)
+
 pytestmark = pytest.mark.skipif(cloop.compiler() is None, reason="no C compiler")
 
 X0_Q = [0.0, 0.1, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0]
-FIELDS = ("x", "u", "v", "r", "z", "u_peak", "status", "t_fail")
-
-
 def _both(monkeypatch, *args, **kw):
     """(C build, numba build) of the same run."""
-    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
-    c = rc.simulate(*args, kernel="scalar", **kw)
-    monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
-    n = rc.simulate(*args, kernel="scalar", **kw)
-    monkeypatch.delenv("ROBUSTCTL_SCALAR")
-    return c, n
+    return both(monkeypatch, "scalar", *args, **kw)
 
 
-def _same(a, b):
-    for name in FIELDS:
-        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
-    if a.y is not None:
-        assert np.array_equal(a.y, b.y, equal_nan=True)
+_same = same
 
 
 def test_c_build_gives_the_numba_kernels_bits_with_every_phase_in_use(monkeypatch):

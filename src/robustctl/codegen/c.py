@@ -75,6 +75,47 @@ HELPERS = {
 }
 
 
+_COMPARE = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
+
+
+def unary_or_compare(e, expr, fail) -> str:
+    """C of a unary operation or a (chained) comparison, its operands rendered by ``expr``; ``fail(node,
+    what)`` for an operator C has no form of (also the blocked kernel's translator, engine/cblocked.py)."""
+    if isinstance(e, ast.UnaryOp):
+        v = expr(e.operand)
+        if isinstance(e.op, ast.USub):
+            return f"(-{v})"
+        if isinstance(e.op, ast.Not):
+            return f"(!{v})"
+        if isinstance(e.op, ast.UAdd):
+            return v
+        fail(e, "unary op")
+    parts, left = [], e.left
+    for op, right in zip(e.ops, e.comparators):
+        if type(op) not in _COMPARE:
+            fail(e, "comparison")
+        parts.append(f"({expr(left)} {_COMPARE[type(op)]} {expr(right)})")
+        left = right
+    return "(" + " && ".join(parts) + ")"
+
+
+def real_pow(a: str, b: str, cb, ce, const, mathf, helper) -> str:
+    """C of ``a ** b`` on reals (``cb``, ``ce``: the base's and the exponent's value where they are constants)
+    with LLVM's rewrites of a constant operand, as numba's code computes it (see :meth:`_FuncBody.pow`);
+    ``const``, ``mathf``, ``helper``: the translator's literal, math-function and helper names."""
+    if cb is not None and cb > 0.0 and cb != 1.0:
+        m, n = math.frexp(cb)
+        if m == 0.5 and n - 1 != 0:              # an exact power of two other than 1
+            return f"{mathf('exp2')}(({b}) * {const(float(n - 1))})"
+    if ce == 2.0:
+        return f"(({a}) * ({a}))"
+    if ce == -1.0:
+        return f"({const(1.0)} / ({a}))"
+    if ce == 0.5:
+        return f"{helper('pow_half')}({a})"
+    return f"{mathf('pow')}({a}, {b})"
+
+
 class CodegenError(RobustCtlError):
     """A construct outside the translatable subset."""
 
@@ -613,24 +654,8 @@ class _FuncBody:
             if op is None:
                 self.fail(e, type(e.op).__name__)
             return f"({a} {op} {b})"
-        if isinstance(e, ast.UnaryOp):
-            v = self.expr(e.operand)
-            if isinstance(e.op, ast.USub):
-                return f"(-{v})"
-            if isinstance(e.op, ast.Not):
-                return f"(!{v})"
-            if isinstance(e.op, ast.UAdd):
-                return v
-            self.fail(e, "unary op")
-        if isinstance(e, ast.Compare):
-            ops = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
-            parts, left = [], e.left
-            for op, right in zip(e.ops, e.comparators):
-                if type(op) not in ops:
-                    self.fail(e, "comparison")
-                parts.append(f"({self.expr(left)} {ops[type(op)]} {self.expr(right)})")
-                left = right
-            return "(" + " && ".join(parts) + ")"
+        if isinstance(e, (ast.UnaryOp, ast.Compare)):
+            return unary_or_compare(e, self.expr, self.fail)
         if isinstance(e, ast.BoolOp):
             if _boolean(e):
                 j = " && " if isinstance(e.op, ast.And) else " || "
@@ -678,17 +703,7 @@ class _FuncBody:
         cb, ce = self.number(base), self.number(expo)
         if self.kind(base) == INT:                  # numba converts it: n ** 2.0 is a float (no int overflow)
             a = f"(({tr.real})({a}))"
-        if cb is not None and cb > 0.0 and cb != 1.0:
-            m, n = math.frexp(cb)
-            if m == 0.5 and n - 1 != 0:              # an exact power of two other than 1
-                return f"{tr.mathf('exp2')}(({b}) * {tr.const(float(n - 1))})"
-        if ce == 2.0:
-            return f"(({a}) * ({a}))"
-        if ce == -1.0:
-            return f"({tr.const(1.0)} / ({a}))"
-        if ce == 0.5:
-            return f"{tr.helper('pow_half')}({a})"
-        return f"{tr.mathf('pow')}({a}, {b})"
+        return real_pow(a, b, cb, ce, tr.const, tr.mathf, tr.helper)
 
     def view(self, e) -> _ArrayView:
         """The :class:`_ArrayView` of an array-valued expression."""

@@ -25,7 +25,7 @@ import re
 
 import numpy as np
 
-from ..codegen.c import HELPERS
+from ..codegen.c import HELPERS, real_pow, unary_or_compare
 
 from .blockgen import W      # lanes per block
 
@@ -96,6 +96,16 @@ def _unify(a, b):
     if U in (a, b):
         raise Untranslatable("an unsigned integer mixed with another type")
     return I                                  # int and bool
+
+
+def _unify_all(ts):
+    """The one type of several (None while one is not known yet)."""
+    if any(t is None for t in ts):
+        return None
+    out = None
+    for t in ts:
+        out = _unify(out, t)
+    return out
 
 
 def _const(v) -> str:
@@ -274,14 +284,7 @@ class _Body:
             return B
         if isinstance(e, ast.BoolOp):
             ts = [self.type(v, soft) for v in e.values]
-            if all(t == B for t in ts):
-                return B
-            if any(t is None for t in ts):
-                return None
-            out = None
-            for t in ts:
-                out = _unify(out, t)
-            return out
+            return B if all(t == B for t in ts) else _unify_all(ts)
         if isinstance(e, ast.IfExp):
             a, b = self.type(e.body, soft), self.type(e.orelse, soft)
             if a is None or b is None:
@@ -353,13 +356,7 @@ class _Body:
             t = self.type(e.args[0], soft)
             return I if t == B else t
         if fn in ("min", "max"):
-            ts = [self.type(a, soft) for a in e.args]
-            if any(t is None for t in ts):
-                return None
-            out = None
-            for t in ts:
-                out = _unify(out, t)
-            return out
+            return _unify_all([self.type(a, soft) for a in e.args])
         if fn == "_zeros64":
             return P({"_F64": "f", "_I64": "i", "_U64": "u"}[e.args[1].id])
         if fn == "_all_alive":
@@ -413,24 +410,8 @@ class _Body:
             self.fail(e, "an attribute")
         if isinstance(e, ast.BinOp):
             return self._binop(e)
-        if isinstance(e, ast.UnaryOp):
-            v = self.expr(e.operand)
-            if isinstance(e.op, ast.USub):
-                return f"(-{v})"
-            if isinstance(e.op, ast.Not):
-                return f"(!{v})"
-            if isinstance(e.op, ast.UAdd):
-                return v
-            self.fail(e, "a unary operator")
-        if isinstance(e, ast.Compare):
-            ops = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
-            parts, left = [], e.left
-            for op, right in zip(e.ops, e.comparators):
-                if type(op) not in ops:
-                    self.fail(e, "a comparison")
-                parts.append(f"({self.expr(left)} {ops[type(op)]} {self.expr(right)})")
-                left = right
-            return "(" + " && ".join(parts) + ")"
+        if isinstance(e, (ast.UnaryOp, ast.Compare)):
+            return unary_or_compare(e, self.expr, self.fail)
         if isinstance(e, ast.BoolOp):
             if self.type(e) != B:
                 self.fail(e, "`and` / `or` giving a value")
@@ -495,18 +476,7 @@ class _Body:
             return f"{self.mod.helper('powi')}({a}, {b})"
         if ta == I:
             a = f"((double)({a}))"
-        cb, ce = self._number(e.left), self._number(e.right)
-        if cb is not None and cb > 0.0 and cb != 1.0:
-            m, n = math.frexp(cb)
-            if m == 0.5 and n - 1 != 0:
-                return f"exp2(({b}) * {_const(float(n - 1))})"
-        if ce == 2.0:
-            return f"(({a}) * ({a}))"
-        if ce == -1.0:
-            return f"(1.0 / ({a}))"
-        if ce == 0.5:
-            return f"{self.mod.helper('pow_half')}({a})"
-        return f"pow({a}, {b})"
+        return real_pow(a, b, self._number(e.left), self._number(e.right), _const, lambda n: n, self.mod.helper)
 
     def _subscript(self, e):
         v = e.value
@@ -1077,22 +1047,13 @@ _BUILT: dict = {}
 def build(text: str, glob: dict, sizes: dict, label: str) -> CBlocked:
     """The loaded C build of the generated blocked module ``text`` (translated, compiled or taken from the
     cache); raises :class:`.cloop.CUnavailable` where it cannot be made (the numba build runs)."""
-    from .cloop import CUnavailable, load
-    key = (text, tuple(sorted(sizes.items())))
-    got = _BUILT.get(key)
-    if got is None:
-        try:
-            c = f"/* host: {_host()} */\n" + source(text, glob, sizes)
-            got = load(c, label, cflags=CFLAGS, template="cblocked", wrap=CBlocked)
-        except Untranslatable as e:
-            got = CUnavailable(f"the generated blocked module cannot be translated to C ({e})")
-            got.translation = True
-        except CUnavailable as e:
-            got = e
-        _BUILT[key] = got
-    if isinstance(got, Exception):
-        raise got
-    return got
+    from .cloop import load, remembered
+
+    def make():
+        c = f"/* host: {_host()} */\n" + source(text, glob, sizes)
+        return load(c, label, cflags=CFLAGS, template="cblocked", wrap=CBlocked)
+    return remembered(_BUILT, (text, tuple(sorted(sizes.items()))), make, Untranslatable,
+                      "the generated blocked module cannot be translated to C")
 
 
 def run(cb: CBlocked, ptab, X0, seeds, cfg, rtab, outs, check: bool, flagged, on_threads, nblocks: int,

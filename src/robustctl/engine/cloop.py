@@ -544,20 +544,25 @@ def build(components, recs, sizes: dict, slots: dict, ns: int, Ts: float) -> CLo
     memo = (tuple(type(c) for c in components), tuple(r.dtype for r in recs), tuple(sorted(sizes.items())), ns)
     if generated_law(components[1]) is not None:          # parameters and Ts compiled in: part of what it is
         memo += (recs[1].tobytes(), float(Ts))
-    got = _BUILT.get(memo)
-    if isinstance(got, CUnavailable):
-        raise got
-    if got is not None:
-        return got
-    try:
+    def make():
         text, extra = source(components, recs, sizes, slots, ns, Ts)
-        got = load(text, " + ".join(type(c).__name__ for c in components), extra)
-    except CodegenError as e:
-        got = CUnavailable(f"a component cannot be translated to C ({e})")
-        got.translation = True
-    except CUnavailable as e:
-        got = e
-    _BUILT[memo] = got
+        return load(text, " + ".join(type(c).__name__ for c in components), extra)
+    return remembered(_BUILT, memo, make, CodegenError, "a component cannot be translated to C")
+
+
+def remembered(memo: dict, key, make, refused, why: str):
+    """``memo[key]``, made by ``make()`` the first time: a build, or the :class:`CUnavailable` it raised (or
+    that a ``refused`` translation error becomes, marked ``translation``), raised again on every call."""
+    got = memo.get(key)
+    if got is None:
+        try:
+            got = make()
+        except refused as e:
+            got = CUnavailable(f"{why} ({e})")
+            got.translation = True
+        except CUnavailable as e:
+            got = e
+        memo[key] = got
     if isinstance(got, CUnavailable):
         raise got
     return got
