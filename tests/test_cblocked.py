@@ -227,3 +227,17 @@ def test_a_second_process_loads_the_c_build_compiling_nothing(tmp_path):
     b, f2 = run()
     assert a["build"] == "c" and a == b
     assert len(f1) == 1 and f1 == f2                  # the same folder, its library not compiled again
+
+
+def test_a_named_compiler_that_does_not_run_warns_and_the_blocked_kernel_runs_numba(monkeypatch, tmp_path):
+    kw = dict(t_final=0.1, Ts=1e-3, reference=quadrotor_trajectory(), noise=rc.GaussianNoise(std=0.5), seed=6,
+              kernel="blocked")
+    c = rc.simulate([Quadrotor()] * 2, RiseQuadrotor(), X0_Q, **kw)
+    monkeypatch.setenv("ROBUSTCTL_CC", str(tmp_path / "no-such-cc"))
+    for name in ("_CC", "_BUILT", "_LOADED"):
+        monkeypatch.setattr(cloop, name, [] if name == "_CC" else {})
+    monkeypatch.setattr(cblocked, "_BUILT", {})
+    with pytest.warns(RuntimeWarning, match="ROBUSTCTL_CC=.*does not run.*the blocked kernel runs its numba build"):
+        n = rc.simulate([Quadrotor()] * 2, RiseQuadrotor(), X0_Q, **kw)
+    assert c.info["build"] == "c" and n.info["build"] == "numba"
+    _same(c, n)

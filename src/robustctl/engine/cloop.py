@@ -608,12 +608,12 @@ def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task) -> None:
     del keep
 
 
-def unavailable_warning(err: CUnavailable) -> None:
+def unavailable_warning(err: CUnavailable, kernel: str = "scalar") -> None:
     """Warn where the C build was asked for by name (``$ROBUSTCTL_CC``) and that compiler cannot build it (it
     does not run, or fails): the run goes on on the numba build, at numba's compile time. Translation
     refusals and an unset or ``none`` ROBUSTCTL_CC stay silent (``ROBUSTCTL_CLOOP_DEBUG=1`` prints every
     reason)."""
     env = os.environ.get("ROBUSTCTL_CC", "").strip()
     if env and env.lower() != "none" and not getattr(err, "translation", False):
-        warnings.warn(f"ROBUSTCTL_CC={env!r}: {str(err).splitlines()[0]}; the scalar kernel runs its numba build",
+        warnings.warn(f"ROBUSTCTL_CC={env!r}: {str(err).splitlines()[0]}; the {kernel} kernel runs its numba build",
                       RuntimeWarning, stacklevel=4)

@@ -519,6 +519,7 @@ def _c_blocked(generated, sizes, label):
     except _cloop.CUnavailable as e:
         if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
             print(f"robustctl: blocked C build of {label} unavailable: {e}", file=sys.stderr)
+        _cloop.unavailable_warning(e, "blocked")
         return None
 
 
