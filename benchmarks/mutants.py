@@ -383,8 +383,8 @@ MUTANTS = (
     # ---- codegen ----
     Mutant("cg-square", "codegen/c.py", 'return f"(({a}) * ({a}))"', 'return f"(({a}) + ({a}))"', CORPUS("arith"),
            "x ** 2 written as x + x"),
-    Mutant("cg-pow-arguments", "codegen/c.py", "return f\"{tr.mathf('pow')}({a}, {b})\"",
-           "return f\"{tr.mathf('pow')}({b}, {a})\"", CORPUS("power"), "pow with its arguments swapped"),
+    Mutant("cg-pow-arguments", "codegen/c.py", "return f\"{mathf('pow')}({a}, {b})\"",
+           "return f\"{mathf('pow')}({b}, {a})\"", CORPUS("power"), "pow with its arguments swapped"),
     Mutant("cg-less-equal", "codegen/c.py", 'ast.LtE: "<="', 'ast.LtE: "<"', CORPUS("compare"), "<= written as <"),
     Mutant("cg-ifexp-branches", "codegen/c.py", "? {self.expr(e.body)} : {self.expr(e.orelse)})",
            "? {self.expr(e.orelse)} : {self.expr(e.body)})", CORPUS("branches"), "a if c else b with its branches swapped"),

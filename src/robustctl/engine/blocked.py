@@ -49,6 +49,9 @@ LANES = ("lane_plant_deriv", "lane_ctrl_init", "lane_ctrl_step", "lane_dist_eval
 GENERATED = LANES + ("run_blocks",)
 #: files whose source the generated functions depend on (part of the cache key)
 SOURCES = (_blockgen_source, _lanes_source, _rng_source, _vmath_source)
+#: no fast-math: every operation as written, the multiply-adds fused explicitly (``_fma``) by
+#: :func:`.cblocked.fuse`, so this numba build gives the bits of the C build (:mod:`.cblocked`, which
+#: translates the same generated module and runs where a C compiler is found)
 _FAST = False
 #: decorators of the generated functions: lane functions inlined into the lane loops, the loop itself
 _rc_njit_inline = njit(forceinline=True, error_model="numpy", _nrt=False, fastmath=_FAST, **_INNER)
