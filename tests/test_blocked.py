@@ -279,18 +279,17 @@ def _blocked_memo(sim, i, cls):
     return [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[i] is cls][0]
 
 
-class _Counting(dict):
+class _Counting:
     """The generated texts of a blocked combination, counting each time the safe one is asked for (the C
     build's rerun)."""
 
     def __init__(self, texts, calls):
-        super().__init__(texts)
-        self.calls = calls
+        self.texts, self.calls = texts, calls
 
     def __getitem__(self, k):
         if k == "safe":
             self.calls.append(1)
-        return super().__getitem__(k)
+        return self.texts[k]
 
 
 def _count_reruns(sim, memo, calls):

@@ -281,7 +281,8 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
             if isinstance(out.get(name), np.ndarray):
                 out[name].fill(0.0)
     else:
-        got = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked") \
+        got = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked",
+                           scalar=((p0, c0, ref, dists[0], acts[0]), {**sizes, "ny": ny, "nyrec": nyrec})) \
             if kind != "scalar" else None
         ran = "scalar" if got is None else "blocked"
         reruns, build_ran = got if got is not None else (None, ran)
@@ -449,13 +450,14 @@ _WARNED: set = set()
 _BLOCKED: dict = {}
 
 
-def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True) -> tuple | None:
+def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True, scalar=None) -> tuple | None:
     """Run the fast blocked kernel; a block that raised the range flags runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
     block). Returns (the number of blocks rerun ({"safe": 1}, or {}), the build that ran: "c" or
     "numba"), or None (nothing run) when the combination has no blocked kernel (said once when ``warn``).
     The C build (:mod:`.cblocked`: the generated module translated, compiled by the system's compiler)
-    runs where it can be made, the numba build elsewhere; both give the same bits."""
+    runs where it can be made, the numba build elsewhere; both give the same bits. ``scalar``: (the
+    components, the scalar loop's sizes), for the reference table of the C build (below)."""
     tableau = Tableau.of(cfg.TA, cfg.TB, cfg.TC)
     blocked = _blocked_kernel(classes, recs, sizes, tableau, warn)
     if blocked is None:
@@ -472,7 +474,9 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     label = " + ".join(c.__name__ for c in classes)
     cb = _c_blocked(texts["fast"], sizes, label)
     try:
-        rtab = _reference_table(classes[2], recs[2], cfg)
+        rtab = _c_reference_table(classes, recs, cfg, scalar) if cb is not None else None
+        if rtab is None:
+            rtab = _reference_table(classes[2], recs[2], cfg)
         if cb is None:
             fast = make_fast()
             entry = fast.prepare("run_blocks", ptab, X0, seed_arr, cfg, rtab, outs, True, flagged, 0, nblocks)
@@ -505,6 +509,19 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
             safe(ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, int(bad[j]), int(bad[j]) + 1)
     _on_threads(rerun, bad.size, bad.size if per_task == nblocks else 1)
     return {"safe": int(bad.size)}, "numba" if cb is None else "c+numba"
+
+
+def _c_reference_table(classes, recs, cfg, scalar):
+    """The reference table from the scalar kernel's C build of this combination (the numba kernel's bits), so
+    that a blocked run on its C build uses no numba at all (its first call in a process costs about 0.7 CPU
+    s); None where that build cannot be made or the scalar kernel is asked to run numba."""
+    if scalar is None or _scalar_build() != "c" or _cloop.generated_law(scalar[0][1]) is not None:
+        return None
+    try:
+        cl = _cloop.build(scalar[0], recs, scalar[1], _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
+    except _cloop.CUnavailable:
+        return None
+    return _cloop.tabulate(cl, recs[2], cfg)
 
 
 def _c_blocked(generated, sizes, label):
@@ -581,21 +598,34 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             except _cblocked.Untranslatable:
                 pass
             return _field_map(classes, layouts, recips) + "\n" + code, glob
-        fast_text, safe_text = generated("fast"), generated("safe")
+        texts = _Texts(generated)
+        texts["fast"]                               # what cannot be generated is known now (the safe variant: on a rerun)
         made: dict = {}
 
-        def kernel(variant, text):                 # the numba build, made where the C build cannot be
+        def kernel(variant):                       # the numba build, made where the C build cannot be
             def make():
                 if variant not in made:
-                    made[variant] = build(_blocked, slots, desc, generated=text)
+                    made[variant] = build(_blocked, slots, desc, generated=texts[variant])
                 return made[variant]
             return make
-        got = (kernel("fast", fast_text), kernel("safe", safe_text), layouts, {"fast": fast_text, "safe": safe_text})
+        got = (kernel("fast"), kernel("safe"), layouts, texts)
     except Unsupported as e:
         _fallback(classes, recs, sizes, f"it cannot be generated: {e}", 5, warn, tableau)
         return None
     _BLOCKED[memo] = got
     return got
+
+
+class _Texts:
+    """The generated blocked module of each variant ("fast", "safe"), generated when first asked for."""
+
+    def __init__(self, generate):
+        self.generate, self.made = generate, {}
+
+    def __getitem__(self, variant):
+        if variant not in self.made:
+            self.made[variant] = self.generate(variant)
+        return self.made[variant]
 
 
 def _field_map(classes, layouts, recips) -> str:
