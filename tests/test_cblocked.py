@@ -1,6 +1,7 @@
 """The blocked kernel's C build (engine/cblocked.py): the generated module translated to C gives the numba
 build's bits in every phase, reruns a flagged block with the safe forms, writes every real multiply-add
 as one fused operation in both builds, and runs where no compiler is found on numba."""
+import math
 from dataclasses import dataclass
 
 import numba
@@ -159,6 +160,7 @@ def lane_plant_deriv(t, x, u, d, dx, _rc_F_p, _rc_I_p, _rc_R_p, _rc_j):
     dx[0 * 32 + _rc_j] = x[32 + _rc_j] * _rc_F_p[_rc_j] + u[_rc_j]
     dx[32 + _rc_j] = u[_rc_j] - _rc_F_p[_rc_j] * x[_rc_j] + float(k) * 0.0
     dx[32 + _rc_j] += t * x[_rc_j]
+    dx[_rc_j] = (x[_rc_j] * t + u[_rc_j]) if t > 0.0 else u[_rc_j]   # a ternary's body, before its test
 
 def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     S = _zeros64(512, _F64)
@@ -178,6 +180,7 @@ def run_blocks(tab, X0, seeds, cfg, rtab, out, check, flagged, b0, b1):
     assert "dx[0 * 32 + _rc_j] = _fma(x[32 + _rc_j], _rc_F_p[_rc_j], u[_rc_j])" in out
     assert "_fma(-(_rc_F_p[_rc_j]), x[_rc_j], u[_rc_j])" in out          # c - a * b
     assert "dx[32 + _rc_j] = _fma(t, x[_rc_j], dx[32 + _rc_j])" in out     # x += a * b
+    assert "dx[_rc_j] = (_fma(x[_rc_j], t, u[_rc_j])) if t > 0.0 else u[_rc_j]" in out
     c = cblocked.source(out, {}, {"nx": 2, "nu": 1, "nz": 0, "nr": 0, "nd": 1})
     assert "fma(" in c and "#pragma omp simd" in c
 
@@ -241,3 +244,113 @@ def test_a_named_compiler_that_does_not_run_warns_and_the_blocked_kernel_runs_nu
         n = rc.simulate([Quadrotor()] * 2, RiseQuadrotor(), X0_Q, **kw)
     assert c.info["build"] == "c" and n.info["build"] == "numba"
     _same(c, n)
+
+
+# -- Python's meaning where C's differs (found by a red-team pass over the C build) --
+
+def loopvar_deriv(t, x, u, d, p, dx):
+    s = 0.0
+    for i in range(20):                      # too long to be written out: the name read after the loop
+        s = s + 0.01 * x[0]
+    for k in range(p.n):
+        s += x[0]
+        k = k + 1                            # assigning the name does not change the iterations
+    m = 5
+    for m in range(p.n, p.n):                # an empty range leaves the name as it was
+        s += 1.0
+    for q in range(32):                      # a value carried from one iteration to the next
+        s = s * 0.5 + x[1]
+    dx[0] = x[-1]                            # counted from the end
+    dx[-1] = -x[-2] + u[0] - 0.01 * s + 0.001 * i + 0.001 * m + 0.001 * k + 1e-3 * (7 // p.z) + 0.0 * math.nan
+    j = p.n - 3                              # a run-time negative index
+    dx[1] = dx[1] + 0.01 * x[j]
+
+
+def chain_deriv(t, x, u, d, p, dx):
+    d1 = 0
+    d2 = 0
+    d3 = 0
+    d4 = 0
+    for k in range(p.n):                     # a float reaching d4 through three integer names
+        d4 = d3
+        d3 = d2
+        d2 = d1
+        d1 = 0.5 + x[0]
+    dx[0] = x[1]
+    dx[1] = -x[0] + u[0] + 0.1 * d4
+
+
+@dataclass(frozen=True)
+class PythonLoops(rc.Plant):
+    n: int = 4
+    z: int = 0                               # 7 // 0: 0 under numba's error model, no crash in C
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(loopvar_deriv)
+
+
+@dataclass(frozen=True)
+class Chain(rc.Plant):
+    n: int = 6
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(chain_deriv)
+
+
+def iarr_init(t, y, r, c, z):
+    w = np.zeros(2, np.int64)                # an integer array: y ** w[0] is exponentiation by squaring
+    w[0] = 3
+    w[1] = c.n
+    z[0] = y[0] ** w[0] + 0.1 * w[1]
+
+
+def iarr_step(t, Ts, y, r, c, z, u, znew):
+    znew[0] = z[0]
+    u[0] = -y[0] - 2.0 * y[1] + 0.01 * z[0]
+
+
+@dataclass(frozen=True)
+class IntArrayLaw(rc.Controller):
+    n: int = 2
+    nu, ny, nz = 1, 2, 1
+    init = staticmethod(iarr_init)
+    step = staticmethod(iarr_step)
+
+
+@pytest.mark.parametrize("plant, law", [(PythonLoops(), StateFeedback(K=[[1.0, 2.0]])),
+                                        (Chain(), StateFeedback(K=[[1.0, 2.0]])),
+                                        (Chain(), IntArrayLaw())])
+def test_python_semantics_the_c_build_must_keep(monkeypatch, plant, law):
+    """A loop's name after the loop (last value; unchanged by an empty range; the body's assignments do not
+    change the iterations), a value carried through 32 iterations of a component's loop, negative indices
+    (literal and run-time), integer floor division by zero, a float reaching a name through a chain of
+    integer ones, an int64 array: the C build gives the numba build's bits."""
+    x0 = np.array([[0.3, -0.2]] * 33) * np.linspace(-2, 2, 33)[:, None] + 0.01
+    c, n = _both(monkeypatch, [plant] * 33, law, x0, t_final=0.05, Ts=1e-3)
+    _same(c, n)
+
+
+def heap_init(t, y, r, c, z):
+    w = np.zeros(c.n)                        # a run-time size in a lane function: the numba build runs it
+    w[0] = y[0]
+    z[0] = w[0]
+
+
+@dataclass(frozen=True)
+class HeapLaw(rc.Controller):
+    n: int = 3
+    nu, ny, nz = 1, 2, 1
+    init = staticmethod(heap_init)
+    step = staticmethod(iarr_step)
+
+
+def test_what_the_translator_refuses_runs_on_numba_without_a_compiler_error(monkeypatch):
+    monkeypatch.delenv("ROBUSTCTL_BLOCKED", raising=False)
+    res = rc.simulate([Chain()] * 3, HeapLaw(), [0.3, 0.0], t_final=0.02, Ts=1e-3, kernel="blocked")
+    assert res.info["kernel"] == "blocked" and res.info["build"] == "numba"
+    with pytest.raises(cblocked.Untranslatable, match="run-time size in a lane function"):
+        import importlib
+        sim = importlib.import_module("robustctl.engine.simulate")
+        memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is HeapLaw][0]
+        text, glob = sim._BLOCKED[memo][3]["fast"]
+        cblocked.source(text, glob, {"nx": 2, "nu": 1, "nz": 1, "nr": 0, "nd": 0})

@@ -112,6 +112,8 @@ def _const(v) -> str:
     if isinstance(v, (bool, np.bool_)):
         return "1" if v else "0"
     if isinstance(v, (int, np.integer)):
+        if not -2 ** 63 < int(v) < 2 ** 63:
+            raise Untranslatable(f"the integer {int(v)} does not fit 64 bits")
         return f"{int(v)}LL" if abs(int(v)) > 2 ** 31 - 1 else str(int(v))
     s = repr(float(v))
     if s in ("inf", "-inf", "nan"):
@@ -177,7 +179,7 @@ class _Body:
         self.in_simd = False
         self.ntmp = 0
         self._loads = None
-        for _ in range(3):                      # to a fixed point (a name used before its later assignment)
+        for _ in range(100):                    # to a fixed point (a name used before its later assignment)
             before = dict(self.types)
             self._infer(tree.body)
             if before == self.types:
@@ -243,7 +245,7 @@ class _Body:
             if e.id in self.types:
                 return self.types[e.id]
             if e.id in self.local_arrays:
-                return P(self.local_arrays[e.id][0])
+                return P(self.local_arrays[e.id][0], str(self.local_arrays[e.id][1]))
             if e.id in _ENGINE_CONST:
                 return U
             g = self._glob(e.id)
@@ -298,9 +300,11 @@ class _Body:
 
     def _math(self, e):
         """The value of ``math.pi`` (``inf``, ``e``, ``tau``; also through a global alias of the module), else None."""
-        if isinstance(e.value, ast.Name) and (e.value.id == "math" or self._glob(e.value.id) is math) \
-                and e.attr in ("pi", "inf", "e", "tau"):
-            return getattr(math, e.attr)
+        if isinstance(e.value, ast.Name) and e.attr in ("pi", "inf", "e", "tau", "nan"):
+            base = e.value.id
+            g = self._glob(base)
+            if base in ("math", "np") or g is math or g is np:
+                return getattr(math, e.attr)
         return None
 
     def _enum(self, e):
@@ -330,7 +334,9 @@ class _Body:
                 return None
             if isinstance(t, P):
                 if isinstance(e.slice, ast.Slice):
-                    return P(t.elem)
+                    sl = e.slice
+                    lo, hi = self._number(sl.lower) if sl.lower else 0.0, self._number(sl.upper) if sl.upper else None
+                    return P(t.elem, None if hi is None or lo is None else str(int(hi - lo)))
                 return {"f": F, "i": I, "u": U, "b": B, "c": B}[t.elem]
         self.fail(e, "a subscript")
 
@@ -362,7 +368,7 @@ class _Body:
         if fn == "_all_alive":
             return P("b")
         if fn in ("np.empty", "np.zeros"):
-            return P("f")
+            return P(self._dtype(e))
         if fn in ("_fill", "_normals", "_kill"):
             return None
         if fn in self.mod.defs:
@@ -371,6 +377,19 @@ class _Body:
                 return None
             return self.mod.function(fn, sig)[1]
         self.fail(e, "a call")
+
+    def _dtype(self, call) -> str:
+        """The element of ``np.empty(n[, dtype])`` / ``np.zeros``: "f" (float64, the default) or "i" (int64)."""
+        given = call.args[1] if len(call.args) > 1 else next((k.value for k in call.keywords if k.arg == "dtype"), None)
+        if given is None:
+            return "f"
+        name = ast.unparse(given)
+        tail = name.rsplit(".", 1)[-1]
+        if tail in ("float64", "float_", "double") or name == "float":
+            return "f"
+        if tail in ("int64", "int_") or name == "int":
+            return "i"
+        self.fail(call, "an array of a dtype other than float64 or int64")
 
     def _callee(self, e) -> str:
         f = e.func
@@ -510,7 +529,27 @@ class _Body:
             if idx.step is not None or idx.lower is None:
                 self.fail(e, "a slice")
             return f"({self.expr(v)} + {self.expr(idx.lower)})"
+        if not self.top and not self._nonneg(idx):   # numba counts a negative index from the end: so does this
+            t = self.type(v)
+            n = t.n if isinstance(t, P) else None
+            if n is None:
+                self.fail(e, "an index that may be negative into an array of unknown length")
+            return f"{self.expr(v)}[{self.mod.helper('wrap')}({self.expr(idx)}, {n})]"
         return f"{self.expr(v)}[{self.expr(idx)}]"
+
+    def _nonneg(self, e) -> bool:
+        """Whether a lane function's integer index is >= 0 by its form: non-negative literals, the lane
+        ``_rc_j``, sums and products of them. Any other index is wrapped as numba does (``rc_wrap``; gcc
+        folds it where the value is known after inlining). run_blocks' own indices are never negative."""
+        if isinstance(e, ast.Constant):
+            return isinstance(e.value, int) and e.value >= 0
+        if isinstance(e, ast.Name):
+            return e.id == "_rc_j"
+        if isinstance(e, ast.BinOp) and isinstance(e.op, (ast.Add, ast.Mult)):
+            return self._nonneg(e.left) and self._nonneg(e.right)
+        if isinstance(e, ast.Call) and self._callee(e) == "np.int64" and e.args:
+            return self._nonneg(e.args[0])
+        return False
 
     def _length(self, name_node):
         n = name_node.id
@@ -705,12 +744,16 @@ class _Body:
         elem = "f"
         if fn == "_zeros64":
             elem = {"_F64": "f", "_I64": "i", "_U64": "u"}[call.args[1].id]
+        else:
+            elem = self._dtype(call)
         n = self._number(call.args[0])
         zero = not fn.endswith("empty")
         if n is not None:
             self.local_arrays[name] = (elem, int(n))
             self.types.pop(name, None)
             return [f"{ind}memset({name}, 0, sizeof {name});"] if zero else []
+        if not self.top:                        # a lane function allocating per call: numba runs it
+            self.fail(call, "an array of a run-time size in a lane function")
         self.heap[name] = elem
         size = self.expr(call.args[0])
         c = _cname(name)
@@ -730,7 +773,6 @@ class _Body:
             self.fail(s, "a range with a run-time step")
         v = _cname(s.target.id)
         cmp = ">" if len(a) == 3 and self._number(it.args[2]) < 0 else "<"
-        inc = f"{v}++" if step == "1" else f"{v} += {step}"
         nums = [self._number(x) for x in it.args]
         if self.in_simd and all(n is not None for n in nums) and len(range(*map(int, nums))) <= 64:
             # inside a lane loop a loop over rows is written out (gcc vectorises only innermost loops)
@@ -739,7 +781,7 @@ class _Body:
                 out += [f"{ind}{{", f"{ind}    {v} = {k};"] + self.block(s.body, d + 1) + [f"{ind}}}"]
             return out
         self.sums = []
-        if self._simd(s):
+        if self.top and self._simd(s):          # the generated loop's lane loops only, never a component's
             # names the body assigns are private to a lane: declared in the body (they are read nowhere else)
             sums = self.sums
             shadow = sorted({n.id for n in ast.walk(ast.Module(body=s.body, type_ignores=[]))
@@ -752,10 +794,12 @@ class _Body:
                 self.in_simd = False
             red = f" reduction(+:{', '.join(_cname(n) for n in sums)})" if sums else ""
             return [f"{ind}#pragma omp simd{red}", f"{ind}for ({v} = 0; {v} < {W}; {v}++) {{"] + decl + body + [f"{ind}}}"]
-        if self._number(it.args[-1 if len(a) < 3 else 1]) is not None:
-            return [f"{ind}for ({v} = {start}; {v} {cmp} {stop}; {inc}) {{"] + self.block(s.body, d + 1) + [f"{ind}}}"]
-        n = f"_rc_n{d}"                         # a run-time bound is evaluated once, as Python's range
-        return ([f"{ind}{{", f"{ind}    long long {n} = {stop};", f"{ind}    for ({v} = {start}; {v} {cmp} {n}; {inc}) {{"]
+        # Python's range: the bound evaluated once, a counter of its own (the body may assign the name), and
+        # the name left at its last value (unchanged by an empty range)
+        n, i = f"_rc_n{d}", f"_rc_i{d}"
+        step_i = "++" if step == "1" else f" += {step}"
+        return ([f"{ind}{{", f"{ind}    long long {n} = {stop}, {i};",
+                 f"{ind}    for ({i} = {start}; {i} {cmp} {n}; {i}{step_i}) {{", f"{ind}        {v} = {i};"]
                 + self.block(s.body, d + 2) + [f"{ind}    }}", f"{ind}}}"])
 
     def _simd(self, s) -> bool:
@@ -780,6 +824,10 @@ class _Body:
                 stores.add(n.id)
         stores.discard(s.target.id)
         if any(self._read_outside(n, s) for n in stores - sums):
+            return False
+        reads = [n.id for n in ast.walk(ast.Module(body=s.body, type_ignores=[]))
+                 if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)]
+        if any(n in sums for n in reads):       # a count read inside the loop is not a reduction
             return False
         self.sums = sorted(sums)
         return True
@@ -829,6 +877,8 @@ typedef struct {
     double *t_fail, *u_peak;
     long long nt, w_x, w_u, w_v, w_r, w_z;
 } rc_out;
+
+static __thread int rc_zerodiv;    /* a negative integer power of zero in this range (numba raises) */
 
 static void *rc_alloc(long long n, size_t size) {
     size_t bytes = ((size_t)(n > 0 ? n : 1) * size + 63) / 64 * 64;
@@ -898,10 +948,12 @@ static int rc_any_finite_rate(const double *a, int n) {
 }
 
 static inline long long rc_ifloordiv(long long a, long long b) {
+    if (b == 0) return 0;                       /* numba's numpy error model: no exception, 0 */
     long long q = a / b;
     return (q * b != a && ((a < 0) != (b < 0))) ? q - 1 : q;
 }
 static inline long long rc_imod(long long a, long long b) {
+    if (b == 0) return 0;
     long long r = a % b;
     return (r != 0 && ((r < 0) != (b < 0))) ? r + b : r;
 }
@@ -912,12 +964,19 @@ static inline double rc_fmodpy(double a, double b) {
 }
 """
 
-#: the entry ctypes calls: blocks b0 .. b1 - 1; 1 where a work vector could not be allocated
+#: this translator's own helpers (beside robustctl.codegen.c.HELPERS)
+_HELPERS = {"wrap": "static inline long long rc_wrap(long long i, long long n) {{ return i < 0 ? i + n : i; }}"}
+
+#: the entry ctypes calls: blocks b0 .. b1 - 1; 1 where a work vector could not be allocated, 2 where a
+#: negative integer power of zero was taken (numba raises ZeroDivisionError there)
 ENTRY = r"""
 RC_EXPORT int rc_run_blocks(const rc_tables *tab, const double *X0, const uint64_t *seeds, const rc_cfg *cfg,
                             double *rtab, long long nr, rc_out *out, int check, unsigned char *flagged,
                             long long b0, long long b1, long long N) {
-    return run_blocks_c(tab, X0, seeds, cfg, rtab, nr, out, check, flagged, b0, b1, N);
+    int err;
+    rc_zerodiv = 0;
+    err = run_blocks_c(tab, X0, seeds, cfg, rtab, nr, out, check, flagged, b0, b1, N);
+    return err ? err : (rc_zerodiv ? 2 : 0);
 }
 """
 
@@ -927,8 +986,9 @@ def source(text: str, glob: dict, sizes: dict) -> str:
     globals they were generated with)."""
     from . import cvmath
     mod = _module_of(text, glob)
-    helpers = [HELPERS[h].format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt", zerodiv_r="")
-               for h in mod.helpers if h in HELPERS]
+    helpers = [(HELPERS.get(h) or _HELPERS[h]).format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt",
+                                                       zerodiv_r="if (r == 0.0) rc_zerodiv = 1; ")
+               for h in mod.helpers if h in HELPERS or h in _HELPERS]      # the others are RUNTIME's
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()]
     defs += [f"#define RC_W {W}", "#define RC_TWO_PI 6.283185307179586",
              "#define RC_EXPORT __attribute__((visibility(\"default\")))"]
@@ -995,9 +1055,9 @@ def fuse(text: str, glob: dict) -> str:
             return f"{t} = _fma({render(node.value.left)}, {render(node.value.right)}, {t})"
         a, b = seg(node)
         out, pos = [], a
-        for child in ast.iter_child_nodes(node):
-            if not hasattr(child, "lineno") or isinstance(child, (ast.expr_context, ast.arguments)):
-                continue
+        children = [c for c in ast.iter_child_nodes(node)
+                    if hasattr(c, "lineno") and not isinstance(c, (ast.expr_context, ast.arguments))]
+        for child in sorted(children, key=seg):          # source order (a ternary's body precedes its test)
             ca, cb = seg(child)
             if ca < pos:                        # decorators and the like that precede: keep as they are
                 continue
@@ -1092,7 +1152,10 @@ def run(cb: CBlocked, ptab, X0, seeds, cfg, rtab, outs, check: bool, flagged, on
 
     def call(a, b):
         for lo, hi in ([(a, b)] if blocks is None else [(int(blocks[j]), int(blocks[j]) + 1) for j in range(a, b)]):
-            if cb.lib.rc_run_blocks(*args, lo, hi, N):
+            err = cb.lib.rc_run_blocks(*args, lo, hi, N)
+            if err == 2:
+                raise ZeroDivisionError("division by zero")           # where numba's build raises it
+            if err:
                 raise MemoryError(f"the blocked kernel's C build could not allocate its work vectors (blocks {lo} .. "
                                   f"{hi - 1})")
 
