@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import ast
 import enum
+import functools
 import math
-import re
 
 import numpy as np
 
@@ -44,8 +44,8 @@ class P:
     """A pointer type: ``P("f")`` a double array (a row view of a block buffer, a parameter table, a row of
     the reference table), with its length where the translation needs it (``n``: a C expression)."""
 
-    def __init__(self, elem: str, n: str | None = None, local: int | None = None):
-        self.elem, self.n, self.local = elem, n, local
+    def __init__(self, elem: str, n: str | None = None):
+        self.elem, self.n = elem, n
 
     def __eq__(self, o):
         return isinstance(o, P) and o.elem == self.elem and o.n == self.n
@@ -140,6 +140,7 @@ class _Module:
         self.texts: list = []
         self.helpers: list = []
         self.busy: set = set()
+        self.count = 0
         self.seen: dict = {}           # id(BinOp or AugAssign node) -> {(operand types)} over every signature
 
     def helper(self, name: str) -> str:
@@ -153,7 +154,8 @@ class _Module:
             raise Untranslatable(f"{name} calls itself")
         if key not in self.done:
             self.busy.add(key)
-            cname = f"{name}_{len(self.done) + len(self.busy)}"
+            self.count += 1                     # one number per translation (a name and its signature)
+            cname = f"{name}_{self.count}"
             body = _Body(self, self.defs[name], sig)
             text, ret = body.render(cname)
             self.busy.discard(key)
@@ -421,8 +423,8 @@ class _Body:
         if isinstance(e, ast.Attribute):
             if self._math(e) is not None:
                 return _const(self._math(e))
-            if isinstance(e.value, ast.Name) and e.value.id == "cfg":
-                return f"cfg->{e.attr}"
+            if isinstance(e.value, ast.Name) and e.value.id == "cfg":    # the shared struct's arrays are const
+                return f"((double *)cfg->{e.attr})" if isinstance(_CFG[e.attr], P) else f"cfg->{e.attr}"
             m = self._enum(e)
             if m is not None:
                 return str(m)
@@ -740,7 +742,7 @@ class _Body:
         if fn == "_all_alive":
             self.local_arrays[name] = ("b", W)
             self.types.pop(name, None)
-            return [f"{ind}for (int _rc_i = 0; _rc_i < {W}; _rc_i++) {name}[_rc_i] = 1;"]
+            return [f"{ind}for (int _rc_i = 0; _rc_i < {W}; _rc_i++) {_cname(name)}[_rc_i] = 1;"]
         elem = "f"
         if fn == "_zeros64":
             elem = {"_F64": "f", "_I64": "i", "_U64": "u"}[call.args[1].id]
@@ -751,7 +753,7 @@ class _Body:
         if n is not None:
             self.local_arrays[name] = (elem, int(n))
             self.types.pop(name, None)
-            return [f"{ind}memset({name}, 0, sizeof {name});"] if zero else []
+            return [f"{ind}memset({_cname(name)}, 0, sizeof {_cname(name)});"] if zero else []
         if not self.top:                        # a lane function allocating per call: numba runs it
             self.fail(call, "an array of a run-time size in a lane function")
         self.heap[name] = elem
@@ -808,7 +810,7 @@ class _Body:
         assigns read nowhere outside it except under a loop that rebinds it (so it can be private)."""
         if not (len(s.iter.args) == 1 and isinstance(s.iter.args[0], ast.Constant) and s.iter.args[0].value == W):
             return False
-        stores, sums = set(), set()
+        stores, sums, reads = set(), set(), set()
         for n in ast.walk(ast.Module(body=s.body, type_ignores=[])):
             if isinstance(n, (ast.Break, ast.Continue, ast.Return)):
                 return False
@@ -820,14 +822,12 @@ class _Body:
                 return False
             if isinstance(n, ast.Subscript) and isinstance(n.value, ast.Attribute):
                 return False                    # an output
-            if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
-                stores.add(n.id)
+            if isinstance(n, ast.Name):
+                (stores if isinstance(n.ctx, ast.Store) else reads).add(n.id)
         stores.discard(s.target.id)
         if any(self._read_outside(n, s) for n in stores - sums):
             return False
-        reads = [n.id for n in ast.walk(ast.Module(body=s.body, type_ignores=[]))
-                 if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)]
-        if any(n in sums for n in reads):       # a count read inside the loop is not a reduction
+        if sums & reads:                        # a count read inside the loop is not a reduction
             return False
         self.sums = sorted(sums)
         return True
@@ -855,15 +855,9 @@ class _Body:
 _MISSING = object()
 
 
-#: the blocked template's helpers (robustctl.engine.blocked: _fill, _normals, _kill, _zeros64) and the
-#: engine's (rc_any_positive ...), in C; the structs the entry receives
+#: the blocked template's helpers (robustctl.engine.blocked: _fill, _normals, _kill, _zeros64) in C and the
+#: structs the entry receives, after :data:`.cloop.SHARED` (the settings, the noise hash, rc_any_positive ...)
 RUNTIME = r"""
-typedef struct {
-    double t0, Ts, div_lim;
-    long long nsteps, nsub, rec_every, delay, noise_every, nt;
-    double *noise_std, *meas_std, *umin, *umax, *rate, *TA, *TB, *TC;
-} rc_cfg;
-
 typedef struct {
     const double *F_p; const long long *I_p; const double *F_c; const long long *I_c;
     const double *F_q; const long long *I_q; const double *F_a; const long long *I_a;
@@ -886,14 +880,6 @@ static void *rc_alloc(long long n, size_t size) {
     if (p) memset(p, 0, bytes);
     return p;
 }
-
-static inline uint64_t rc_mix64(uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-static inline double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
 
 /* blocked._normals */
 static void rc_bnormals(const uint64_t *seeds, long long k, double *out, long long n) {
@@ -937,16 +923,6 @@ static void rc_kill(long long l, double *S, double *ybuf, long long ylen, long l
     for (long long i = 0; i < ylen / RC_W; i++) ybuf[i * RC_W + l] = 0.0;
 }
 
-static int rc_any_positive(const double *a, int n) {
-    for (int j = 0; j < n; j++) if (a[j] > 0.0) return 1;
-    return 0;
-}
-
-static int rc_any_finite_rate(const double *a, int n) {
-    for (int j = 0; j < n; j++) if (a[j] < INFINITY) return 1;
-    return 0;
-}
-
 static inline long long rc_ifloordiv(long long a, long long b) {
     if (b == 0) return 0;                       /* numba's numpy error model: no exception, 0 */
     long long q = a / b;
@@ -985,6 +961,7 @@ def source(text: str, glob: dict, sizes: dict) -> str:
     """The C file of a generated blocked module (``text``: its lane functions and ``run_blocks``; ``glob``: the
     globals they were generated with)."""
     from . import cvmath
+    from .cloop import SHARED
     mod = _module_of(text, glob)
     helpers = [(HELPERS.get(h) or _HELPERS[h]).format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt",
                                                        zerodiv_r="if (r == 0.0) rc_zerodiv = 1; ")
@@ -994,7 +971,7 @@ def source(text: str, glob: dict, sizes: dict) -> str:
              "#define RC_EXPORT __attribute__((visibility(\"default\")))"]
     head = ["/* Generated by robustctl from the blocked kernel's module (kernel.py): do not edit. */",
             "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
-    return "\n".join(head + defs + [cvmath.SOURCE, RUNTIME] + helpers + mod.texts + [mod.loop, ENTRY])
+    return "\n".join(head + defs + [cvmath.SOURCE, SHARED, RUNTIME] + helpers + mod.texts + [mod.loop, ENTRY])
 
 
 # ---------------------------------------------------------------------- fused multiply-adds
@@ -1020,7 +997,7 @@ def fuse(text: str, glob: dict) -> str:
     mod = _module_of(text, glob)
     seen = mod.seen
 
-    def real(node, *ts):
+    def real(node):
         got = seen.get(id(node))
         return bool(got) and all(all(t == F for t in pair) for pair in got)
 
@@ -1116,6 +1093,20 @@ def build(text: str, glob: dict, sizes: dict, label: str) -> CBlocked:
                       "the generated blocked module cannot be translated to C")
 
 
+@functools.cache
+def _structs():
+    """The ctypes twins of RUNTIME's ``rc_tables`` and ``rc_out``."""
+    import ctypes
+
+    class Tables(ctypes.Structure):
+        _fields_ = [(f"p{i}", ctypes.c_void_p) for i in range(8)] + [(f"d{i}", ctypes.c_longlong) for i in range(16)]
+
+    class Out(ctypes.Structure):
+        _fields_ = [(n, ctypes.c_void_p) for n in ("x", "u", "v", "r", "z", "status", "t_fail", "u_peak")] + \
+                   [(n, ctypes.c_longlong) for n in ("nt", "w_x", "w_u", "w_v", "w_r", "w_z")]
+    return Tables, Out
+
+
 def run(cb: CBlocked, ptab, X0, seeds, cfg, rtab, outs, check: bool, flagged, on_threads, nblocks: int,
         per_task: int, blocks=None) -> None:
     """Blocks ``0 .. nblocks - 1`` (or the block numbers ``blocks``) on the C build, on threads as the numba
@@ -1131,14 +1122,7 @@ def run(cb: CBlocked, ptab, X0, seeds, cfg, rtab, outs, check: bool, flagged, on
     dims = []
     for t in tabs:
         dims += [t.shape[0], t.shape[1]]
-
-    class Tables(ctypes.Structure):
-        _fields_ = [(f"p{i}", ctypes.c_void_p) for i in range(8)] + [(f"d{i}", ctypes.c_longlong) for i in range(16)]
-
-    class Out(ctypes.Structure):
-        _fields_ = [(n, ctypes.c_void_p) for n in ("x", "u", "v", "r", "z", "status", "t_fail", "u_peak")] + \
-                   [(n, ctypes.c_longlong) for n in ("nt", "w_x", "w_u", "w_v", "w_r", "w_z")]
-
+    Tables, Out = _structs()
     for a in (X0, seeds, rtab, outs.x, outs.u, outs.v, outs.r, outs.z, outs.status, outs.t_fail, outs.u_peak, flagged):
         assert a.flags.c_contiguous
     assert outs.status.dtype == np.int8 and seeds.dtype == np.uint64 and flagged.dtype == np.bool_

@@ -65,24 +65,40 @@ class CUnavailable(RobustCtlError):
 
 
 # ---------------------------------------------------------------------- the loop
+#: What both C builds of the loop use (this module's and :mod:`.cblocked`'s): the run's settings as ctypes
+#: passes them (:class:`_Cfg`), the noise generator's hash and uniform, the two tests of the settings.
 #: The time loop of :func:`robustctl.engine.loop.run_range` in C. ``RC_*`` sizes and the component
 #: entries ``rc_plant_deriv`` ... are defined by :func:`source` above it. Every phase mirrors the
 #: function of the same name in loop.py: change both together (the bit-identity test compares them).
-LOOP = r"""
+SHARED = r"""
 typedef struct {
     double t0, Ts, div_lim;
     long long nsteps, nsub, rec_every, delay, noise_every, nt;
     const double *noise_std, *meas_std, *umin, *umax, *rate, *TA, *TB, *TC;
 } rc_cfg;
 
-static uint64_t rc_mix64(uint64_t z) {
+static inline uint64_t rc_mix64(uint64_t z) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
     return z ^ (z >> 31);
 }
 
-static double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
+static inline double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
 
+static int rc_any_positive(const double *a, int n) {
+    int j;
+    for (j = 0; j < n; j++) if (a[j] > 0.0) return 1;
+    return 0;
+}
+
+static int rc_any_finite_rate(const double *a, int n) {
+    int j;
+    for (j = 0; j < n; j++) if (a[j] < INFINITY) return 1;
+    return 0;
+}
+"""
+
+LOOP = SHARED + r"""
 /* rng.normals: N(0, 1) draws keyed by (seed, k) */
 static void rc_normals(uint64_t seed, long long k, double *out, int n) {
     uint64_t base = rc_mix64(seed ^ rc_mix64((uint64_t)k * 0x9E3779B97F4A7C15ULL + 1ULL));
@@ -95,18 +111,6 @@ static void rc_normals(uint64_t seed, long long k, double *out, int n) {
         out[2 * p] = r * cos(th);
         if (2 * p + 1 < n) out[2 * p + 1] = r * sin(th);
     }
-}
-
-static int rc_any_positive(const double *a, int n) {
-    int j;
-    for (j = 0; j < n; j++) if (a[j] > 0.0) return 1;
-    return 0;
-}
-
-static int rc_any_finite_rate(const double *a, int n) {
-    int j;
-    for (j = 0; j < n; j++) if (a[j] < INFINITY) return 1;
-    return 0;
 }
 
 static double rc_max(double a, double b) { return b > a ? b : a; }

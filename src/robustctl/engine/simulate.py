@@ -275,6 +275,7 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
             fail("controller", f"{len(ctrls)} laws", "differ, but a generated law has its parameters compiled in",
                  "give one law (or one sil(law) per simulate call)")
         kind = "scalar"
+    components, scalar_sizes = (p0, c0, ref, dists[0], acts[0]), {**sizes, "ny": ny, "nyrec": nyrec}
     if DRY_RUN.get():                    # every input checked above; no kernel built or run, records zero
         ran, reruns, build_ran = "dry", None, "dry"
         for name in ("x", "u", "v", "r", "z", "y"):
@@ -282,14 +283,13 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
                 out[name].fill(0.0)
     else:
         got = _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn=kind == "blocked",
-                           scalar=((p0, c0, ref, dists[0], acts[0]), {**sizes, "ny": ny, "nyrec": nyrec})) \
-            if kind != "scalar" else None
+                           scalar=(components, scalar_sizes)) if kind != "scalar" else None
         ran = "scalar" if got is None else "blocked"
         reruns, build_ran = got if got is not None else (None, ran)
     folder = None
     if ran == "scalar":
-        build_ran, folder = _run_scalar(classes, (p0, c0, ref, dists[0], acts[0]), recs, {**sizes, "ny": ny, "nyrec": nyrec},
-                                X0, seed_arr, cfg, outs, N * nsteps * substeps)
+        build_ran, folder = _run_scalar(classes, components, recs, scalar_sizes, X0, seed_arr, cfg, outs,
+                                        N * nsteps * substeps)
     t = t0 + np.arange(nt) * record_every * Ts
     if bounds:
         _leave_bounds(p0.bounds(), out, status, t_fail, t)
@@ -453,8 +453,8 @@ _BLOCKED: dict = {}
 def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = True, scalar=None) -> tuple | None:
     """Run the fast blocked kernel; a block that raised the range flags runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
-    block). Returns (the number of blocks rerun ({"safe": 1}, or {}), the build that ran: "c" or
-    "numba"), or None (nothing run) when the combination has no blocked kernel (said once when ``warn``).
+    block). Returns (the number of blocks rerun ({"safe": 1}, or {}), the build that ran: "c", "numba", or
+    "c+numba" where the fast variant ran as C and the safe one's C build could not be made), or None (nothing run) when the combination has no blocked kernel (said once when ``warn``).
     The C build (:mod:`.cblocked`: the generated module translated, compiled by the system's compiler)
     runs where it can be made, the numba build elsewhere; both give the same bits. ``scalar``: (the
     components, the scalar loop's sizes), for the reference table of the C build (below)."""
