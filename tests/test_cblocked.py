@@ -354,3 +354,119 @@ def test_what_the_translator_refuses_runs_on_numba_without_a_compiler_error(monk
         memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is HeapLaw][0]
         text, glob = sim._BLOCKED[memo][3]["fast"]
         cblocked.source(text, glob, {"nx": 2, "nu": 1, "nz": 1, "nr": 0, "nd": 0})
+
+
+# ---------------------------------------------------------------- a substep's private buffers
+def _private(monkeypatch, plant, law, x0, **kw):
+    """The block buffers the C build keeps in a lane loop's locals for this combination, and the two builds'
+    results."""
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")
+    c, n = _both(monkeypatch, [plant] * 33, law, x0, t_final=0.06, Ts=1e-3, **kw)
+    memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is type(plant)
+            and k[1] is type(law) and (kw.get("disturbance") is None or k[3] is type(kw["disturbance"]))]
+    text, glob = sim._BLOCKED[memo[-1]][3]["fast"]
+    return set(cblocked._module_of(text, glob).private_rows), c, n
+
+
+def test_a_substeps_stages_state_and_disturbance_live_in_the_lane_loop():
+    """The Chapter 4 loop: a substep's stage state, RK stages and disturbance rows are private to its lane
+    loops; the state, the saved state and everything read across periods stay in the block."""
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")
+    rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 2, RiseQuadrotor(), X0_Q, t_final=0.01, Ts=1e-3,
+                reference=quadrotor_trajectory(), kernel="blocked")
+    texts = [v[3]["fast"] for k, v in sim._BLOCKED.items() if k[0] is Quadrotor and k[1] is RiseQuadrotor
+             and isinstance(v, tuple) and "K3 = S[" in v[3]["fast"][0]]      # RK4 (another test may run rk3)
+    text, glob = texts[-1]
+    mod = cblocked._module_of(text, glob)
+    assert {"xs", "d", "dd", "K0", "K1", "K2", "K3"} <= set(mod.private_rows)
+    assert not {"x", "xk", "y", "z", "znew", "u", "ulim", "uprev", "v", "peak", "dn", "Fp", "Fc"} & set(mod.private_rows)
+    assert mod.private_rows["K0"] == 8 and mod.private_rows["dd"] == 4
+    c = cblocked.source(text, glob, {"nx": 8, "nu": 4, "nz": 12, "nr": 12, "nd": 4})
+    assert c.count("double K0[8];") == 2 and "#pragma GCC ivdep" in c        # the small and the full substep
+
+
+def rows_first_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = -p.w * x[0] + u[0] + d[0] + 0.25 * dx[0]      # a row it wrote: still private
+
+
+def stale_deriv(t, x, u, d, p, dx):
+    dx[1] = -p.w * x[0] + u[0] + d[0] + 0.25 * dx[0]      # the row from the stage's last substep: in the block
+    dx[0] = x[1]
+
+
+@dataclass(frozen=True)
+class RowsFirst(rc.Plant):
+    w: float = 2.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(rows_first_deriv)
+
+
+@dataclass(frozen=True)
+class Stale(rc.Plant):
+    w: float = 2.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(stale_deriv)
+
+
+def sometimes_dist(t, x, p, out):
+    out[0] = p.a * x[0]
+    if t < 0.02:                              # afterwards out[1] keeps its last value: the block's row
+        out[1] = p.a + t
+
+
+@dataclass(frozen=True)
+class Sometimes(rc.Disturbance):
+    a: float = 0.3
+    nd = 2
+    dist = staticmethod(sometimes_dist)
+
+
+def early_dist(t, x, p, out):
+    out[0] = p.a * x[0]
+    if t > 0.03:                              # an early return: out[1] written first only sometimes
+        return
+    out[1] = p.a - t
+
+
+@dataclass(frozen=True)
+class Early(rc.Disturbance):
+    a: float = 0.3
+    nd = 2
+    dist = staticmethod(early_dist)
+
+
+def two_d_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1] + d[1]
+    dx[1] = -p.w * x[0] + u[0] + d[0]
+
+
+@dataclass(frozen=True)
+class TwoD(rc.Plant):
+    w: float = 2.0
+    nd = 2
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(two_d_deriv)
+
+
+@pytest.mark.parametrize("plant, dist, private, shared", [
+    (RowsFirst(), None, {"K0", "K3", "xs", "dd"}, set()),
+    (Stale(), None, {"xs", "dd"}, {"K0", "K1", "K2", "K3"}),
+    (TwoD(), Sometimes(), {"K0", "xs"}, {"dd"}),
+    (TwoD(), Early(), {"K0", "xs"}, {"dd"}),
+    (TwoD(), rc.disturbances.SumOfSines(amplitude=((0.5,), (0.2,)), omega=((30.0,), (7.0,))), {"K0", "dd"}, set())])
+def test_a_buffer_read_before_the_loop_writes_it_stays_in_the_block(monkeypatch, plant, dist, private, shared):
+    """A row a lane function reads before anything in the loop wrote it (its value from an earlier stage or
+    period) keeps the block's buffer, and both builds give the same bits; rows written first are private."""
+    kw = {} if dist is None else {"disturbance": dist}
+    got, c, n = _private(monkeypatch, plant, StateFeedback(K=[[1.0, 2.0]]),
+                         np.array([[0.3, -0.2]] * 33) * np.linspace(-2, 2, 33)[:, None] + 0.01,
+                         noise=rc.GaussianNoise(std=0.1) if dist is None else None, seed=3, **kw)
+    assert private <= got and not shared & got
+    _same(c, n)
+    assert np.isfinite(c.x).all() and np.ptp(c.x[:, -1, 1]) > 0.01

@@ -30,8 +30,18 @@ from ..codegen.c import HELPERS, real_pow, unary_or_compare
 from .blockgen import W      # lanes per block
 
 
+#: keep lane-private block buffers in the lane loops' locals (see :meth:`_Body.private_buffers`); False
+#: translates every buffer as the block's rows (``benchmarks/bench_private.py`` compares the two)
+PRIVATE = True
+
+
 class Untranslatable(Exception):
     """A construct of the generated module outside what this translator handles (the numba build runs)."""
+
+
+class _NotPrivate(Untranslatable):
+    """A use of a lane-private buffer the private translation does not handle: translated again with every
+    buffer in the block (see :meth:`_Body.private_buffers`)."""
 
 
 F, I, B, U = "double", "long long", "int", "uint64_t"          # scalar types
@@ -42,19 +52,21 @@ _PTR = {"f": "double", "i": "long long", "u": "uint64_t", "b": "long long", "c":
 
 class P:
     """A pointer type: ``P("f")`` a double array (a row view of a block buffer, a parameter table, a row of
-    the reference table), with its length where the translation needs it (``n``: a C expression)."""
+    the reference table), with its length where the translation needs it (``n``: a C expression).
+    ``private``: one lane's rows of a block buffer, a local array of the lane loop (``n`` rows, indexed by
+    row only; see :meth:`_Body.private_buffers`)."""
 
-    def __init__(self, elem: str, n: str | None = None):
-        self.elem, self.n = elem, n
+    def __init__(self, elem: str, n: str | None = None, private: bool = False):
+        self.elem, self.n, self.private = elem, n, private
 
     def __eq__(self, o):
-        return isinstance(o, P) and o.elem == self.elem and o.n == self.n
+        return isinstance(o, P) and (o.elem, o.n, o.private) == (self.elem, self.n, self.private)
 
     def __hash__(self):
-        return hash(("P", self.elem, self.n))
+        return hash(("P", self.elem, self.n, self.private))
 
     def __repr__(self):
-        return f"P({self.elem})"
+        return f"P({self.elem}{', private' if self.private else ''})"
 
 
 #: vmath's functions in C (cvmath); sqrt is IEEE in both
@@ -89,6 +101,8 @@ def _unify(a, b):
         return b
     if b is None or a == b:
         return a
+    if isinstance(a, P) and isinstance(b, P) and (a.private or b.private):
+        raise _NotPrivate(f"a name bound to both {a} and {b}")
     if isinstance(a, P) or isinstance(b, P):
         raise Untranslatable(f"a name bound to both {a} and {b}")
     if F in (a, b):
@@ -142,6 +156,8 @@ class _Module:
         self.busy: set = set()
         self.count = 0
         self.seen: dict = {}           # id(BinOp or AugAssign node) -> {(operand types)} over every signature
+        self.private = True            # lane loops keep their private buffers in locals (see _Body.private_buffers)
+        self.uses: dict = {}           # (function, parameter) -> (reads it, rows it writes first): _param_use
 
     def helper(self, name: str) -> str:
         if name not in self.helpers:
@@ -181,6 +197,8 @@ class _Body:
         self.in_simd = False
         self.ntmp = 0
         self._loads = None
+        self.private = None                    # run_blocks: buffer -> rows, private to every lane loop using it
+        self.lane = "l" if self.top else "_rc_j"
         for _ in range(100):                    # to a fixed point (a name used before its later assignment)
             before = dict(self.types)
             self._infer(tree.body)
@@ -336,6 +354,8 @@ class _Body:
                 return None
             if isinstance(t, P):
                 if isinstance(e.slice, ast.Slice):
+                    if t.private:
+                        raise _NotPrivate(f"{self.tree.name}: a slice of {v.id}")
                     sl = e.slice
                     lo, hi = self._number(sl.lower) if sl.lower else 0.0, self._number(sl.upper) if sl.upper else None
                     return P(t.elem, None if hi is None or lo is None else str(int(hi - lo)))
@@ -527,6 +547,9 @@ class _Body:
             return f"X0[({self.expr(i)}) * RC_NX + ({self.expr(j)})]"
         if isinstance(v, ast.Name) and v.id == "rtab":
             return f"(rtab + ({self.expr(idx)}) * nr)"
+        t = self.type(v) if isinstance(v, ast.Name) else None
+        if isinstance(t, P) and t.private:
+            return f"{self.expr(v)}[{self._row(e, idx, t)}]"
         if isinstance(idx, ast.Slice):
             if idx.step is not None or idx.lower is None:
                 self.fail(e, "a slice")
@@ -538,6 +561,19 @@ class _Body:
                 self.fail(e, "an index that may be negative into an array of unknown length")
             return f"{self.expr(v)}[{self.mod.helper('wrap')}({self.expr(idx)}, {n})]"
         return f"{self.expr(v)}[{self.expr(idx)}]"
+
+    def _row(self, e, idx, t) -> str:
+        """The row of a private buffer's flat index ``row * W + lane`` (wrapped where it may be negative)."""
+        if not (isinstance(idx, ast.BinOp) and isinstance(idx.op, ast.Add) and isinstance(idx.right, ast.Name)
+                and idx.right.id == self.lane):
+            raise _NotPrivate(f"{self.tree.name}: {ast.unparse(e)}")
+        a = idx.left
+        if isinstance(a, ast.Constant) and isinstance(a.value, int) and a.value >= 0 and a.value % W == 0:
+            return str(a.value // W)
+        if isinstance(a, ast.BinOp) and isinstance(a.op, ast.Mult) and self._number(a.right) == W:
+            row = self.expr(a.left)
+            return row if self.top or self._nonneg(a.left) else f"{self.mod.helper('wrap')}({row}, {t.n})"
+        raise _NotPrivate(f"{self.tree.name}: {ast.unparse(e)}")
 
     def _nonneg(self, e) -> bool:
         """Whether a lane function's integer index is >= 0 by its form: non-negative literals, the lane
@@ -556,6 +592,8 @@ class _Body:
     def _length(self, name_node):
         n = name_node.id
         t = self.types.get(n)
+        if isinstance(t, P) and t.private:
+            raise _NotPrivate(f"{self.tree.name}: the length of {n}")
         if isinstance(t, P) and t.n is not None:
             return t.n
         if n in self.heap:
@@ -789,13 +827,23 @@ class _Body:
             shadow = sorted({n.id for n in ast.walk(ast.Module(body=s.body, type_ignores=[]))
                              if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)} - set(sums))
             decl = [f"{ind}    {_ctype(self.types[n])} {_cname(n)};" for n in shadow if n != s.target.id]
+            used = {n.id for n in ast.walk(s) if isinstance(n, ast.Name)}
+            own = {n: rows for n, rows in self.private_buffers().items() if n in used}
+            saved = {n: self.types[n] for n in own}
+            for n, rows in own.items():         # the lane's rows in locals (registers), by row: see private_buffers
+                self.types[n] = P(saved[n].elem, str(rows), private=True)
+                decl.append(f"{ind}    {_PTR[saved[n].elem]} {_cname(n)}[{rows}];")
             self.in_simd = True
             try:
                 body = self.block(s.body, d + 1)
             finally:
                 self.in_simd = False
+                self.types.update(saved)
             red = f" reduction(+:{', '.join(_cname(n) for n in sums)})" if sums else ""
-            return [f"{ind}#pragma omp simd{red}", f"{ind}for ({v} = 0; {v} < {W}; {v}++) {{"] + decl + body + [f"{ind}}}"]
+            # gcc's omp simd makes a lane's local arrays arrays of lanes in memory and then vectorises no such
+            # loop: one with private buffers says only that its lanes are independent
+            pragma = "#pragma GCC ivdep" if own else f"#pragma omp simd{red}"
+            return [f"{ind}{pragma}", f"{ind}for ({v} = 0; {v} < {W}; {v}++) {{"] + decl + body + [f"{ind}}}"]
         # Python's range: the bound evaluated once, a counter of its own (the body may assign the name), and
         # the name left at its last value (unchanged by an empty range)
         n, i = f"_rc_n{d}", f"_rc_i{d}"
@@ -832,6 +880,50 @@ class _Body:
         self.sums = sorted(sums)
         return True
 
+    def private_buffers(self) -> dict:
+        """run_blocks' block buffers (views of ``S``, name -> rows) that are private to each lane loop using
+        them: every use lies in a lane loop (:meth:`_simd`, no reduction), which writes each row of the buffer
+        (itself, or through a lane function's parameter that it only writes) before it reads it. Nothing
+        then flows through the buffer from one lane loop, or one period, to another, and a lane's rows live
+        in a local array of the loop body (registers, by row) in place of the block's rows in memory: the
+        same operations on the same values, without the stores and loads. The RK stages, the stage state
+        and the disturbance of a substep are such buffers; the state and the saved state are not."""
+        if self.private is not None:
+            return self.private
+        self.private = {}
+        if not (self.top and self.mod.private):
+            return self.private
+        views = {}
+        for st in ast.walk(self.tree):
+            if (isinstance(st, ast.Assign) and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name)
+                    and isinstance(st.value, ast.Subscript) and isinstance(st.value.value, ast.Name)
+                    and st.value.value.id == "S" and isinstance(st.value.slice, ast.Slice)):
+                lo, hi = (self._number(x) if x is not None else None for x in (st.value.slice.lower, st.value.slice.upper))
+                if lo is not None and hi is not None and (hi - lo) % W == 0 and self.types.get(st.targets[0].id) == P("f", str(int(hi - lo))):
+                    views[st.targets[0].id] = (st, int(hi - lo) // W)
+        loops = {}                              # buffer -> the lane loops using it (None: a use elsewhere)
+
+        def walk(node, loop):
+            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == "l" \
+                    and self._simd(node) and not self.sums:
+                loop = node
+            elif isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == "l":
+                loop = None                     # a lane loop that is not lane-parallel: nothing private in it
+            if isinstance(node, ast.Name) and node.id in views:
+                if loop is None:
+                    loops[node.id] = None
+                elif loops.get(node.id, ()) is not None:
+                    loops[node.id] = loops.get(node.id, ()) + (loop,)
+            for c in ast.iter_child_nodes(node):
+                if not (isinstance(node, ast.Assign) and any(node is v[0] for v in views.values())):
+                    walk(c, loop)
+        walk(self.tree, None)
+        for name, (_, rows) in views.items():
+            used = loops.get(name)
+            if used and all(_Defs(self.mod, {name: rows}, "l").run(lp.body) for lp in set(used)):
+                self.private[name] = rows
+        return self.private
+
     def _read_outside(self, name, loop) -> bool:
         """Whether ``name`` is read outside ``loop`` other than under a ``for`` that rebinds it."""
         if self._loads is None:                 # every read of every name, with the nodes above it (once)
@@ -853,6 +945,148 @@ class _Body:
 
 
 _MISSING = object()
+
+
+def _int_value(e, env: dict):
+    """The value of integer index arithmetic (literals, names bound in ``env``, ``+ - *``), else None."""
+    if isinstance(e, ast.Constant) and type(e.value) is int:
+        return e.value
+    if isinstance(e, ast.Name):
+        return env.get(e.id)
+    if isinstance(e, ast.BinOp) and isinstance(e.op, (ast.Add, ast.Sub, ast.Mult)):
+        a, b = _int_value(e.left, env), _int_value(e.right, env)
+        if a is None or b is None:
+            return None
+        return a + b if isinstance(e.op, ast.Add) else a - b if isinstance(e.op, ast.Sub) else a * b
+    return None
+
+
+class _Defs:
+    """Which rows of some flat lane buffers (``rows``: name -> rows, None where not known) a run of
+    statements writes before it reads them, in program order. ``run`` says whether every read of every row
+    came after a write of that row in the same run (with the writes a lane function makes through a
+    parameter it only writes, :func:`_param_use`); ``wrote`` holds the rows certainly written."""
+
+    def __init__(self, mod, rows: dict, lane: str):
+        self.mod, self.n, self.lane = mod, rows, lane
+        self.wrote = {k: set() for k in rows}
+        self.ok, self.reads, self.stopped = True, False, False
+
+    def run(self, body) -> bool:
+        self.stmts(body, {})
+        return self.ok
+
+    def _row(self, idx, env):
+        if isinstance(idx, ast.BinOp) and isinstance(idx.op, ast.Add) and isinstance(idx.right, ast.Name) \
+                and idx.right.id == self.lane:
+            v = _int_value(idx.left, env)
+            if v is not None and v >= 0 and v % W == 0:
+                return v // W
+        return None
+
+    def _mine(self, e) -> bool:
+        return any(isinstance(n, ast.Name) and n.id in self.n for n in ast.walk(e))
+
+    def read(self, name, row):
+        self.reads = True
+        if row is None or row not in self.wrote[name]:
+            self.ok = False
+
+    def expr(self, e, env):
+        if isinstance(e, ast.Subscript) and isinstance(e.value, ast.Name) and e.value.id in self.n:
+            self.expr(e.slice, env)
+            self.read(e.value.id, self._row(e.slice, env))
+        elif isinstance(e, ast.Call):
+            self.call(e, env)
+        elif isinstance(e, ast.Name) and e.id in self.n:
+            self.read(e.id, None)               # any other use
+        else:
+            for c in ast.iter_child_nodes(e):
+                self.expr(c, env)
+
+    def call(self, e, env):
+        fn = e.func.id if isinstance(e.func, ast.Name) else None
+        if fn not in self.mod.defs:
+            for c in ast.iter_child_nodes(e):
+                self.expr(c, env)
+            return
+        params = [a.arg for a in self.mod.defs[fn].args.args]
+        given = []
+        for k, a in enumerate(e.args):
+            if isinstance(a, ast.Name) and a.id in self.n and k < len(params):
+                given.append((a.id, params[k]))
+            else:
+                self.expr(a, env)
+        if len({g for g, _ in given}) < len(given):
+            self.ok = False                     # one buffer as two parameters
+        for name, param in given:
+            reads, wrote = _param_use(self.mod, fn, param)
+            if reads:                           # the function may read any row: all of them written before
+                self.reads = True
+                if self.n[name] is None or not set(range(self.n[name])) <= self.wrote[name]:
+                    self.ok = False
+            if not self.stopped:
+                self.wrote[name] |= wrote
+
+    def write(self, t, env):
+        if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name) and t.value.id in self.n:
+            self.expr(t.slice, env)
+            row = self._row(t.slice, env)
+            if row is not None and not self.stopped:
+                self.wrote[t.value.id].add(row)
+        elif isinstance(t, ast.Name) and t.id in self.n:
+            self.ok = False                     # the name rebound
+        elif isinstance(t, ast.Tuple):
+            for x in t.elts:
+                self.write(x, env)
+        else:
+            self.expr(t, env)
+
+    def stmts(self, body, env):
+        for st in body:
+            if isinstance(st, ast.Assign):
+                self.expr(st.value, env)
+                for t in st.targets:
+                    self.write(t, env)
+            elif isinstance(st, ast.AugAssign):
+                self.expr(st.value, env)
+                self.expr(st.target, env)       # a read of the target first
+                self.write(st.target, env)
+            elif isinstance(st, ast.Expr):
+                self.expr(st.value, env)
+            elif isinstance(st, ast.For) and isinstance(st.target, ast.Name) and isinstance(st.iter, ast.Call) \
+                    and isinstance(st.iter.func, ast.Name) and st.iter.func.id == "range" and not st.orelse:
+                bounds = [_int_value(a, env) for a in st.iter.args]
+                if all(b is not None for b in bounds) and len(range(*bounds)) <= 64:
+                    for v in range(*bounds):
+                        self.stmts(st.body, {**env, st.target.id: v})
+                elif self._mine(st):
+                    self.ok = False
+                if any(isinstance(n, (ast.Break, ast.Return)) for n in ast.walk(st)):
+                    self.stopped = True
+            elif isinstance(st, ast.Return):
+                if st.value is not None:
+                    self.expr(st.value, env)
+                self.stopped = True
+            elif isinstance(st, (ast.Pass, ast.Break, ast.Continue)):
+                self.stopped = self.stopped or not isinstance(st, ast.Pass)
+            else:                               # if, while, ...: no use of the buffers inside
+                if self._mine(st):
+                    self.ok = False
+                if any(isinstance(n, (ast.Break, ast.Continue, ast.Return)) for n in ast.walk(st)):
+                    self.stopped = True
+
+
+def _param_use(mod, fn: str, param: str) -> tuple:
+    """(whether lane function ``fn`` may read its array parameter ``param`` at a row it has not written
+    first, the rows it certainly writes): the rows are those of its flat lane index ``row * W + _rc_j``."""
+    key = (fn, param)
+    if key not in mod.uses:
+        mod.uses[key] = (True, set())           # while this one is worked out (a cycle): reads, writes none
+        d = _Defs(mod, {param: None}, "_rc_j")
+        ok = d.run(mod.defs[fn].body)
+        mod.uses[key] = (not ok, d.wrote[param])
+    return mod.uses[key]
 
 
 #: the blocked template's helpers (robustctl.engine.blocked: _fill, _normals, _kill, _zeros64) in C and the
@@ -978,13 +1212,21 @@ def source(text: str, glob: dict, sizes: dict) -> str:
 def _module_of(text: str, glob: dict) -> _Module:
     """The generated module with every function reachable from ``run_blocks`` translated (types known)."""
     from .result import Status
-    mod = _Module(text, glob, Status)
-    if "run_blocks" not in mod.defs:
-        raise Untranslatable("no run_blocks")
-    body = _Body(mod, mod.defs["run_blocks"], tuple(_ARGS[a.arg] for a in mod.defs["run_blocks"].args.args))
-    body.types["rc_err"] = B
-    mod.loop = body.render("run_blocks_c")[0]
-    return mod
+    for private in (True, False)[0 if PRIVATE else 1:]:   # private buffers in locals, else every buffer in the block
+        mod = _Module(text, glob, Status)
+        mod.private = private
+        if "run_blocks" not in mod.defs:
+            raise Untranslatable("no run_blocks")
+        body = _Body(mod, mod.defs["run_blocks"], tuple(_ARGS[a.arg] for a in mod.defs["run_blocks"].args.args))
+        body.types["rc_err"] = B
+        try:
+            mod.loop = body.render("run_blocks_c")[0]
+            mod.private_rows = body.private_buffers()
+        except _NotPrivate:
+            if not private:
+                raise
+            continue
+        return mod
 
 
 def fuse(text: str, glob: dict) -> str:
@@ -1089,7 +1331,7 @@ def build(text: str, glob: dict, sizes: dict, label: str) -> CBlocked:
     def make():
         c = f"/* host: {_host()} */\n" + source(text, glob, sizes)
         return load(c, label, cflags=CFLAGS, template="cblocked", wrap=CBlocked)
-    return remembered(_BUILT, (text, tuple(sorted(sizes.items()))), make, Untranslatable,
+    return remembered(_BUILT, (text, tuple(sorted(sizes.items())), PRIVATE), make, Untranslatable,
                       "the generated blocked module cannot be translated to C")
 
 
