@@ -899,7 +899,8 @@ class _Body:
                     and isinstance(st.value, ast.Subscript) and isinstance(st.value.value, ast.Name)
                     and st.value.value.id == "S" and isinstance(st.value.slice, ast.Slice)):
                 lo, hi = (self._number(x) if x is not None else None for x in (st.value.slice.lower, st.value.slice.upper))
-                if lo is not None and hi is not None and (hi - lo) % W == 0 and self.types.get(st.targets[0].id) == P("f", str(int(hi - lo))):
+                if lo is not None and hi is not None and hi > lo and (hi - lo) % W == 0 \
+                        and self.types.get(st.targets[0].id) == P("f", str(int(hi - lo))):
                     views[st.targets[0].id] = (st, int(hi - lo) // W)
         loops = {}                              # buffer -> the lane loops using it (None: a use elsewhere)
 
