@@ -358,7 +358,7 @@ MUTANTS = (
     Mutant("cblocked-fuse-sign", "engine/cblocked.py", "{a if isinstance(node.op, ast.Add) else '-(' + a + ')'}",
            "{a}", CBLOCKED, "c - a * b fused as c + a * b (in both builds alike)"),
     Mutant("cblocked-private-reads", "engine/cblocked.py",
-           "        if row is None or row not in self.wrote[name]:\n            self.ok = False\n", "", CBLOCKED,
+           "        if row is None or row not in self.wrote[name]:\n            self.bad.add(name)\n", "", CBLOCKED,
            "a lane loop's buffer read before the loop writes it is kept in the loop's locals (uninitialised)"),
     Mutant("cblocked-private-stop", "engine/cblocked.py", "if row is not None and not self.stopped:",
            "if row is not None:", CBLOCKED,

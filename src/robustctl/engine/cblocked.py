@@ -915,14 +915,19 @@ class _Body:
                     loops[node.id] = None
                 elif loops.get(node.id, ()) is not None:
                     loops[node.id] = loops.get(node.id, ()) + (loop,)
-            for c in ast.iter_child_nodes(node):
-                if not (isinstance(node, ast.Assign) and any(node is v[0] for v in views.values())):
+            if id(node) not in assigns:         # a view's own assignment is no use of it
+                for c in ast.iter_child_nodes(node):
                     walk(c, loop)
+        assigns = {id(v[0]) for v in views.values()}
         walk(self.tree, None)
-        for name, (_, rows) in views.items():
-            used = loops.get(name)
-            if used and all(_Defs(self.mod, {name: rows}, "l").run(lp.body) for lp in set(used)):
-                self.private[name] = rows
+        by_loop: dict = {}
+        for name, used in loops.items():
+            for lp in used or ():
+                by_loop.setdefault(lp, set()).add(name)
+        bad = {name for name, used in loops.items() if not used}
+        for lp, names in by_loop.items():         # one walk of each lane loop for all its buffers
+            bad |= _Defs(self.mod, {n: views[n][1] for n in names}, "l").run(lp.body)
+        self.private = {n: views[n][1] for n in loops if n not in bad}
         return self.private
 
     def _read_outside(self, name, loop) -> bool:
@@ -964,18 +969,20 @@ def _int_value(e, env: dict):
 
 class _Defs:
     """Which rows of some flat lane buffers (``rows``: name -> rows, None where not known) a run of
-    statements writes before it reads them, in program order. ``run`` says whether every read of every row
-    came after a write of that row in the same run (with the writes a lane function makes through a
-    parameter it only writes, :func:`_param_use`); ``wrote`` holds the rows certainly written."""
+    statements writes before it reads them, in program order. ``run`` gives the names some row of which
+    was read before the run wrote it, or used otherwise (the others: every read after a write of its row in
+    the same run, counting the writes a lane function makes through a parameter, :func:`_param_use`);
+    ``wrote`` holds the rows certainly written."""
 
     def __init__(self, mod, rows: dict, lane: str):
         self.mod, self.n, self.lane = mod, rows, lane
         self.wrote = {k: set() for k in rows}
-        self.ok, self.reads, self.stopped = True, False, False
+        self.bad: set = set()
+        self.stopped = False
 
-    def run(self, body) -> bool:
+    def run(self, body) -> set:
         self.stmts(body, {})
-        return self.ok
+        return self.bad
 
     def _row(self, idx, env):
         if isinstance(idx, ast.BinOp) and isinstance(idx.op, ast.Add) and isinstance(idx.right, ast.Name) \
@@ -985,13 +992,12 @@ class _Defs:
                 return v // W
         return None
 
-    def _mine(self, e) -> bool:
-        return any(isinstance(n, ast.Name) and n.id in self.n for n in ast.walk(e))
+    def _mine(self, e) -> set:
+        return {n.id for n in ast.walk(e) if isinstance(n, ast.Name) and n.id in self.n}
 
     def read(self, name, row):
-        self.reads = True
         if row is None or row not in self.wrote[name]:
-            self.ok = False
+            self.bad.add(name)
 
     def expr(self, e, env):
         if isinstance(e, ast.Subscript) and isinstance(e.value, ast.Name) and e.value.id in self.n:
@@ -1018,14 +1024,13 @@ class _Defs:
                 given.append((a.id, params[k]))
             else:
                 self.expr(a, env)
-        if len({g for g, _ in given}) < len(given):
-            self.ok = False                     # one buffer as two parameters
+        names = [g for g, _ in given]
+        self.bad |= {g for g in names if names.count(g) > 1}     # one buffer as two parameters
         for name, param in given:
             reads, wrote = _param_use(self.mod, fn, param)
             if reads:                           # the function may read any row: all of them written before
-                self.reads = True
                 if self.n[name] is None or not set(range(self.n[name])) <= self.wrote[name]:
-                    self.ok = False
+                    self.bad.add(name)
             if not self.stopped:
                 self.wrote[name] |= wrote
 
@@ -1036,7 +1041,7 @@ class _Defs:
             if row is not None and not self.stopped:
                 self.wrote[t.value.id].add(row)
         elif isinstance(t, ast.Name) and t.id in self.n:
-            self.ok = False                     # the name rebound
+            self.bad.add(t.id)                  # the name rebound
         elif isinstance(t, ast.Tuple):
             for x in t.elts:
                 self.write(x, env)
@@ -1061,8 +1066,8 @@ class _Defs:
                 if all(b is not None for b in bounds) and len(range(*bounds)) <= 64:
                     for v in range(*bounds):
                         self.stmts(st.body, {**env, st.target.id: v})
-                elif self._mine(st):
-                    self.ok = False
+                else:
+                    self.bad |= self._mine(st)
                 if any(isinstance(n, (ast.Break, ast.Return)) for n in ast.walk(st)):
                     self.stopped = True
             elif isinstance(st, ast.Return):
@@ -1072,8 +1077,7 @@ class _Defs:
             elif isinstance(st, (ast.Pass, ast.Break, ast.Continue)):
                 self.stopped = self.stopped or not isinstance(st, ast.Pass)
             else:                               # if, while, ...: no use of the buffers inside
-                if self._mine(st):
-                    self.ok = False
+                self.bad |= self._mine(st)
                 if any(isinstance(n, (ast.Break, ast.Continue, ast.Return)) for n in ast.walk(st)):
                     self.stopped = True
 
@@ -1085,8 +1089,7 @@ def _param_use(mod, fn: str, param: str) -> tuple:
     if key not in mod.uses:
         mod.uses[key] = (True, set())           # while this one is worked out (a cycle): reads, writes none
         d = _Defs(mod, {param: None}, "_rc_j")
-        ok = d.run(mod.defs[fn].body)
-        mod.uses[key] = (not ok, d.wrote[param])
+        mod.uses[key] = (bool(d.run(mod.defs[fn].body)), d.wrote[param])
     return mod.uses[key]
 
 
@@ -1210,10 +1213,12 @@ def source(text: str, glob: dict, sizes: dict) -> str:
 
 
 # ---------------------------------------------------------------------- fused multiply-adds
-def _module_of(text: str, glob: dict) -> _Module:
-    """The generated module with every function reachable from ``run_blocks`` translated (types known)."""
+def _module_of(text: str, glob: dict, private: bool | None = None) -> _Module:
+    """The generated module with every function reachable from ``run_blocks`` translated (types known);
+    ``private``: keep lane-private buffers in locals (default :data:`PRIVATE`)."""
     from .result import Status
-    for private in (True, False)[0 if PRIVATE else 1:]:   # private buffers in locals, else every buffer in the block
+    private = PRIVATE if private is None else private
+    for private in (True, False)[0 if private else 1:]:   # private buffers in locals, else every buffer in the block
         mod = _Module(text, glob, Status)
         mod.private = private
         if "run_blocks" not in mod.defs:
@@ -1237,7 +1242,7 @@ def fuse(text: str, glob: dict) -> str:
     pairs, and only on processors with FMA). A product on the left is fused before one on the right; an
     operation fuses only where all three operands are reals under every signature the function is called
     with. Comments and layout are kept (the rewrite replaces expressions in place)."""
-    mod = _module_of(text, glob)
+    mod = _module_of(text, glob, private=False)    # the operand types: the same with or without private buffers
     seen = mod.seen
 
     def real(node):
