@@ -413,6 +413,40 @@ class Stale(rc.Plant):
     deriv = staticmethod(stale_deriv)
 
 
+def loopvar_rows_deriv(t, x, u, d, p, dx):
+    for k in range(2):
+        k = 1                                 # the body rebinds the loop's name: only dx[1] is written
+        dx[k] = -p.w * x[0] + u[0]
+    dx[0] = x[1] + 0.25 * dx[0]              # dx[0] read before anything wrote it
+
+
+def _write0(dx, v):
+    dx[0] = v
+    return 1.0
+
+
+def branch_call_deriv(t, x, u, d, p, dx):
+    dx[1] = -p.w * x[0] + u[0]
+    q = _write0(dx, x[1]) if t < 0.01 else 0.0   # dx[0] written in one branch of an expression only
+    dx[1] = dx[1] + 0.25 * dx[0] + 0.0 * q
+
+
+@dataclass(frozen=True)
+class LoopVarRows(rc.Plant):
+    w: float = 2.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(loopvar_rows_deriv)
+
+
+@dataclass(frozen=True)
+class BranchCall(rc.Plant):
+    w: float = 2.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(branch_call_deriv)
+
+
 def sometimes_dist(t, x, p, out):
     out[0] = p.a * x[0]
     if t < 0.02:                              # afterwards out[1] keeps its last value: the block's row
@@ -457,6 +491,8 @@ class TwoD(rc.Plant):
 @pytest.mark.parametrize("plant, dist, private, shared", [
     (RowsFirst(), None, {"K0", "K3", "xs", "dd"}, set()),
     (Stale(), None, {"xs", "dd"}, {"K0", "K1", "K2", "K3"}),
+    (LoopVarRows(), None, {"xs", "dd"}, {"K0", "K1", "K2", "K3"}),
+    (BranchCall(), None, {"xs", "dd"}, {"K0", "K1", "K2", "K3"}),
     (TwoD(), Sometimes(), {"K0", "xs"}, {"dd"}),
     (TwoD(), Early(), {"K0", "xs"}, {"dd"}),
     (TwoD(), rc.disturbances.SumOfSines(amplitude=((0.5,), (0.2,)), omega=((30.0,), (7.0,))), {"K0", "dd"}, set())])

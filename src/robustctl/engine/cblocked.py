@@ -979,6 +979,7 @@ class _Defs:
         self.wrote = {k: set() for k in rows}
         self.bad: set = set()
         self.stopped = False
+        self.cond = 0                           # inside a branch of an expression: its calls' writes uncertain
 
     def run(self, body) -> set:
         self.stmts(body, {})
@@ -1007,6 +1008,15 @@ class _Defs:
             self.call(e, env)
         elif isinstance(e, ast.Name) and e.id in self.n:
             self.read(e.id, None)               # any other use
+        elif isinstance(e, (ast.IfExp, ast.BoolOp, ast.Compare)):
+            first, rest = ((e.test, [e.body, e.orelse]) if isinstance(e, ast.IfExp) else
+                           (e.values[0], e.values[1:]) if isinstance(e, ast.BoolOp) else
+                           (e.left, e.comparators))             # a chain of comparisons stops at the first false
+            self.expr(first, env)
+            self.cond += 1                      # evaluated only sometimes: reads count, writes do not
+            for c in rest:
+                self.expr(c, env)
+            self.cond -= 1
         else:
             for c in ast.iter_child_nodes(e):
                 self.expr(c, env)
@@ -1031,7 +1041,7 @@ class _Defs:
             if reads:                           # the function may read any row: all of them written before
                 if self.n[name] is None or not set(range(self.n[name])) <= self.wrote[name]:
                     self.bad.add(name)
-            if not self.stopped:
+            if not (self.stopped or self.cond):
                 self.wrote[name] |= wrote
 
     def write(self, t, env):
@@ -1063,7 +1073,9 @@ class _Defs:
             elif isinstance(st, ast.For) and isinstance(st.target, ast.Name) and isinstance(st.iter, ast.Call) \
                     and isinstance(st.iter.func, ast.Name) and st.iter.func.id == "range" and not st.orelse:
                 bounds = [_int_value(a, env) for a in st.iter.args]
-                if all(b is not None for b in bounds) and len(range(*bounds)) <= 64:
+                rebound = any(isinstance(n, ast.Name) and n.id == st.target.id and isinstance(n.ctx, ast.Store)
+                              for b in st.body for n in ast.walk(b))       # the body assigns the loop's name
+                if all(b is not None for b in bounds) and len(range(*bounds)) <= 64 and not rebound:
                     for v in range(*bounds):
                         self.stmts(st.body, {**env, st.target.id: v})
                 else:
