@@ -279,24 +279,16 @@ def _blocked_memo(sim, i, cls):
     return [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[i] is cls][0]
 
 
-class _Counting:
-    """The generated texts of a blocked combination, counting each time the safe one is asked for (the C
-    build's rerun)."""
-
-    def __init__(self, texts, calls):
-        self.texts, self.calls = texts, calls
-
-    def __getitem__(self, k):
-        if k == "safe":
-            self.calls.append(1)
-        return self.texts[k]
-
-
 def _count_reruns(sim, memo, calls):
     """Wrap the safe kernel of a blocked combination (the numba build's builder, the C build's text):
     ``calls`` gets a 1 each time a rerun asks for it."""
     fast, make_safe, layouts, texts = sim._BLOCKED[memo]
-    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts, _Counting(texts, calls))
+
+    def counted(variant):
+        if variant == "safe":
+            calls.append(1)
+        return texts(variant)
+    sim._BLOCKED[memo] = (fast, lambda: calls.append(1) or make_safe(), layouts, counted)
 
 
 @pytest.mark.parametrize("limit", [1e6, 1e100])

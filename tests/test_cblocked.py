@@ -2,7 +2,7 @@
 build's bits in every phase, reruns a flagged block with the safe forms, writes every real multiply-add
 as one fused operation in both builds, and runs where no compiler is found on numba."""
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 
 import numba
 import numpy as np
@@ -143,7 +143,7 @@ def test_real_multiply_adds_are_written_fused_and_give_the_same_bits(monkeypatch
     c, n = _both(monkeypatch, [Mixed(k=0.7 + 0.1 * i) for i in range(5)], law, x0, t_final=0.3, Ts=1e-3)
     _same(c, n)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is Mixed][0]
-    text = sim._BLOCKED[memo][3]["fast"][0]
+    text = sim._BLOCKED[memo][3]("fast")[0]
     deriv = text[text.index("def lane_plant_deriv"):text.index("\n\n", text.index("def lane_plant_deriv"))]
     assert "_fma(" in deriv and "_fma(" not in "".join(line.split("] = ", 1)[0] for line in deriv.splitlines())
     assert "* 32 + _rc_j] = _fma(" in deriv or "+ _rc_j] = _fma(" in deriv
@@ -352,7 +352,7 @@ def test_what_the_translator_refuses_runs_on_numba_without_a_compiler_error(monk
         import importlib
         sim = importlib.import_module("robustctl.engine.simulate")
         memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[1] is HeapLaw][0]
-        text, glob = sim._BLOCKED[memo][3]["fast"]
+        text, glob = sim._BLOCKED[memo][3]("fast")
         cblocked.source(text, glob, {"nx": 2, "nu": 1, "nz": 1, "nr": 0, "nd": 0})
 
 
@@ -365,7 +365,7 @@ def _private(monkeypatch, plant, law, x0, **kw):
     c, n = _both(monkeypatch, [plant] * 33, law, x0, t_final=0.06, Ts=1e-3, **kw)
     memo = [k for k, v in sim._BLOCKED.items() if isinstance(v, tuple) and k[0] is type(plant)
             and k[1] is type(law) and (kw.get("disturbance") is None or k[3] is type(kw["disturbance"]))]
-    text, glob = sim._BLOCKED[memo[-1]][3]["fast"]
+    text, glob = sim._BLOCKED[memo[-1]][3]("fast")
     return set(cblocked._module_of(text, glob).private_rows), c, n
 
 
@@ -376,15 +376,29 @@ def test_a_substeps_stages_state_and_disturbance_live_in_the_lane_loop():
     sim = importlib.import_module("robustctl.engine.simulate")
     rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 2, RiseQuadrotor(), X0_Q, t_final=0.01, Ts=1e-3,
                 reference=quadrotor_trajectory(), kernel="blocked")
-    texts = [v[3]["fast"] for k, v in sim._BLOCKED.items() if k[0] is Quadrotor and k[1] is RiseQuadrotor
-             and isinstance(v, tuple) and "K3 = S[" in v[3]["fast"][0]]      # RK4 (another test may run rk3)
+    texts = [v[3]("fast") for k, v in sim._BLOCKED.items() if k[0] is Quadrotor and k[1] is RiseQuadrotor
+             and isinstance(v, tuple) and "K3 = S[" in v[3]("fast")[0]]      # RK4 (another test may run rk3)
     text, glob = texts[-1]
     mod = cblocked._module_of(text, glob)
     assert {"xs", "d", "dd", "K0", "K1", "K2", "K3"} <= set(mod.private_rows)
-    assert not {"x", "xk", "y", "z", "znew", "u", "ulim", "uprev", "v", "peak", "dn", "Fp", "Fc"} & set(mod.private_rows)
+    kept = {"x", "xk", "y", "z", "znew", "u", "ulim", "uprev", "v", "peak", "dn", "Fp", "Fc"}
+    assert not kept & set(mod.private_rows)
     assert mod.private_rows["K0"] == 8 and mod.private_rows["dd"] == 4
     c = cblocked.source(text, glob, {"nx": 8, "nu": 4, "nz": 12, "nr": 12, "nd": 4})
     assert c.count("double K0[8];") == 2 and "#pragma GCC ivdep" in c        # the small and the full substep
+
+
+def _plant(name, deriv):
+    """A two-state plant (a, b; two disturbance channels), input u, parameter w = 2, derivative ``deriv``."""
+    return make_dataclass(name, [("w", float, 2.0)], bases=(rc.Plant,), frozen=True,
+                          namespace={"__module__": __name__, "state_names": ("a", "b"), "input_names": ("u",),
+                                     "deriv": staticmethod(deriv)})
+
+
+def _disturbance(name, dist):
+    """A two-channel disturbance with parameter a = 0.3 evaluated by ``dist``."""
+    return make_dataclass(name, [("a", float, 0.3)], bases=(rc.Disturbance,), frozen=True,
+                          namespace={"__module__": __name__, "nd": 2, "dist": staticmethod(dist)})
 
 
 def rows_first_deriv(t, x, u, d, p, dx):
@@ -395,22 +409,6 @@ def rows_first_deriv(t, x, u, d, p, dx):
 def stale_deriv(t, x, u, d, p, dx):
     dx[1] = -p.w * x[0] + u[0] + d[0] + 0.25 * dx[0]      # the row from the stage's last substep: in the block
     dx[0] = x[1]
-
-
-@dataclass(frozen=True)
-class RowsFirst(rc.Plant):
-    w: float = 2.0
-    state_names = ("a", "b")
-    input_names = ("u",)
-    deriv = staticmethod(rows_first_deriv)
-
-
-@dataclass(frozen=True)
-class Stale(rc.Plant):
-    w: float = 2.0
-    state_names = ("a", "b")
-    input_names = ("u",)
-    deriv = staticmethod(stale_deriv)
 
 
 def loopvar_rows_deriv(t, x, u, d, p, dx):
@@ -431,33 +429,10 @@ def branch_call_deriv(t, x, u, d, p, dx):
     dx[1] = dx[1] + 0.25 * dx[0] + 0.0 * q
 
 
-@dataclass(frozen=True)
-class LoopVarRows(rc.Plant):
-    w: float = 2.0
-    state_names = ("a", "b")
-    input_names = ("u",)
-    deriv = staticmethod(loopvar_rows_deriv)
-
-
-@dataclass(frozen=True)
-class BranchCall(rc.Plant):
-    w: float = 2.0
-    state_names = ("a", "b")
-    input_names = ("u",)
-    deriv = staticmethod(branch_call_deriv)
-
-
 def sometimes_dist(t, x, p, out):
     out[0] = p.a * x[0]
     if t < 0.02:                              # afterwards out[1] keeps its last value: the block's row
         out[1] = p.a + t
-
-
-@dataclass(frozen=True)
-class Sometimes(rc.Disturbance):
-    a: float = 0.3
-    nd = 2
-    dist = staticmethod(sometimes_dist)
 
 
 def early_dist(t, x, p, out):
@@ -467,25 +442,15 @@ def early_dist(t, x, p, out):
     out[1] = p.a - t
 
 
-@dataclass(frozen=True)
-class Early(rc.Disturbance):
-    a: float = 0.3
-    nd = 2
-    dist = staticmethod(early_dist)
-
-
 def two_d_deriv(t, x, u, d, p, dx):
     dx[0] = x[1] + d[1]
     dx[1] = -p.w * x[0] + u[0] + d[0]
 
 
-@dataclass(frozen=True)
-class TwoD(rc.Plant):
-    w: float = 2.0
-    nd = 2
-    state_names = ("a", "b")
-    input_names = ("u",)
-    deriv = staticmethod(two_d_deriv)
+RowsFirst, Stale = _plant("RowsFirst", rows_first_deriv), _plant("Stale", stale_deriv)
+LoopVarRows, BranchCall = _plant("LoopVarRows", loopvar_rows_deriv), _plant("BranchCall", branch_call_deriv)
+TwoD = _plant("TwoD", two_d_deriv)
+Sometimes, Early = _disturbance("Sometimes", sometimes_dist), _disturbance("Early", early_dist)
 
 
 @pytest.mark.parametrize("plant, dist, private, shared", [

@@ -898,36 +898,32 @@ class _Body:
             if (isinstance(st, ast.Assign) and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name)
                     and isinstance(st.value, ast.Subscript) and isinstance(st.value.value, ast.Name)
                     and st.value.value.id == "S" and isinstance(st.value.slice, ast.Slice)):
-                lo, hi = (self._number(x) if x is not None else None for x in (st.value.slice.lower, st.value.slice.upper))
+                sl = st.value.slice
+                lo, hi = (self._number(x) if x is not None else None for x in (sl.lower, sl.upper))
                 if lo is not None and hi is not None and hi > lo and (hi - lo) % W == 0 \
                         and self.types.get(st.targets[0].id) == P("f", str(int(hi - lo))):
                     views[st.targets[0].id] = (st, int(hi - lo) // W)
-        loops = {}                              # buffer -> the lane loops using it (None: a use elsewhere)
+        assigns = {id(st) for st, _ in views.values()}
+        by_loop: dict = {}                      # lane loop -> the buffers it uses
+        bad = set()                             # buffers used outside a lane-parallel loop
 
         def walk(node, loop):
-            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == "l" \
-                    and self._simd(node) and not self.sums:
-                loop = node
-            elif isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == "l":
-                loop = None                     # a lane loop that is not lane-parallel: nothing private in it
+            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == "l":
+                # a lane loop that is not lane-parallel (or counts over the lanes): nothing private in it
+                loop = node if self._simd(node) and not self.sums else None
             if isinstance(node, ast.Name) and node.id in views:
                 if loop is None:
-                    loops[node.id] = None
-                elif loops.get(node.id, ()) is not None:
-                    loops[node.id] = loops.get(node.id, ()) + (loop,)
+                    bad.add(node.id)
+                else:
+                    by_loop.setdefault(loop, set()).add(node.id)
             if id(node) not in assigns:         # a view's own assignment is no use of it
                 for c in ast.iter_child_nodes(node):
                     walk(c, loop)
-        assigns = {id(v[0]) for v in views.values()}
         walk(self.tree, None)
-        by_loop: dict = {}
-        for name, used in loops.items():
-            for lp in used or ():
-                by_loop.setdefault(lp, set()).add(name)
-        bad = {name for name, used in loops.items() if not used}
+        used = set().union(*by_loop.values())
         for lp, names in by_loop.items():         # one walk of each lane loop for all its buffers
             bad |= _Defs(self.mod, {n: views[n][1] for n in names}, "l").run(lp.body)
-        self.private = {n: views[n][1] for n in loops if n not in bad}
+        self.private = {n: views[n][1] for n in views if n in used and n not in bad}
         return self.private
 
     def _read_outside(self, name, loop) -> bool:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import contextvars
 import os
 import sys
@@ -454,7 +455,8 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     """Run the fast blocked kernel; a block that raised the range flags runs again with the safe one
     (in range, the two give the same bits: the batch is the safe kernel's, whichever samples share a
     block). Returns (the number of blocks rerun ({"safe": 1}, or {}), the build that ran: "c", "numba", or
-    "c+numba" where the fast variant ran as C and the safe one's C build could not be made), or None (nothing run) when the combination has no blocked kernel (said once when ``warn``).
+    "c+numba" where the fast variant ran as C and the safe one's C build could not be made), or None
+    (nothing run) when the combination has no blocked kernel (said once when ``warn``).
     The C build (:mod:`.cblocked`: the generated module translated, compiled by the system's compiler)
     runs where it can be made, the numba build elsewhere; both give the same bits. ``scalar``: (the
     components, the scalar loop's sizes), for the reference table of the C build (below)."""
@@ -472,7 +474,7 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
     flagged = np.zeros(nblocks, dtype=np.bool_)
     per_task = nblocks if N * cfg.nsteps * cfg.nsub < PARALLEL_MIN_WORK else 1
     label = " + ".join(c.__name__ for c in classes)
-    cb = _c_blocked(texts["fast"], sizes, label)
+    cb = _c_blocked(texts("fast"), sizes, label)
     try:
         rtab = _c_reference_table(classes, recs, cfg, scalar) if cb is not None else None
         if rtab is None:
@@ -497,7 +499,7 @@ def _run_blocked(classes, recs, sizes, X0, seed_arr, cfg, outs, warn: bool = Tru
             getattr(outs, name)[i0:i1] = np.nan
         outs.status[i0:i1] = 0
         outs.u_peak[i0:i1] = 0.0
-    cs = _c_blocked(texts["safe"], sizes, label) if cb is not None else None
+    cs = _c_blocked(texts("safe"), sizes, label) if cb is not None else None
     if cs is not None:
         _cblocked.run(cs, ptab, X0, seed_arr, cfg, rtab, outs, False, flagged, _on_threads, nblocks,
                       bad.size if per_task == nblocks else 1, blocks=bad)
@@ -598,14 +600,14 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
             except _cblocked.Untranslatable:
                 pass
             return _field_map(classes, layouts, recips) + "\n" + code, glob
-        texts = _Texts(generated)
-        texts["fast"]                               # what cannot be generated is known now (the safe variant: on a rerun)
+        texts = functools.cache(generated)         # each variant's module, generated when first asked for
+        texts("fast")                               # what cannot be generated is known now (safe: on a rerun)
         made: dict = {}
 
         def kernel(variant):                       # the numba build, made where the C build cannot be
             def make():
                 if variant not in made:
-                    made[variant] = build(_blocked, slots, desc, generated=texts[variant])
+                    made[variant] = build(_blocked, slots, desc, generated=texts(variant))
                 return made[variant]
             return make
         got = (kernel("fast"), kernel("safe"), layouts, texts)
@@ -614,18 +616,6 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
         return None
     _BLOCKED[memo] = got
     return got
-
-
-class _Texts:
-    """The generated blocked module of each variant ("fast", "safe"), generated when first asked for."""
-
-    def __init__(self, generate):
-        self.generate, self.made = generate, {}
-
-    def __getitem__(self, variant):
-        if variant not in self.made:
-            self.made[variant] = self.generate(variant)
-        return self.made[variant]
 
 
 def _field_map(classes, layouts, recips) -> str:
