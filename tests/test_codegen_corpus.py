@@ -97,6 +97,30 @@ def floordiv(x, out):
         out[i] = (i * 5 + 3) // 4 + (i % 3) + x.shape[0] // 2
 
 
+def divmod_signed(x, out):
+    a = int(x[0])
+    b = int(x[1])
+    out[0] = a // b                                   # Python floors: -7 // 2 == -4, 7 // -2 == -4
+    out[1] = a % b                                    # the divisor's sign: -7 % 2 == 1, 7 % -2 == -1
+    out[2] = (a * 3) // (abs(b) + 1) + (a - 5) % (abs(b) + 2)
+    m = x.shape[0] + 3                                # assigned only from non-negative values: C's operators
+    out[3] = float(a // 2) + (a % 3) + (m // 2) * 10  # a literal divisor, a left operand of either sign
+
+
+_K1 = np.uint64(0xBF58476D1CE4E5B9)
+_K2 = np.uint64(0x94D049BB133111EB)
+_MASK = np.uint64(0xFFFFFFFF)
+_S3, _S7, _S11 = np.uint64(3), np.uint64(7), np.uint64(11)
+
+
+def hash64(x, out):
+    z = np.uint64(int(x[0])) ^ _K1                    # a negative int wraps, as numba's np.uint64
+    z = (z ^ (z >> _S7)) * _K2 + np.uint64(int(x[1]))  # the product wraps modulo 2**64
+    out[0] = float(z >> _S11)
+    out[1] = float(z & _MASK)
+    out[2] = float((z << _S3) | (z - _K2))
+
+
 def loops(x, out):
     s = 0.0
     i = -1
@@ -202,6 +226,8 @@ CASES = [
     (rounding, 1, 2, [-2.5, -1.0, -0.0, 0.0, 0.5, 3.0, -1e-300, 1e15], True),   # numba: int64 (no inf, NaN, 1e300)
     (math2, 2, 3, EDGE, True),
     (ints, 2, 9, INTS, True),
+    (divmod_signed, 2, 4, INTS, True),
+    (hash64, 2, 3, INTS, False),             # Python's ints are unbounded (no wrap): numba only
     (floordiv, 8, 8, [0.0], True),
     (loops, 6, 6, [-3.0, -1.0, 0.0, 2.0], True),
     (arrays, 4, 6, [-2.0, -0.0, 1.5, math.inf], True),
@@ -232,7 +258,7 @@ def lib(tmp_path_factory):
     wrappers = "\n".join(f"void w_{py}(double *x, int n, double *out, int m) {{ {c}(x, n, out, m); }}"
                          for py, c in names.items())
     folder = tmp_path_factory.mktemp("corpus")
-    (folder / "corpus.c").write_text("#include <math.h>\n\n" + tr.source() + "\n\n" + wrappers + "\n")
+    (folder / "corpus.c").write_text("#include <math.h>\n#include <stdint.h>\n\n" + tr.source() + "\n\n" + wrappers + "\n")
     r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared",
                         str(folder / "corpus.c"), "-lm", "-o", str(folder / "corpus.so")], capture_output=True,
                        text=True)
@@ -273,13 +299,12 @@ def test_construct_matches_python(case, lib):
 
 
 # ---------------------------------------------------------------------- what must be refused
-def floor_neg(x, out):
-    a = int(x[0])
-    out[0] = a // 2                                   # refused: a may be negative
+def u64_mixed(x, out):
+    out[0] = float(np.uint64(int(x[0])) + 1)          # refused: numba computes uint64 + int64 in float64
 
 
-def mod_neg(x, out):
-    out[0] = x.shape[0] % int(x[0])                   # refused: the divisor may be negative or zero
+def u64_compare(x, out):
+    out[0] = 1.0 if np.uint64(int(x[0])) > 1 else 0.0  # refused: numba compares uint64 with int64 in float64
 
 
 def step_negative(x, out):
@@ -303,8 +328,8 @@ def chained(x, out):
     out[0] = a + b
 
 
-@pytest.mark.parametrize("fn, what", [(floor_neg, "// on operands that may be negative"),
-                                      (mod_neg, "% on operands that may be negative"),
+@pytest.mark.parametrize("fn, what", [(u64_mixed, "uint64 arithmetic with a signed integer"),
+                                      (u64_compare, "comparison of a uint64 with another type"),
                                       (step_negative, "range step other than a positive integer literal"),
                                       (step_computed, "range step other than a positive integer literal"),
                                       (int_pow_var, "int \\*\\* int"),

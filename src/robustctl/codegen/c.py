@@ -25,9 +25,11 @@ strictly greater/smaller, ``np.sign`` returns its argument for 0, -0.0 and NaN, 
 is inlined, ``math.floor``/``ceil`` give no -0.0, ``a, b = b, a`` reads every value first, a
 negative literal index counts from the end, a ``range`` reads its bounds once, powers are computed as
 numba's code computes them (integer exponents by squaring; LLVM's rewrites of a constant-operand
-``pow``), ``and``/``or`` of non-boolean values give an operand's value. Refused: ``//``
-and ``%`` unless the left operand is provably non-negative and the right one a positive literal
-(Python floors, C truncates), a ``range`` step other than a positive integer literal, ``int **
+``pow``), ``and``/``or`` of non-boolean values give an operand's value, integer ``//`` and ``%``
+floor as Python's (a helper unless the left operand is provably non-negative and the right one a
+positive literal; a zero divisor gives 0, noted in ``rc_zerodiv`` in the C loop), ``np.uint64``
+values wrap as numba's. Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
+(numba computes that in float64), a ``range`` step other than a positive integer literal, ``int **
 int`` with an exponent other than a non-negative literal, chained assignment.
 ``tests/test_codegen_corpus.py`` compiles each construct with gcc and compares it with numba and
 Python on edge inputs.
@@ -47,6 +49,15 @@ import numpy as np
 from ..errors import RobustCtlError
 
 INT, REAL, ARRAY = "int", "real", "array"
+#: numba's uint64 (``np.uint64(...)``, a global ``np.uint64`` constant): wrapping arithmetic and bit operations
+U64 = "u64"
+#: a parameter kind only: a C-contiguous 2-D float64 array, passed as pointer, element count and column count
+ARRAY2 = "array2"
+#: parameter kinds only: an integer the caller guarantees is >= 0 / > 0 (the C loop's period index, its delay, its
+#: noise hold), so ``//`` and ``%`` by it need no floor correction
+NONNEG_INT, POS_INT = "int>=0", "int>0"
+#: the scalar kinds (a C local of :meth:`Translator.ctype`)
+SCALARS = (INT, REAL, U64)
 MATH1 = {"sin", "cos", "tan", "tanh", "cosh", "sinh", "exp", "log", "sqrt", "atan", "asin", "acos", "floor", "ceil",
          "fabs", "log10", "log1p", "expm1"}
 MATH2 = {"atan2", "copysign", "hypot", "pow"}
@@ -74,6 +85,14 @@ HELPERS = {
     "div": "static {R} rc_div({R} a, {R} b) {{ if (b == ({R})0) {{ rc_zerodiv = 1; return ({R})0; }} return a / b; }}",
     # pow(a, 0.5) as LLVM rewrites it in numba's code (sqrt, with pow's answers for -0.0 and -inf)
     "pow_half": "static {R} rc_pow_half({R} a) {{ return a == -INFINITY ? INFINITY : {fabs}({sqrt}(a)); }}",
+    # Python's (numba's) integer // and % for a divisor not known to be a positive literal: floored, the
+    # remainder of the divisor's sign; a zero divisor (numba raises ZeroDivisionError) gives 0, noted in
+    # rc_zerodiv in the C loop; -1 is answered without dividing (INT_MIN / -1 would trap)
+    "ifloordiv": ("static {I} rc_ifloordiv({I} a, {I} b) {{ {I} q; "
+                  "if (b == 0) {{ {zerodiv_i}return 0; }} if (b == -1) return ({I})(0ULL - (unsigned long long)a); "
+                  "q = a / b; if (a % b != 0 && ((a < 0) != (b < 0))) q -= 1; return q; }}"),
+    "imod": ("static {I} rc_imod({I} a, {I} b) {{ {I} r; if (b == 0) {{ {zerodiv_i}return 0; }} if (b == -1) return 0; "
+             "r = a % b; if (r != 0 && ((r < 0) != (b < 0))) r += b; return r; }}"),
 }
 
 
@@ -185,6 +204,13 @@ def _returns_value(py) -> bool:
     return any(isinstance(n, ast.Return) and n.value is not None for n in ast.walk(tree))
 
 
+@dataclass(frozen=True)
+class _Extern:
+    """A call of a C function of the including file (:attr:`Translator.externs`)."""
+
+    cname: str
+
+
 @dataclass
 class _Func:
     name: str          # C name
@@ -206,6 +232,12 @@ class Translator:
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
+    #: module-level names a translated function may call that are C functions of the including file (the C loop's
+    #: component entries): name -> C name; arrays are passed as pointers only, records as pointers
+    externs: dict = field(default_factory=dict)
+    #: a translated function uses uint64 (the file then needs <stdint.h>)
+    u64: bool = False
+    _returns: dict = field(default_factory=dict)    # (py function, sig) -> the kind it returns (return_kind)
     helpers: list = field(default_factory=list)     # names of the HELPERS the translation calls
 
     def helper(self, name: str) -> str:
@@ -219,6 +251,9 @@ class Translator:
         return "double" if self.precision == "float64" else "float"
 
     def ctype(self, kind):
+        if kind == U64:
+            self.u64 = True
+            return "uint64_t"
         return {INT: self.integer, REAL: self.real}[kind]
 
     def mathf(self, name):
@@ -227,6 +262,9 @@ class Translator:
     def const(self, v):
         if isinstance(v, (bool, np.bool_)):
             return "1" if v else "0"
+        if isinstance(v, np.unsignedinteger):
+            self.u64 = True
+            return f"{int(v)}ULL"
         if isinstance(v, (int, np.integer)):
             return str(int(v))
         s = repr(float(v))
@@ -270,11 +308,25 @@ class Translator:
         self.order.append(key)
         return f
 
+    def return_kind(self, fn, sig: tuple):
+        """The kind of what ``fn`` returns for parameter kinds ``sig`` (inferred, nothing translated), or None."""
+        key = (_py(fn), sig)
+        if key not in self._returns:
+            self._returns[key] = None               # a recursive call while inferring: unknown
+            py = _py(fn)
+            body = _FuncBody(self, py, ast.parse(textwrap.dedent(inspect.getsource(py))).body[0], sig)
+            ks = {body.kind(n.value, soft=True) for n in ast.walk(body.tree) if isinstance(n, ast.Return)
+                  and n.value is not None}
+            self._returns[key] = ks.pop() if len(ks) == 1 else None
+        return self._returns[key]
+
     def source(self) -> str:
         zerodiv = (f"if (r == ({self.real})0) {{ rc_zerodiv = 1; return ({self.real})0; }} " if self.zero_division
                    else "")
         helpers = [HELPERS[h].format(R=self.real, I=self.integer, pow=self.mathf("pow"), fabs=self.mathf("fabs"),
-                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv) for h in self.helpers]
+                                     sqrt=self.mathf("sqrt"), zerodiv_r=zerodiv,
+                                     zerodiv_i="rc_zerodiv = 1; " if self.zero_division else "")
+                   for h in self.helpers]
         return "\n\n".join(["\n".join(helpers)] * bool(helpers) + [self.funcs[k].text for k in self.order])
 
 
@@ -328,7 +380,14 @@ class _FuncBody:
             raise CodegenError(f"{py.__module__}.{py.__name__}, line {py.__code__.co_firstlineno} of "
                                f"{py.__code__.co_filename}: {len(self.params)} parameters, called with {len(sig)}")
         self.kinds = dict(zip(self.params, sig))
-        self.strides = {}            # name -> column count of a reshaped 2-D view
+        self.strides = {}            # name -> column count of a reshaped 2-D view (or of a 2-D array parameter)
+        self.array2 = [p for p in self.params if self.kinds[p] == ARRAY2]
+        self.facts = {p: self.kinds[p] for p in self.params if self.kinds[p] in (NONNEG_INT, POS_INT)}
+        for p in self.facts:         # an integer the caller guarantees >= 0 or > 0 (while the body does not rebind it)
+            self.kinds[p] = INT
+        for p in self.array2:        # a 2-D parameter: a flat array indexed as a view of p_cols columns
+            self.kinds[p] = ARRAY
+            self.strides[p] = f"{p}_cols"
         self.arrays = {}             # local array name -> length expression (C)
         self.shapes = {}             # local array name -> known shape (C expressions) of a named view
         self.readonly = set()        # local views into the parameter record
@@ -374,9 +433,13 @@ class _FuncBody:
                                          else self.kind(node.value, soft=True))
 
     def _set(self, name, kind):
-        if kind is None or name in self.params and self.kinds[name] not in (INT, REAL):
+        if kind is None or name in self.params and self.kinds[name] not in SCALARS:
             return False
         old = self.kinds.get(name)
+        if U64 in (old, kind) and old not in (None, kind):
+            raise CodegenError(f"{self.py.__module__}.{self.py.__name__}: {name!r} is a uint64 and a "
+                               f"{'real' if REAL in (old, kind) else 'signed integer' if INT in (old, kind) else 'an array'}"
+                               f" (numba would make it a float64): give it one type")
         if isinstance(kind, Rec) or isinstance(old, Rec):
             if old is None:
                 self.kinds[name] = kind
@@ -436,6 +499,8 @@ class _FuncBody:
             if e.id in self.kinds:
                 return self.kinds[e.id]
             g = self._global(e.id)
+            if isinstance(g, np.uint64):
+                return U64
             if isinstance(g, (int, float)) and not isinstance(g, bool):
                 return INT if isinstance(g, int) else REAL
             return None if soft else self.fail(e, f"name {e.id!r}")
@@ -450,6 +515,8 @@ class _FuncBody:
             return None if soft else self.fail(e, f"attribute {e.attr!r}")
         if isinstance(e, ast.BinOp):
             a, b = self.kind(e.left, soft), self.kind(e.right, soft)
+            if U64 in (a, b) and None not in (a, b):
+                return self._u64_op(e, a, b)
             if isinstance(e.op, ast.Div):
                 return REAL
             if a is None or b is None:
@@ -461,11 +528,15 @@ class _FuncBody:
             return INT if isinstance(e.op, ast.Not) else self.kind(e.operand, soft)
         if isinstance(e, ast.BoolOp) and not _boolean(e):
             ks = [self.kind(v, soft) for v in e.values]        # Python's and/or give an operand's value
+            self._no_u64(e, ks, "and / or")
             return None if None in ks else (INT if all(k == INT for k in ks) else REAL)
         if isinstance(e, (ast.Compare, ast.BoolOp)):
             return INT
         if isinstance(e, ast.IfExp):
             a, b = self.kind(e.body, soft), self.kind(e.orelse, soft)
+            if (a, b) == (U64, U64):
+                return U64
+            self._no_u64(e, (a, b), "a conditional expression")
             return None if a is None or b is None else (INT if (a, b) == (INT, INT) else REAL)
         if isinstance(e, ast.Subscript):
             if isinstance(e.value, ast.Attribute) and e.value.attr == "shape":
@@ -477,19 +548,44 @@ class _FuncBody:
             return REAL
         if isinstance(e, ast.Call):
             fn = self.callee(e)
-            if fn in ("int",):
+            if fn in ("int", "isfinite", "isnan", "isinf"):
                 return INT
+            if fn == "np.uint64":
+                return U64
             if fn == "float" or fn in MATH1 or fn in MATH2:
                 return REAL
             if fn in ("abs", "min", "max", "np.sign"):
                 ks = [self.kind(a, soft) for a in e.args]
+                self._no_u64(e, ks, fn)
                 return None if None in ks else (INT if all(k == INT for k in ks) else REAL)
             if fn in ("np.empty", "np.zeros", "reshape"):
                 return ARRAY
+            if isinstance(fn, _Extern):
+                return None
             if callable(fn):
-                return REAL if _returns_value(_py(fn)) else None
+                if not _returns_value(_py(fn)):
+                    return None
+                ks = tuple(self.kind(a, soft=True) for a in e.args)
+                # a function returning a uint64 (a hash) gives one; any other value is taken as a real
+                return U64 if None not in ks and self.tr.return_kind(fn, ks) == U64 else REAL
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
+
+    _U64_OPS = {ast.BitXor: "^", ast.BitAnd: "&", ast.BitOr: "|", ast.RShift: ">>", ast.LShift: "<<",
+                ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}
+
+    def _u64_op(self, e, a, b):
+        """Kind of a binary operation with a uint64 operand: uint64 where both are (wrapping, as numba's)."""
+        if (a, b) != (U64, U64):
+            self.fail(e, "uint64 arithmetic with a signed integer or a real operand (numba computes it in float64): "
+                         "convert the other operand with np.uint64(...)")
+        if type(e.op) not in self._U64_OPS:
+            self.fail(e, f"{type(e.op).__name__} on uint64 (only ^ & | >> << + - *)")
+        return U64
+
+    def _no_u64(self, e, kinds, what):
+        if U64 in kinds:
+            self.fail(e, f"{what} of a uint64 (numba's type rules for it are not C's): convert it first")
 
     def _ndim(self, e):
         """Known number of dimensions of an array expression (2 for record matrices and 2-D views), else 1."""
@@ -506,6 +602,8 @@ class _FuncBody:
         if isinstance(f, ast.Name):
             if f.id in ("int", "float", "abs", "min", "max", "range"):
                 return f.id
+            if f.id in self.tr.externs and f.id not in self.kinds:
+                return _Extern(self.tr.externs[f.id])
             g = self._global(f.id)
             if g is None:
                 self.fail(call, f"call of unknown {f.id!r}")
@@ -513,9 +611,10 @@ class _FuncBody:
                 self.fail(call, f"call of the class {f.id!r}")
             return g
         if isinstance(f, ast.Attribute):
-            if isinstance(f.value, ast.Name) and f.value.id == "math" and (f.attr in MATH1 or f.attr in MATH2):
+            if isinstance(f.value, ast.Name) and f.value.id == "math" and (f.attr in MATH1 or f.attr in MATH2 or
+                                                                           f.attr in ("isfinite", "isnan", "isinf")):
                 return f.attr
-            if isinstance(f.value, ast.Name) and f.value.id == "np" and f.attr in ("empty", "zeros", "sign"):
+            if isinstance(f.value, ast.Name) and f.value.id == "np" and f.attr in ("empty", "zeros", "sign", "uint64"):
                 return f"np.{f.attr}"
             if f.attr == "reshape":
                 return "reshape"
@@ -532,7 +631,9 @@ class _FuncBody:
             g = self._global(e.id) if e.id not in self.kinds else None
             if isinstance(g, int) and not isinstance(g, bool):
                 return g >= 0
-            return self._index(e.id)
+            if e.id in self.facts:
+                return not self._rebound(e.id)
+            return self._index(e.id) or self._set_nonneg(e.id)
         if isinstance(e, ast.Subscript) and isinstance(e.value, ast.Attribute) and e.value.attr == "shape":
             return True
         if isinstance(e, ast.BinOp) and isinstance(e.op, (ast.Add, ast.Mult, ast.FloorDiv, ast.Mod)):
@@ -544,12 +645,56 @@ class _FuncBody:
         return False
 
     def positive(self, e) -> bool:
-        """Whether integer expression ``e`` is a positive literal or global constant."""
+        """Whether integer expression ``e`` is a positive literal or global constant, a parameter the caller
+        guarantees positive, or the sum of a positive and a non-negative one."""
+        if isinstance(e, ast.Name) and self.facts.get(e.id) == POS_INT:
+            return not self._rebound(e.id)
+        if isinstance(e, ast.BinOp) and isinstance(e.op, ast.Add):
+            return (self.positive(e.left) and self.nonneg(e.right)) or (self.nonneg(e.left) and self.positive(e.right))
         n = _int_literal(e)
         if n is None and isinstance(e, ast.Name) and e.id not in self.kinds:
             g = self._global(e.id)
             n = g if isinstance(g, int) and not isinstance(g, bool) else None
         return n is not None and n > 0
+
+    def _set_nonneg(self, name) -> bool:
+        """``name`` (not a parameter) is only ever assigned plainly (``n = x.shape[0]``, ``m, n = a, b``) from values
+        that are provably >= 0."""
+        if name in self.params or name in self._visiting:
+            return False
+        values = []
+        for node in ast.walk(self.tree):
+            if isinstance(node, (ast.AugAssign, ast.AnnAssign, ast.For)) and \
+                    any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(node.target)):
+                return False
+            if isinstance(node, ast.Assign):
+                for tgt in node.targets:
+                    if not any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(tgt)):
+                        continue
+                    if not isinstance(tgt, (ast.Name, ast.Tuple)):
+                        return False
+                    for t, v in self._pairs(tgt, node.value):
+                        if isinstance(t, ast.Name) and t.id == name:
+                            values.append(v)
+                        elif any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(t)):
+                            return False
+        if not values:
+            return False
+        self._visiting.add(name)
+        try:
+            return all(isinstance(v, tuple) or self.nonneg(v) for v in values)      # a tuple: one of a.shape
+        finally:
+            self._visiting.discard(name)
+
+    def _rebound(self, name) -> bool:
+        """``name`` is assigned somewhere in the body (or is a loop target)."""
+        for node in ast.walk(self.tree):
+            tgts = (node.targets if isinstance(node, ast.Assign) else [node.target]
+                    if isinstance(node, (ast.AugAssign, ast.AnnAssign, ast.For)) else [])
+            for t in tgts:
+                if any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(t)):
+                    return True
+        return False
 
     def _index(self, name) -> bool:
         """``name`` is only ever the target of ``for name in range(...)`` loops starting at a non-negative value."""
@@ -601,10 +746,12 @@ class _FuncBody:
             return tr.const(e.value)
         if isinstance(e, ast.Name):
             if e.id in self.kinds:
-                if self.kinds[e.id] not in (INT, REAL):
+                if self.kinds[e.id] not in SCALARS:
                     self.fail(e, f"the array or record {e.id!r} as a number")
                 return e.id
             g = self._global(e.id)
+            if isinstance(g, np.uint64):
+                return tr.const(g)
             if isinstance(g, enum.IntEnum):
                 return tr.enum_member(g)
             if isinstance(g, (int, float)) and not isinstance(g, bool):
@@ -628,6 +775,9 @@ class _FuncBody:
         if isinstance(e, ast.BinOp):
             a, b = self.expr(e.left), self.expr(e.right)
             ka, kb = self.kind(e.left), self.kind(e.right)
+            if U64 in (ka, kb):
+                self._u64_op(e, ka, kb)
+                return f"({a} {self._U64_OPS[type(e.op)]} {b})"
             if isinstance(e.op, ast.Pow):
                 if (ka, kb) == (INT, INT):
                     n = _int_literal(e.right)
@@ -651,15 +801,19 @@ class _FuncBody:
                 if (ka, kb) != (INT, INT):
                     self.fail(e, f"{sym} on reals")
                 if not (self.nonneg(e.left) and self.positive(e.right)):
-                    self.fail(e, f"{sym} on operands that may be negative (Python floors, C truncates toward zero): "
-                                 "make the left operand provably non-negative (a non-negative literal, a shape, "
-                                 "a range index from a non-negative start) and the right one a positive literal")
+                    # Python floors where C truncates toward zero, and raises for a zero divisor: the helper's
+                    # answer (C's operator where both signs are known)
+                    return f"{tr.helper('ifloordiv' if sym == '//' else 'imod')}({a}, {b})"
                 return f"({a} / {b})" if sym == "//" else f"({a} % {b})"
             op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}.get(type(e.op))
             if op is None:
                 self.fail(e, type(e.op).__name__)
             return f"({a} {op} {b})"
         if isinstance(e, (ast.UnaryOp, ast.Compare)):
+            if isinstance(e, ast.Compare):
+                ks = {self.kind(x) for x in (e.left, *e.comparators)}
+                if U64 in ks and len(ks) > 1:
+                    self.fail(e, "a comparison of a uint64 with another type (numba compares in float64)")
             return unary_or_compare(e, self.expr, self.fail)
         if isinstance(e, ast.BoolOp):
             if _boolean(e):
@@ -804,6 +958,21 @@ class _FuncBody:
             self.fail(e, "keyword arguments")
         if fn == "int":
             return f"(({tr.integer})({self.expr(args[0])}))"
+        if fn == "np.uint64":
+            if len(args) != 1 or self.kind(args[0]) not in (INT, U64):
+                self.fail(e, "np.uint64 of something other than one integer")
+            return f"(({tr.ctype(U64)})({self.expr(args[0])}))"
+        if fn in ("isfinite", "isnan", "isinf"):
+            if len(args) != 1 or self.kind(args[0]) not in (INT, REAL):
+                self.fail(e, f"math.{fn} of something other than one number")
+            return f"({fn}({self.expr(args[0])}) != 0)"
+        if isinstance(fn, _Extern):
+            cargs = []
+            for a in args:
+                k = self.kind(a)
+                cargs.append(self.array_ref(a)[0] if k == ARRAY else self.rec_ptr(a) if isinstance(k, Rec)
+                             else self.expr(a))
+            return f"{fn.cname}({', '.join(cargs)})"
         if fn == "float":
             return f"(({tr.real})({self.expr(args[0])}))"
         if fn in ("abs", "np.sign") or (isinstance(fn, str) and fn in MATH1):
@@ -860,15 +1029,16 @@ class _FuncBody:
         for p in self.params:
             k = self.kinds[p]
             if k == ARRAY:
-                params += [f"{tr.real} *{p}", f"int {p}_len"]
+                params += [f"{tr.real} *{p}", f"int {p}_len"] + [f"int {p}_cols"] * (p in self.array2)
             elif isinstance(k, Rec):
                 params.append(f"{k.ctype} *{p}")
             else:
                 params.append(f"{tr.ctype(k)} {p}")
-        locs = [n for n, k in self.kinds.items() if n not in self.params and k in (INT, REAL)]
+        locs = [n for n, k in self.kinds.items() if n not in self.params and k in SCALARS]
         decl = [f"    {tr.ctype(self.kinds[n])} {n};" for n in locs]
         used = [f"(void){p};" for p in self.params] + [f"(void){p}_len;" for p in self.params
                                                          if self.kinds[p] == ARRAY]
+        used += [f"(void){p}_cols;" for p in self.array2]
         decl.append("    " + " ".join(used))
         ret = "void" if self.ret is None else tr.ctype(self.ret)
         head = f"static {ret} {cname}({', '.join(params) or 'void'})"
@@ -886,8 +1056,10 @@ class _FuncBody:
             if s.value is None:
                 return [ind + "return;"]
             k = self.kind(s.value)
-            if k not in (INT, REAL):
+            if k not in SCALARS:
                 self.fail(s, "returning an array or a record")
+            if U64 in (self.ret, k) and self.ret not in (None, k):
+                self.fail(s, "returning a uint64 and another type")
             self.ret = REAL if REAL in (self.ret, k) else k
             return [ind + f"return {self.expr(s.value)};"]
         if isinstance(s, ast.Assign):
@@ -895,7 +1067,7 @@ class _FuncBody:
                 self.fail(s, "a chained assignment a = b = ... (write one assignment per name)")
             if isinstance(s.targets[0], ast.Tuple) and isinstance(s.value, ast.Tuple) and \
                     len(s.targets[0].elts) == len(s.value.elts) and len(s.value.elts) > 1:
-                if all(self.kind(v, soft=True) in (INT, REAL) for v in s.value.elts):
+                if all(self.kind(v, soft=True) in SCALARS for v in s.value.elts):
                     return self.tuple_assign(s.targets[0].elts, s.value.elts, ind)
                 names = {t.id for t in s.targets[0].elts if isinstance(t, ast.Name)}
                 if any(isinstance(n, ast.Name) and n.id in names for v in s.value.elts for n in ast.walk(v)):
@@ -915,7 +1087,7 @@ class _FuncBody:
             if op is None:
                 self.fail(s, "augmented assignment")
             if isinstance(s.target, ast.Name):
-                if self.kinds.get(s.target.id) not in (INT, REAL):
+                if self.kinds.get(s.target.id) not in SCALARS:
                     self.fail(s, f"augmented assignment to the array or record {s.target.id!r}")
                 tgt = s.target.id
             else:
@@ -962,12 +1134,12 @@ class _FuncBody:
         lines = [ind + "{"]
         for i, v in enumerate(values):
             k = self.kind(v)
-            if k not in (INT, REAL):
+            if k not in SCALARS:
                 self.fail(v, "a tuple assignment of arrays or records")
             lines.append(ind + f"    {self.tr.ctype(k)} _t{self.loops}_{i} = {self.expr(v)};")
         for i, t in enumerate(targets):
             if isinstance(t, ast.Name):
-                if self.kinds.get(t.id) not in (INT, REAL):
+                if self.kinds.get(t.id) not in SCALARS:
                     self.fail(t, f"rebinding array {t.id!r}")
                 lines.append(ind + f"    {t.id} = _t{self.loops}_{i};")
             elif isinstance(t, ast.Subscript):
@@ -989,7 +1161,7 @@ class _FuncBody:
 
     def assign(self, t, v, ind):
         if isinstance(t, ast.Name):
-            if t.id in self.params and self.kinds[t.id] not in (INT, REAL):
+            if t.id in self.params and self.kinds[t.id] not in SCALARS:
                 self.fail(t, f"rebinding the parameter {t.id!r}")
             if isinstance(v, ast.Call) and self.callee(v) in ("np.empty", "np.zeros"):
                 if t.id in self.arrays:
@@ -1224,9 +1396,10 @@ void {base}_step({base}_state *s, {R} t, const {R} *y, const {R} *r, {R} *u);
 const {base}_params *{base}_parameters(void);
 #endif
 """
+    stdint = "#include <stdint.h>\n" if tr.u64 else ""
     src = f"""/* Generated by robustctl {_version()} from {cls.__module__}.{cls.__name__}: do not edit. */
 #include <math.h>
-#include "{base}.h"
+{stdint}#include "{base}.h"
 
 /* gains and nominal model, as in {cls.__name__}.pack() */
 static const {base}_params {P}_PARAMS = {{

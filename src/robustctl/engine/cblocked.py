@@ -1169,16 +1169,6 @@ static void rc_kill(long long l, double *S, double *ybuf, long long ylen, long l
     for (long long i = 0; i < ylen / RC_W; i++) ybuf[i * RC_W + l] = 0.0;
 }
 
-static inline long long rc_ifloordiv(long long a, long long b) {
-    if (b == 0) return 0;                       /* numba's numpy error model: no exception, 0 */
-    long long q = a / b;
-    return (q * b != a && ((a < 0) != (b < 0))) ? q - 1 : q;
-}
-static inline long long rc_imod(long long a, long long b) {
-    if (b == 0) return 0;
-    long long r = a % b;
-    return (r != 0 && ((r < 0) != (b < 0))) ? r + b : r;
-}
 static inline double rc_fmodpy(double a, double b) {
     double m = fmod(a, b);
     if (m != 0.0) { if ((b < 0.0) != (m < 0.0)) m += b; } else m = copysign(0.0, b);
@@ -1210,7 +1200,8 @@ def source(text: str, glob: dict, sizes: dict) -> str:
     from .cloop import SHARED
     mod = _module_of(text, glob)
     helpers = [(HELPERS.get(h) or _HELPERS[h]).format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt",
-                                                       zerodiv_r="if (r == 0.0) rc_zerodiv = 1; ")   # run() raises it for the batch
+                                                       zerodiv_r="if (r == 0.0) rc_zerodiv = 1; ",  # run() raises it for the batch
+                                                       zerodiv_i="")       # numba's numpy model: n // 0 is 0
                for h in mod.helpers if h in HELPERS or h in _HELPERS]      # the others are RUNTIME's
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()]
     defs += [f"#define RC_W {W}", "#define RC_TWO_PI 6.283185307179586",

@@ -3,13 +3,15 @@
 For one combination of component classes (plant, controller, reference, disturbance, actuator) and
 their record layouts, :func:`build` translates every slot function, and every helper it calls, with
 :class:`robustctl.codegen.c.Translator` (the translator ``robustctl codegen`` uses for hardware: one
-definition of the Python a slot may use, in docs/components.md), writes them into one C file around
-:data:`LOOP`, the time loop of :mod:`.loop` written out in C, compiles it with the system's C compiler
-and loads it with :mod:`ctypes`.
+definition of the Python a slot may use, in docs/components.md), and with it the phases of a period
+from :mod:`.loop` itself (``measure``, ``command``, ``hold_noise``, ``integrate``, ``state_status``,
+``all_finite``, and the noise generator :func:`.rng.normals` they call: :data:`PHASES`), writes them
+into one C file around :data:`LOOP`, the sample loop of :func:`.loop.run_range` written out in C,
+compiles it with the system's C compiler and loads it with :mod:`ctypes`.
 
-**The same bits as the numba kernel.** :data:`LOOP` performs the operations of
-:func:`.loop.run_range` and its phase functions (``measure``, ``command``, ``hold_noise``,
-``integrate``, ``state_status``) in the same order with the same operands; the translator keeps
+**The same bits as the numba kernel.** The phases are numba's own source, translated; :data:`LOOP`
+performs the operations of :func:`.loop.run_range` around them in the same order with the same
+operands; the translator keeps
 Python's (numba's) meaning of every construct (``tests/test_codegen_corpus.py``); the file is
 compiled without contraction to fused multiply-adds (``-ffp-contract=off``) and without fast-math,
 and calls the C library's cos, sin, log, exp as numba does (powers as numba's code computes them:
@@ -58,7 +60,7 @@ from ..errors import RobustCtlError
 #: flags of every build: IEEE arithmetic as numba's (no contraction, no fast-math), errno not set by math calls
 CFLAGS = ("-std=c99", "-O2", "-ffp-contract=off", "-fno-math-errno", "-fPIC", "-shared")
 #: bumped when :data:`LOOP` or the way it is assembled changes (part of the key, as the source is)
-VERSION = 5
+VERSION = 6
 
 
 class CUnavailable(RobustCtlError):
@@ -67,10 +69,8 @@ class CUnavailable(RobustCtlError):
 
 # ---------------------------------------------------------------------- the loop
 #: What both C builds of the loop use (this module's and :mod:`.cblocked`'s): the run's settings as ctypes
-#: passes them (:class:`_Cfg`), the noise generator's hash and uniform, the two tests of the settings.
-#: The time loop of :func:`robustctl.engine.loop.run_range` in C. ``RC_*`` sizes and the component
-#: entries ``rc_plant_deriv`` ... are defined by :func:`source` above it. Every phase mirrors the
-#: function of the same name in loop.py: change both together (the bit-identity test compares them).
+#: passes them (:class:`_Cfg`), the noise generator's hash and uniform (the blocked build's), the two tests
+#: of the settings.
 SHARED = r"""
 typedef struct {
     double t0, Ts, div_lim;
@@ -99,105 +99,10 @@ static int rc_any_finite_rate(const double *a, int n) {
 }
 """
 
+#: The sample loop of :func:`robustctl.engine.loop.run_range` in C. ``RC_*`` sizes, the component entries
+#: ``rc_plant_deriv`` ... and the phases ``rc_loop_measure`` ... (translated from loop.py) are defined by
+#: :func:`source` above it. Change it with ``run_range`` (the bit-identity tests compare the builds).
 LOOP = SHARED + r"""
-/* rng.normals: N(0, 1) draws keyed by (seed, k) */
-static void rc_normals(uint64_t seed, long long k, double *out, int n) {
-    uint64_t base = rc_mix64(seed ^ rc_mix64((uint64_t)k * 0x9E3779B97F4A7C15ULL + 1ULL));
-    int p;
-    for (p = 0; p < (n + 1) / 2; p++) {
-        double a = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 1)));
-        double b = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 2)));
-        double r = sqrt(-2.0 * log(a));
-        double th = RC_TWO_PI * b;
-        out[2 * p] = r * cos(th);
-        if (2 * p + 1 < n) out[2 * p + 1] = r * sin(th);
-    }
-}
-
-static double rc_max(double a, double b) { return b > a ? b : a; }
-static double rc_min(double a, double b) { return b < a ? b : a; }
-
-/* loop.measure */
-static void rc_measure(double t, long long k, double *x, double *v, RC_P_T *p, uint64_t seed, const rc_cfg *cfg,
-                       int any_mnoise, double *ybuf, double *mnoise, double *yo, double *y) {
-    long long slot, src;
-    int j;
-    if (any_mnoise) rc_normals(seed ^ 0x5DEECE66DULL, k, mnoise, RC_NY);
-    slot = k % (cfg->delay + 1);
-    rc_plant_output(t, x, v, p, yo);
-    for (j = 0; j < RC_NY; j++) ybuf[slot * RC_NY + j] = yo[j] + cfg->meas_std[j] * mnoise[j];
-    src = k >= cfg->delay ? (k - cfg->delay) % (cfg->delay + 1) : 0;
-    for (j = 0; j < RC_NY; j++) y[j] = ybuf[src * RC_NY + j];
-}
-
-/* loop.command */
-static void rc_command(double *u, long long k, const rc_cfg *cfg, int any_rate, RC_A_T *ap, double *uprev,
-                       double *ulim, double *v) {
-    int j;
-    for (j = 0; j < RC_NU; j++) {
-        double uj = rc_min(rc_max(u[j], cfg->umin[j]), cfg->umax[j]);
-        if (any_rate && k > 0) {
-            double du = cfg->rate[j] * cfg->Ts;
-            uj = rc_min(rc_max(uj, uprev[j] - du), uprev[j] + du);
-        }
-        ulim[j] = uj;
-        uprev[j] = uj;
-    }
-    rc_act_eval(ulim, ap, v);
-}
-
-static int rc_all_finite(const double *a, int n) {
-    int j;
-    for (j = 0; j < n; j++) if (!isfinite(a[j])) return 0;
-    return 1;
-}
-
-/* loop.hold_noise */
-static void rc_hold_noise(uint64_t seed, long long k, const rc_cfg *cfg, int any_dnoise, double *dn) {
-    int j;
-    if (any_dnoise && k % cfg->noise_every == 0) {
-        rc_normals(seed, k / cfg->noise_every, dn, RC_ND);
-        for (j = 0; j < RC_ND; j++) dn[j] *= cfg->noise_std[j];
-    }
-}
-
-/* loop.integrate */
-static void rc_integrate(double t, double *x, double *v, RC_P_T *p, RC_Q_T *q, double *dn, double h,
-                         const rc_cfg *cfg, double *xs, double *K, double *dd, double *d) {
-    long long m;
-    int s, j, l;
-    for (m = 0; m < cfg->nsub; m++) {
-        double tm = t + (double)m * h;
-        for (s = 0; s < RC_NS; s++) {
-            double ts;
-            for (j = 0; j < RC_NX; j++) {
-                double acc = x[j];
-                for (l = 0; l < s; l++) acc += h * cfg->TA[s * RC_NS + l] * K[l * RC_NX + j];
-                xs[j] = acc;
-            }
-            ts = tm + cfg->TC[s] * h;
-            rc_dist_eval(ts, xs, q, dd);
-            for (j = 0; j < RC_ND; j++) d[j] = dd[j] + dn[j];
-            rc_plant_deriv(ts, xs, v, d, p, K + s * RC_NX);
-        }
-        for (j = 0; j < RC_NX; j++) {
-            double acc = 0.0;
-            for (s = 0; s < RC_NS; s++) acc += cfg->TB[s] * K[s * RC_NX + j];
-            x[j] += h * acc;
-        }
-    }
-}
-
-/* loop.state_status */
-static int rc_state_status(const double *x, double div_lim) {
-    int j;
-    for (j = 0; j < RC_NX; j++) {
-        if (!isfinite(x[j])) return RC_NONFINITE;
-        if (fabs(x[j]) > div_lim) return RC_DIVERGED;
-    }
-    return RC_OK;
-}
-
 /* a component divided by zero (numba raises ZeroDivisionError there, and loop.run_range stops the sample):
    sample i stops with status RAISED at time tf */
 #define RC_STOP_RAISED(tf) if (rc_zerodiv) { rc_zerodiv = 0; status[i] = RC_RAISED; t_fail[i] = (tf); break; }
@@ -236,7 +141,8 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
         for (j = 0; j < RC_NX; j++) x[j] = X0[i * RC_NX + j];
         for (k = 0; k <= cfg->nsteps; k++) {
             double t = cfg->t0 + (double)k * Ts;
-            rc_measure(t, k, x, v, p, seed, cfg, any_mnoise, ybuf, mnoise, yo, y);
+            rc_loop_measure(t, k, x, RC_NX, v, RC_NU, p, seed, (double *)cfg->meas_std, RC_NY, any_mnoise, cfg->delay,
+                            ybuf, (int)((cfg->delay + 1) * RC_NY), RC_NY, mnoise, RC_NY, yo, RC_NY, y, RC_NY);
             RC_STOP_RAISED(t)
             for (j = 0; j < RC_NR; j++) r[j] = rtab[k * RC_NR + j];
             if (k == 0) rc_ctrl_init(t, y, r, c, z);
@@ -248,7 +154,8 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
                 double a = fabs(u[j]);
                 if (a > u_peak[i * RC_NU + j] || !(a == a)) u_peak[i * RC_NU + j] = a;
             }
-            rc_command(u, k, cfg, any_rate, ap, uprev, ulim, v);
+            rc_loop_command(u, RC_NU, k, Ts, (double *)cfg->umin, RC_NU, (double *)cfg->umax, RC_NU, (double *)cfg->rate,
+                            RC_NU, any_rate, ap, uprev, RC_NU, ulim, RC_NU, v, RC_NU);
             RC_STOP_RAISED(t)
             if (k % cfg->rec_every == 0) {
                 for (j = 0; j < RC_NX; j++) out_x[(i * nt + rec) * RC_NX + j] = x[j];
@@ -261,17 +168,19 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
                 for (j = 0; j < RC_NYREC; j++) out_y[(i * nt + rec) * RC_NYREC + j] = yo[j];
                 rec += 1;
             }
-            if (!rc_all_finite(v, RC_NU)) {
+            if (!rc_loop_all_finite(v, RC_NU)) {
                 status[i] = RC_NONFINITE;
                 t_fail[i] = t;
                 break;
             }
             if (k == cfg->nsteps) break;
-            rc_hold_noise(seed, k, cfg, any_dnoise, dn);
-            rc_integrate(t, x, v, p, q, dn, h, cfg, xs, K, dd, d);
+            rc_loop_hold_noise(seed, k, cfg->noise_every, (double *)cfg->noise_std, RC_ND, any_dnoise, dn, RC_ND);      /* cannot raise: noise_every >= 1 */
+            rc_loop_integrate(t, x, RC_NX, v, RC_NU, p, q, dn, RC_ND, h, cfg->nsub, (double *)cfg->TA, RC_NS * RC_NS, RC_NS,
+                              (double *)cfg->TB, RC_NS, (double *)cfg->TC, RC_NS, xs, RC_NX, K, RC_NS * RC_NX, RC_NX,
+                              dd, RC_ND, d, RC_ND);
             RC_STOP_RAISED(t + Ts)
             {
-                int code = rc_state_status(x, cfg->div_lim);
+                int code = (int)rc_loop_state_status(x, RC_NX, cfg->div_lim);
                 if (code != RC_OK) {
                     status[i] = (signed char)code;
                     t_fail[i] = t + Ts;
@@ -299,6 +208,26 @@ class _Cfg(ctypes.Structure):
                 ("nsteps", ctypes.c_longlong), ("nsub", ctypes.c_longlong), ("rec_every", ctypes.c_longlong),
                 ("delay", ctypes.c_longlong), ("noise_every", ctypes.c_longlong), ("nt", ctypes.c_longlong)] + \
                [(n, ctypes.c_void_p) for n in ("noise_std", "meas_std", "umin", "umax", "rate", "TA", "TB", "TC")]
+
+
+#: The phases of a period that :func:`source` translates from :mod:`.loop` (``rc_loop_<name>``, called by
+#: :data:`LOOP`): each parameter's translator kind (``r`` real, ``i`` integer, ``n`` / ``p`` an integer the loop
+#: guarantees >= 0 / > 0 (the period, the delay, the noise hold: validated by simulate), ``u`` uint64, ``v`` a vector passed
+#: as pointer and length, ``m`` a 2-D array passed as pointer, element count and column count; ``P``, ``Q``, ``A``
+#: the plant's, the disturbance's and the actuator's record).
+PHASES = {
+    "measure": "r n v v P u v i n m v v v",
+    "command": "v n r v v v i A v v v",
+    "hold_noise": "u n p v i v",
+    "integrate": "r v v P Q v r i m v v v m v v",
+    "state_status": "v r",
+    "all_finite": "v",
+}
+
+
+def _kinds():
+    from ..codegen.c import ARRAY, ARRAY2, INT, NONNEG_INT, POS_INT, REAL, U64
+    return {"r": REAL, "i": INT, "n": NONNEG_INT, "p": POS_INT, "u": U64, "v": ARRAY, "m": ARRAY2}
 
 
 #: the C prefix of each component's record type (RC_P_T ...), in simulate's order of the components
@@ -343,7 +272,9 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     from ..codegen.c import Translator, _Record
     from . import contract
     from .result import Status
-    tr = Translator("float64", zero_division=True, integer="long long")
+    from . import loop
+    tr = Translator("float64", zero_division=True, integer="long long", enums={Status: "RC"},
+                    externs={slot: f"rc_{slot}" for slot in contract.TEMPLATE})
     structs, enums, entries, kinds = [], [], [], {}
     for kind, idx in contract.OWNER.items():
         prefix = _PREFIX[kind]
@@ -367,6 +298,11 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
         f = tr.function(slots[slot], contract.translator_kinds(slot, kinds[prefix]))
         entries.append(f"static void rc_{slot}({contract.c_params(slot, f'RC_{prefix}_T')}) "
                        f"{{ {f.name}({contract.c_call(slot)}); }}")
+    # the phases of a period, translated from loop.py (they call the entries above, declared here)
+    protos = [f"static void rc_{slot}({contract.c_params(slot, f'RC_{_PREFIX[contract.BY_TEMPLATE[slot].kind]}_T')});"
+              for slot in contract.TEMPLATE]
+    for name, spec in PHASES.items():
+        tr.function(getattr(loop, name), tuple(kinds[c] if c.isupper() else _kinds()[c] for c in spec.split()), top=True)
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()] + [f"#define RC_NS {int(ns)}"]
     defs += [f"#define RC_{prefix}_T {kinds[prefix].ctype}" for prefix in "PCRQA"]
     defs += [f"#define RC_{s.name} {int(s)}" for s in Status]
@@ -375,7 +311,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     head = ["/* Generated by robustctl from the component functions below: do not edit. */",
             "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
     head += [f'#include "{n}"' for n in extra if n.endswith(".h")]
-    text = "\n".join(head + defs + enums + structs + [tr.source()] + entries + [LOOP])
+    text = "\n".join(head + defs + enums + structs + protos + [tr.source()] + entries + [LOOP])
     return text, extra
 
 

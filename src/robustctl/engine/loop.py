@@ -183,7 +183,7 @@ def measure(t, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, 
     plant_output(t, x, v, p, yo)
     for j in range(ny):
         ybuf[slot, j] = yo[j] + meas_std[j] * mnoise[j]
-    src = (k - delay) % (delay + 1) if k >= delay else 0
+    src = (k + 1) % (delay + 1) if k >= delay else 0        # the slot of period k - delay (mod delay + 1)
     for j in range(ny):
         y[j] = ybuf[src, j]
 
