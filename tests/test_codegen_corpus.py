@@ -7,6 +7,8 @@ import itertools
 import math
 import shutil
 import subprocess
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -341,3 +343,45 @@ def test_untranslatable_is_refused_with_file_and_line(fn, what):
     with pytest.raises(CodegenError, match=what) as e:
         Translator().function(fn, (ARRAY, ARRAY), top=True)
     assert f"{fn.__name__}, line {line} of {__file__}" in str(e.value)
+
+
+# ---------------------------------------------------------------------- the C loop's own constructs
+def trier(x, out):
+    n = 0
+    for k in range(x.shape[0]):
+        try:
+            if 1.0 / x[k] > 0.4:                      # the test divides: it is computed, then the jump
+                out[k] = 1.0
+            out[k] += 2.0 / (x[k] - 1.0)              # a statement that divides
+            n += 1
+        except Exception:                             # numba: a ZeroDivisionError, the rest of the body skipped
+            out[k] = -10.0 - k
+            if k > 3:
+                break
+    return n
+
+
+def test_try_except_in_the_c_loop_is_numbas_zero_division_exception():
+    """``try``/``except Exception`` as the C loop translates it (Translator(zero_division=True)): a division by
+    zero in an ``if`` test or a statement jumps to the handler, which clears the flag, so the next iteration
+    runs; numba's ZeroDivisionError gives the same outputs, on inputs where each statement raises."""
+    tr = Translator("float64", zero_division=True, integer="long long", length="long long")
+    name = tr.function(trier, (ARRAY, ARRAY), top=True).name
+    src = ("#include <math.h>\n#include <stdint.h>\nstatic __thread int rc_zerodiv;\n" + tr.source()
+           + f"\nlong long w(double *x, long long n, double *out, long long m) {{ return {name}(x, n, out, m); }}\n")
+    folder = Path(tempfile.mkdtemp())
+    (folder / "t.c").write_text(src)
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared",
+                        str(folder / "t.c"), "-lm", "-o", str(folder / "t.so")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + src
+    lib = ctypes.CDLL(str(folder / "t.so"))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.w.argtypes, lib.w.restype = [dp, ctypes.c_longlong, dp, ctypes.c_longlong], ctypes.c_longlong
+    x = np.array([2.0, 0.0, 1.0, 3.0, 0.5, 1.0, 0.0, 4.0])     # raises in the test (0), the statement (1), neither
+    want, got = np.zeros(8), np.zeros(8)
+    n_want = njit(trier)(x, want)
+    n_got = lib.w(x.ctypes.data_as(dp), 8, got.ctypes.data_as(dp), 8)
+    assert n_got == n_want == 3 and _same(got, want), (got, want)
+    assert want[1] == -11.0 and want[2] == -12.0 and want[5] == -15.0 and want[6] == 0.0   # broke at k = 5
+    with pytest.raises(CodegenError, match="try/except"):
+        Translator().function(trier, (ARRAY, ARRAY), top=True)           # hardware C: no exceptions

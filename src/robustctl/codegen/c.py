@@ -28,7 +28,12 @@ numba's code computes them (integer exponents by squaring; LLVM's rewrites of a 
 ``pow``), ``and``/``or`` of non-boolean values give an operand's value, integer ``//`` and ``%``
 floor as Python's (a helper unless the left operand is provably non-negative and the right one a
 positive literal; a zero divisor gives 0, noted in ``rc_zerodiv`` in the C loop), ``np.uint64``
-values wrap as numba's. Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
+values wrap as numba's. For the C loop (:mod:`robustctl.engine.cloop`, which translates the engine's own
+loop with it) also: 2-D array parameters (``ARRAY2``), integer parameters the caller guarantees >= 0 or
+> 0 (``NONNEG_INT``, ``POS_INT``: ``%`` by them is C's), calls of the loop's C functions by name
+(:attr:`Translator.externs`) and ``try: ... except Exception:``, whose body tests ``rc_zerodiv`` after
+each statement that may divide by zero and jumps to the handler, as numba's ZeroDivisionError leaves
+it (hardware code refuses ``try``: C has no exceptions). Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
 (numba computes that in float64), a ``range`` step other than a positive integer literal, ``int **
 int`` with an exponent other than a non-negative literal, chained assignment.
 ``tests/test_codegen_corpus.py`` compiles each construct with gcc and compares it with numba and
@@ -229,6 +234,8 @@ class Translator:
     zero_division: bool = False
     #: the C type of an integer scalar: ``int`` for hardware; the C loop's ``long long``, numba's int64
     integer: str = "int"
+    #: the C type of an array's length and column count parameters
+    length: str = "int"
     funcs: dict = field(default_factory=dict)       # (py function, sig) -> _Func
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
@@ -238,6 +245,7 @@ class Translator:
     #: a translated function uses uint64 (the file then needs <stdint.h>)
     u64: bool = False
     _returns: dict = field(default_factory=dict)    # (py function, sig) -> the kind it returns (return_kind)
+    _raises: dict = field(default_factory=dict)     # (py function, sig) -> whether it may raise (may_raise)
     helpers: list = field(default_factory=list)     # names of the HELPERS the translation calls
 
     def helper(self, name: str) -> str:
@@ -307,6 +315,17 @@ class Translator:
         f.text, f.ret = body.render(name)
         self.order.append(key)
         return f
+
+    def may_raise(self, fn, sig: tuple) -> bool:
+        """Whether ``fn`` (for parameter kinds ``sig``) may note a division by zero (numba's ZeroDivisionError):
+        it divides by something not a literal, calls a function that may, or calls an extern (a component)."""
+        key = (_py(fn), sig)
+        if key not in self._raises:
+            self._raises[key] = False               # a recursive call: decided by the rest of the body
+            py = _py(fn)
+            body = _FuncBody(self, py, ast.parse(textwrap.dedent(inspect.getsource(py))).body[0], sig)
+            self._raises[key] = any(body.may_raise(s) for s in body.tree.body)
+        return self._raises[key]
 
     def return_kind(self, fn, sig: tuple):
         """The kind of what ``fn`` returns for parameter kinds ``sig`` (inferred, nothing translated), or None."""
@@ -395,6 +414,7 @@ class _FuncBody:
         self.ret = None
         self.loops = 0                # counters of the translated for loops
         self._visiting = set()        # names whose sign is being decided (a loop bound naming its own index)
+        self._try = []                # labels of the handlers of the enclosing try statements
         self._infer()
 
     def fail(self, node, what):
@@ -565,9 +585,10 @@ class _FuncBody:
             if callable(fn):
                 if not _returns_value(_py(fn)):
                     return None
-                ks = tuple(self.kind(a, soft=True) for a in e.args)
-                # a function returning a uint64 (a hash) gives one; any other value is taken as a real
-                return U64 if None not in ks and self.tr.return_kind(fn, ks) == U64 else REAL
+                ks = self.call_sig(e.args, soft=True)
+                # the kind it returns where the arguments' kinds are known and it returns one kind, else a real
+                rk = self.tr.return_kind(fn, ks) if None not in ks else None
+                return rk if rk in SCALARS else REAL
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
 
@@ -586,6 +607,42 @@ class _FuncBody:
     def _no_u64(self, e, kinds, what):
         if U64 in kinds:
             self.fail(e, f"{what} of a uint64 (numba's type rules for it are not C's): convert it first")
+
+    def call_sig(self, args, soft=False) -> tuple:
+        """The parameter kinds a call with ``args`` translates its callee for: a 2-D array as ARRAY2 (its column
+        count passed), an integer known here to be > 0 or >= 0 as POS_INT / NONNEG_INT."""
+        out = []
+        for a in args:
+            k = self.kind(a, soft)
+            if k == ARRAY and self._ndim(a) == 2 and not self.view(a).nested:
+                k = ARRAY2
+            elif k == INT:
+                k = POS_INT if self.positive(a) else NONNEG_INT if self.nonneg(a) else INT
+            out.append(k)
+        return tuple(out)
+
+    def may_raise(self, node) -> bool:
+        """Whether statement or expression ``node`` may note a division by zero (see :meth:`Translator.may_raise`)."""
+        if not self.tr.zero_division:
+            return False
+        for n in ast.walk(node):
+            if isinstance(n, ast.Call):
+                fn = self.callee(n)
+                if isinstance(fn, _Extern):
+                    return True
+                if callable(fn) and self.tr.may_raise(fn, self.call_sig(n.args)):
+                    return True
+            elif isinstance(n, ast.BinOp) and isinstance(n.op, ast.Div) and self.number(n.right) is None:
+                return True
+            elif isinstance(n, ast.AugAssign) and isinstance(n.op, ast.Div) and self.number(n.value) is None:
+                return True
+            elif isinstance(n, ast.BinOp) and isinstance(n.op, (ast.FloorDiv, ast.Mod)) and \
+                    not (self.nonneg(n.left) and self.positive(n.right)):
+                return True
+            elif isinstance(n, ast.BinOp) and isinstance(n.op, ast.Pow) and self.kind(n.right, soft=True) == INT and \
+                    not (_int_literal(n.right) is not None and _int_literal(n.right) >= 0):
+                return True
+        return False
 
     def _ndim(self, e):
         """Known number of dimensions of an array expression (2 for record matrices and 2-D views), else 1."""
@@ -897,6 +954,8 @@ class _FuncBody:
 
     def array_ref(self, e):
         """(pointer expression, length expression) for an array-valued expression passed to a helper."""
+        if isinstance(e, ast.Name) and e.id in self.strides:       # a whole 2-D array: its own element count
+            return e.id, self.length(e.id)
         v = self.view(e)
         if v.nested:
             self.fail(e, "a matrix parameter passed to a function (pass a row, c.K[i], or index it here)")
@@ -1004,18 +1063,16 @@ class _FuncBody:
                 return self.pow(args[0], args[1], self.expr(args[0]), self.expr(args[1]))
             return f"{tr.mathf(fn)}({self.expr(args[0])}, {self.expr(args[1])})"
         if callable(fn):
-            sig, cargs = [], []
-            for a in args:
-                k = self.kind(a)
-                if k == ARRAY:
+            sig, cargs = self.call_sig(args), []
+            for a, k in zip(args, sig):
+                if k in (ARRAY, ARRAY2):
                     p, n = self.array_ref(a)
-                    cargs += [p, n]
+                    cargs += [p, n] + ([self.view(a).shape[1]] if k == ARRAY2 else [])
                 elif isinstance(k, Rec):
                     cargs.append(self.rec_ptr(a))
                 else:
                     cargs.append(self.expr(a))
-                sig.append(k)
-            f = tr.function(fn, tuple(sig))
+            f = tr.function(fn, sig)
             return f"{f.name}({', '.join(cargs)})"
         self.fail(e, "call")
 
@@ -1029,7 +1086,7 @@ class _FuncBody:
         for p in self.params:
             k = self.kinds[p]
             if k == ARRAY:
-                params += [f"{tr.real} *{p}", f"int {p}_len"] + [f"int {p}_cols"] * (p in self.array2)
+                params += [f"{tr.real} *{p}", f"{tr.length} {p}_len"] + [f"{tr.length} {p}_cols"] * (p in self.array2)
             elif isinstance(k, Rec):
                 params.append(f"{k.ctype} *{p}")
             else:
@@ -1045,7 +1102,40 @@ class _FuncBody:
         return head + " {\n" + "\n".join(decl + lines) + "\n}", ret
 
     def stmt(self, s, d):
+        """C lines of statement ``s`` at depth ``d``; inside a ``try``, a statement that may note a division by
+        zero is followed by the jump to the handler (numba's exception stops the body there)."""
+        lines = self._stmt(s, d)
+        if self._try and isinstance(s, (ast.Expr, ast.Assign, ast.AugAssign)) and self.may_raise(s):
+            lines.append("    " * d + f"if (rc_zerodiv) goto {self._try[-1]};")
+        return lines
+
+    def try_except(self, s, d):
+        """``try: ... except Exception: ...`` (the C loop only): the body, each statement that may divide by zero
+        followed by a test of ``rc_zerodiv`` that jumps to the handler, as numba's ZeroDivisionError does."""
         ind = "    " * d
+        if not self.tr.zero_division:
+            self.fail(s, "try/except (C has no exceptions)")
+        hd = s.handlers[0] if len(s.handlers) == 1 else None
+        if s.orelse or s.finalbody or hd is None or hd.name or not (
+                hd.type is None or (isinstance(hd.type, ast.Name) and hd.type.id == "Exception")):
+            self.fail(s, "a try other than try: ... except Exception: ... (one handler, no else, no finally)")
+        self.loops += 1
+        n = self.loops
+        self._try.append(f"rc_except_{n}")
+        try:
+            body = [x for b in s.body for x in self.stmt(b, d + 1)]
+        finally:
+            self._try.pop()
+        handler = [x for b in hd.body for x in self.stmt(b, d + 1)]
+        if not any(f"goto rc_except_{n};" in line for line in body):
+            return [ind + "{"] + body + [ind + "}"]          # nothing in the body can raise: no handler
+        return ([ind + "{"] + body + [ind + f"    goto rc_tried_{n};", ind + "}", ind + f"rc_except_{n}:",
+                                      ind + "    rc_zerodiv = 0;"] + handler + [ind + f"rc_tried_{n}: ;"])
+
+    def _stmt(self, s, d):
+        ind = "    " * d
+        if isinstance(s, ast.Try):
+            return self.try_except(s, d)
         if isinstance(s, ast.Expr):
             if isinstance(s.value, ast.Constant):      # docstring
                 return []
@@ -1058,6 +1148,8 @@ class _FuncBody:
             k = self.kind(s.value)
             if k not in SCALARS:
                 self.fail(s, "returning an array or a record")
+            if self._try and self.may_raise(s.value):
+                self.fail(s, "inside try, a return value that may divide by zero (assign it first)")
             if U64 in (self.ret, k) and self.ret not in (None, k):
                 self.fail(s, "returning a uint64 and another type")
             self.ret = REAL if REAL in (self.ret, k) else k
@@ -1106,6 +1198,8 @@ class _FuncBody:
             for x in it.args:
                 if self.kind(x) != INT:
                     self.fail(x, "a range bound that is not an integer")
+                if self._try and self.may_raise(x):
+                    self.fail(x, "inside try, a range bound that may divide by zero (assign it first)")
             if len(it.args) == 3 and (_int_literal(it.args[2]) is None or _int_literal(it.args[2]) <= 0):
                 self.fail(it.args[2], "a range step other than a positive integer literal (a negative or computed "
                                       "step would need a different loop test)")
@@ -1121,10 +1215,17 @@ class _FuncBody:
         if isinstance(s, (ast.Break, ast.Continue)):
             return [ind + ("break;" if isinstance(s, ast.Break) else "continue;")]
         if isinstance(s, ast.If):
-            out = [ind + f"if ({self.expr(s.test)}) {{"] + [x for b in s.body for x in self.stmt(b, d + 1)]
+            test, pre = self.expr(s.test), []
+            if self._try and self.may_raise(s.test):       # the test first, then the jump, then the branch
+                self.loops += 1
+                pre = [ind + f"const int _c{self.loops} = (({test}) != 0);",
+                       ind + f"if (rc_zerodiv) goto {self._try[-1]};"]
+                test = f"_c{self.loops}"
+            out = pre + [ind + f"if ({test}) {{"] + [x for b in s.body for x in self.stmt(b, d + 1)]
             if s.orelse:
                 out += [ind + "} else {"] + [x for b in s.orelse for x in self.stmt(b, d + 1)]
-            return out + [ind + "}"]
+            out += [ind + "}"]
+            return [ind + "{"] + ["    " + x for x in out] + [ind + "}"] if pre else out
         self.fail(s, type(s).__name__)
 
     def tuple_assign(self, targets, values, ind):
@@ -1199,7 +1300,8 @@ class _FuncBody:
                     self.readonly.add(t.id)
                 if isinstance(v, ast.Subscript) and isinstance(v.slice, ast.Slice):
                     self.arrays[t.id] = f"{t.id}_len"
-                    return [ind + f"{self.tr.real} *{t.id} = {a.ptr}; int {t.id}_len = {a.length}; (void){t.id}_len;"]
+                    return [ind + f"{self.tr.real} *{t.id} = {a.ptr}; {self.tr.length} {t.id}_len = {a.length}; "
+                                  f"(void){t.id}_len;"]
                 self.shapes[t.id] = a.shape
                 self.arrays[t.id] = a.length
                 if len(a.shape) == 2 and a.nested:    # a pointer to the rows of a record matrix: P[i][j]

@@ -3,21 +3,21 @@
 For one combination of component classes (plant, controller, reference, disturbance, actuator) and
 their record layouts, :func:`build` translates every slot function, and every helper it calls, with
 :class:`robustctl.codegen.c.Translator` (the translator ``robustctl codegen`` uses for hardware: one
-definition of the Python a slot may use, in docs/components.md), and with it the phases of a period
-from :mod:`.loop` itself (``measure``, ``command``, ``hold_noise``, ``integrate``, ``state_status``,
-``all_finite``, and the noise generator :func:`.rng.normals` they call: :data:`PHASES`), writes them
-into one C file around :data:`LOOP`, the sample loop of :func:`.loop.run_range` written out in C,
-compiles it with the system's C compiler and loads it with :mod:`ctypes`.
+definition of the Python a slot may use, in docs/components.md), and with them the closed loop of one
+sample, :func:`.loop.sample`, with every phase and helper it calls (``measure``, ``command``,
+``hold_noise``, ``integrate``, ``state_status``, and the noise generator :func:`.rng.normals`): the
+numba kernel's own source. :data:`LOOP` is what is left in C: ``run_range``'s buffers and the call of
+the translated ``sample`` for each sample of a range, its arguments from :data:`SAMPLE`. The file is
+compiled with the system's C compiler and loaded with :mod:`ctypes`.
 
-**The same bits as the numba kernel.** The phases are numba's own source, translated; :data:`LOOP`
-performs the operations of :func:`.loop.run_range` around them in the same order with the same
-operands; the translator keeps
+**The same bits as the numba kernel.** The loop is numba's source, translated; the translator keeps
 Python's (numba's) meaning of every construct (``tests/test_codegen_corpus.py``); the file is
 compiled without contraction to fused multiply-adds (``-ffp-contract=off``) and without fast-math,
 and calls the C library's cos, sin, log, exp as numba does (powers as numba's code computes them:
 integer exponents by squaring, LLVM's rewrites of a constant-operand pow; a component's division by zero
 stops its sample with status RAISED at the phase where numba's error model raises, which
-:func:`.loop.run_range` catches; integers are 64-bit). A sample therefore gives the same
+:func:`.loop.sample` catches: its ``try``/``except`` becomes a test of ``rc_zerodiv`` after each call that
+may divide by zero; integers are 64-bit). A sample therefore gives the same
 bits on either build (``tests/test_cloop.py`` checks every phase and the hard cases; docs/engine.md),
 and the numba kernel remains the path where no C compiler is found, a component uses a construct the
 translator refuses (:class:`~robustctl.codegen.c.CodegenError`) or numba compiles one of its functions
@@ -99,15 +99,12 @@ static int rc_any_finite_rate(const double *a, int n) {
 }
 """
 
-#: The sample loop of :func:`robustctl.engine.loop.run_range` in C. ``RC_*`` sizes, the component entries
-#: ``rc_plant_deriv`` ... and the phases ``rc_loop_measure`` ... (translated from loop.py) are defined by
-#: :func:`source` above it. Change it with ``run_range`` (the bit-identity tests compare the builds).
+#: :func:`robustctl.engine.loop.run_range` in C: a range of samples, each run by the translated
+#: :func:`.loop.sample` (``rc_loop_sample``, its arguments ``RC_SAMPLE_ARGS`` from :data:`SAMPLE`). ``RC_*`` sizes,
+#: the component entries ``rc_plant_deriv`` ... and ``rc_loop_sample`` are defined by :func:`source` above it.
 LOOP = SHARED + r"""
-/* a component divided by zero (numba raises ZeroDivisionError there, and loop.run_range stops the sample):
-   sample i stops with status RAISED at time tf */
-#define RC_STOP_RAISED(tf) if (rc_zerodiv) { rc_zerodiv = 0; status[i] = RC_RAISED; t_fail[i] = (tf); break; }
-
-/* loop.run_range: samples i0 .. i1 - 1; records of N or 1 samples (stride 0: shared); 1 where out of memory */
+/* loop.run_range: samples i0 .. i1 - 1, each run by loop.sample (translated: rc_loop_sample); records of N or 1
+   samples (stride 0: shared); 1 where out of memory */
 RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q, long long sQ, char *AP, long long sA,
                             const double *X0, const uint64_t *seeds, const rc_cfg *cfg, const double *rtab,
                             double *out_x, double *out_u, double *out_v, double *out_r, double *out_z, double *out_y,
@@ -115,7 +112,7 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
     const double Ts = cfg->Ts, h = cfg->Ts / (double)cfg->nsub;
     const int any_dnoise = rc_any_positive(cfg->noise_std, RC_ND), any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
     const int any_rate = rc_any_finite_rate(cfg->rate, RC_NU);
-    const long long nt = cfg->nt;
+    const long long nt = cfg->nt, delay = cfg->delay;
     /* the per-sample vectors and the delay line in one heap block (a large state would overflow the stack) */
     const size_t nbuf = (size_t)RC_BUF(RC_NX), nk = (size_t)RC_BUF(RC_NS * RC_NX), nyb = (size_t)RC_BUF(RC_NY);
     const size_t nrb = (size_t)RC_BUF(RC_NR), nzb = (size_t)RC_BUF(RC_NZ), nub = (size_t)RC_BUF(RC_NU);
@@ -129,64 +126,22 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
     x = work; xs = x + nbuf; K = xs + nbuf; y = K + nk; yo = y + nyb; mnoise = yo + nyb; r = mnoise + nyb;
     z = r + nrb; znew = z + nzb; u = znew + nzb; ulim = u + nub; uprev = ulim + nub; v = uprev + nub;
     dn = v + nub; dd = dn + ndb; d = dd + ndb; ybuf = d + ndb;
+    (void)Ts; (void)h; (void)nt; (void)delay; (void)any_dnoise; (void)any_mnoise; (void)any_rate;
     for (i = i0; i < i1; i++) {
         RC_P_T *p = (RC_P_T *)(P + i * sP);
         RC_C_T *c = (RC_C_T *)(C + i * sC);
         RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
         RC_A_T *ap = (RC_A_T *)(AP + i * sA);
         uint64_t seed = seeds[i];
-        long long k, rec = 0;
+        double tf = 0.0;
+        long long code;
         int j;
         memset(work, 0, nwork * sizeof(double));
         for (j = 0; j < RC_NX; j++) x[j] = X0[i * RC_NX + j];
-        for (k = 0; k <= cfg->nsteps; k++) {
-            double t = cfg->t0 + (double)k * Ts;
-            rc_loop_measure(t, k, x, RC_NX, v, RC_NU, p, seed, (double *)cfg->meas_std, RC_NY, any_mnoise, cfg->delay,
-                            ybuf, (int)((cfg->delay + 1) * RC_NY), RC_NY, mnoise, RC_NY, yo, RC_NY, y, RC_NY);
-            RC_STOP_RAISED(t)
-            for (j = 0; j < RC_NR; j++) r[j] = rtab[k * RC_NR + j];
-            if (k == 0) rc_ctrl_init(t, y, r, c, z);
-            RC_STOP_RAISED(t)
-            rc_ctrl_step(t, Ts, y, r, c, z, u, znew);
-            RC_STOP_RAISED(t)
-            for (j = 0; j < RC_NZ; j++) z[j] = znew[j];
-            for (j = 0; j < RC_NU; j++) {
-                double a = fabs(u[j]);
-                if (a > u_peak[i * RC_NU + j] || !(a == a)) u_peak[i * RC_NU + j] = a;
-            }
-            rc_loop_command(u, RC_NU, k, Ts, (double *)cfg->umin, RC_NU, (double *)cfg->umax, RC_NU, (double *)cfg->rate,
-                            RC_NU, any_rate, ap, uprev, RC_NU, ulim, RC_NU, v, RC_NU);
-            RC_STOP_RAISED(t)
-            if (k % cfg->rec_every == 0) {
-                for (j = 0; j < RC_NX; j++) out_x[(i * nt + rec) * RC_NX + j] = x[j];
-                for (j = 0; j < RC_NU; j++) {
-                    out_u[(i * nt + rec) * RC_NU + j] = ulim[j];
-                    out_v[(i * nt + rec) * RC_NU + j] = v[j];
-                }
-                for (j = 0; j < RC_NR; j++) out_r[(i * nt + rec) * RC_NR + j] = r[j];
-                for (j = 0; j < RC_NZ; j++) out_z[(i * nt + rec) * RC_NZ + j] = z[j];
-                for (j = 0; j < RC_NYREC; j++) out_y[(i * nt + rec) * RC_NYREC + j] = yo[j];
-                rec += 1;
-            }
-            if (!rc_loop_all_finite(v, RC_NU)) {
-                status[i] = RC_NONFINITE;
-                t_fail[i] = t;
-                break;
-            }
-            if (k == cfg->nsteps) break;
-            rc_loop_hold_noise(seed, k, cfg->noise_every, (double *)cfg->noise_std, RC_ND, any_dnoise, dn, RC_ND);      /* cannot raise: noise_every >= 1 */
-            rc_loop_integrate(t, x, RC_NX, v, RC_NU, p, q, dn, RC_ND, h, cfg->nsub, (double *)cfg->TA, RC_NS * RC_NS, RC_NS,
-                              (double *)cfg->TB, RC_NS, (double *)cfg->TC, RC_NS, xs, RC_NX, K, RC_NS * RC_NX, RC_NX,
-                              dd, RC_ND, d, RC_ND);
-            RC_STOP_RAISED(t + Ts)
-            {
-                int code = (int)rc_loop_state_status(x, RC_NX, cfg->div_lim);
-                if (code != RC_OK) {
-                    status[i] = (signed char)code;
-                    t_fail[i] = t + Ts;
-                    break;
-                }
-            }
+        code = rc_loop_sample(RC_SAMPLE_ARGS);
+        if (code != RC_OK) {
+            status[i] = (signed char)code;
+            t_fail[i] = tf;
         }
     }
     free(work);
@@ -210,24 +165,50 @@ class _Cfg(ctypes.Structure):
                [(n, ctypes.c_void_p) for n in ("noise_std", "meas_std", "umin", "umax", "rate", "TA", "TB", "TC")]
 
 
-#: The phases of a period that :func:`source` translates from :mod:`.loop` (``rc_loop_<name>``, called by
-#: :data:`LOOP`): each parameter's translator kind (``r`` real, ``i`` integer, ``n`` / ``p`` an integer the loop
-#: guarantees >= 0 / > 0 (the period, the delay, the noise hold: validated by simulate), ``u`` uint64, ``v`` a vector passed
-#: as pointer and length, ``m`` a 2-D array passed as pointer, element count and column count; ``P``, ``Q``, ``A``
-#: the plant's, the disturbance's and the actuator's record).
-PHASES = {
-    "measure": "r n v v P u v i n m v v v",
-    "command": "v n r v v v i A v v v",
-    "hold_noise": "u n p v i v",
-    "integrate": "r v v P Q v r i m v v v m v v",
-    "state_status": "v r",
-    "all_finite": "v",
-}
+#: The arguments :data:`LOOP` hands :func:`.loop.sample` (translated from loop.py as ``rc_loop_sample``, with every
+#: phase and helper it calls): per parameter, in order, its translator kind (``r`` real, ``i`` integer, ``n`` / ``p``
+#: an integer the loop guarantees >= 0 / > 0, validated by simulate: the period count, the delay, the substeps, the
+#: decimation and the noise hold; ``u`` uint64; ``v`` a vector, passed with its length; ``m`` a 2-D array, passed
+#: with its element and column counts; ``P``, ``C``, ``Q``, ``A`` a component's record), its C value and, for an
+#: array, its length and column count.
+SAMPLE = (
+    ("t0", "r", "cfg->t0"), ("Ts", "r", "Ts"), ("h", "r", "h"), ("nsteps", "n", "cfg->nsteps"),
+    ("nsub", "p", "cfg->nsub"), ("rec_every", "p", "cfg->rec_every"), ("delay", "n", "delay"),
+    ("noise_every", "p", "cfg->noise_every"), ("div_lim", "r", "cfg->div_lim"),
+    ("TA", "m", "cfg->TA", "RC_NS * RC_NS", "RC_NS"), ("TB", "v", "cfg->TB", "RC_NS"), ("TC", "v", "cfg->TC", "RC_NS"),
+    ("noise_std", "v", "cfg->noise_std", "RC_ND"), ("meas_std", "v", "cfg->meas_std", "RC_NY"),
+    ("umin", "v", "cfg->umin", "RC_NU"), ("umax", "v", "cfg->umax", "RC_NU"), ("rate", "v", "cfg->rate", "RC_NU"),
+    ("any_dnoise", "i", "any_dnoise"), ("any_mnoise", "i", "any_mnoise"), ("any_rate", "i", "any_rate"),
+    ("rtab", "m", "rtab", "(cfg->nsteps + 1) * RC_NR", "RC_NR"),
+    ("p", "P", "p"), ("c", "C", "c"), ("q", "Q", "q"), ("ap", "A", "ap"), ("seed", "u", "seed"),
+    ("x", "v", "x", "RC_NX"), ("xs", "v", "xs", "RC_NX"), ("K", "m", "K", "RC_NS * RC_NX", "RC_NX"),
+    ("ybuf", "m", "ybuf", "(delay + 1) * RC_NY", "RC_NY"), ("y", "v", "y", "RC_NY"), ("yo", "v", "yo", "RC_NY"),
+    ("mnoise", "v", "mnoise", "RC_NY"), ("r", "v", "r", "RC_NR"), ("z", "v", "z", "RC_NZ"),
+    ("znew", "v", "znew", "RC_NZ"), ("u", "v", "u", "RC_NU"), ("ulim", "v", "ulim", "RC_NU"),
+    ("uprev", "v", "uprev", "RC_NU"), ("v", "v", "v", "RC_NU"), ("dn", "v", "dn", "RC_ND"), ("dd", "v", "dd", "RC_ND"),
+    ("d", "v", "d", "RC_ND"),
+    ("rx", "m", "out_x + i * nt * RC_NX", "nt * RC_NX", "RC_NX"), ("ru", "m", "out_u + i * nt * RC_NU", "nt * RC_NU", "RC_NU"),
+    ("rv", "m", "out_v + i * nt * RC_NU", "nt * RC_NU", "RC_NU"), ("rr", "m", "out_r + i * nt * RC_NR", "nt * RC_NR", "RC_NR"),
+    ("rz", "m", "out_z + i * nt * RC_NZ", "nt * RC_NZ", "RC_NZ"),
+    ("ry", "m", "out_y + i * nt * RC_NYREC", "nt * RC_NYREC", "RC_NYREC"),
+    ("upeak", "v", "u_peak + i * RC_NU", "RC_NU"), ("tf", "v", "&tf", "1"),
+)
 
 
-def _kinds():
+def _sample_call(kinds: dict) -> tuple:
+    """(the translator's parameter kinds of :func:`.loop.sample`, the C arguments :data:`LOOP` passes it)."""
+    import inspect
     from ..codegen.c import ARRAY, ARRAY2, INT, NONNEG_INT, POS_INT, REAL, U64
-    return {"r": REAL, "i": INT, "n": NONNEG_INT, "p": POS_INT, "u": U64, "v": ARRAY, "m": ARRAY2}
+    from . import loop
+    names = list(inspect.signature(loop.sample).parameters)
+    assert names == [a[0] for a in SAMPLE], "cloop.SAMPLE is not loop.sample's parameter list"
+    kind = {"r": REAL, "i": INT, "n": NONNEG_INT, "p": POS_INT, "u": U64, "v": ARRAY, "m": ARRAY2}
+    sig, args = [], []
+    for name, k, value, *dims in SAMPLE:
+        sig.append(kinds[k] if k.isupper() else kind[k])
+        args.append(f"(double *){value}" if dims else value)
+        args += [f"(long long)({n})" for n in dims]
+    return tuple(sig), ", ".join(args)
 
 
 #: the C prefix of each component's record type (RC_P_T ...), in simulate's order of the components
@@ -273,7 +254,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     from . import contract
     from .result import Status
     from . import loop
-    tr = Translator("float64", zero_division=True, integer="long long", enums={Status: "RC"},
+    tr = Translator("float64", zero_division=True, integer="long long", length="long long", enums={Status: "RC"},
                     externs={slot: f"rc_{slot}" for slot in contract.TEMPLATE})
     structs, enums, entries, kinds = [], [], [], {}
     for kind, idx in contract.OWNER.items():
@@ -301,8 +282,8 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     # the phases of a period, translated from loop.py (they call the entries above, declared here)
     protos = [f"static void rc_{slot}({contract.c_params(slot, f'RC_{_PREFIX[contract.BY_TEMPLATE[slot].kind]}_T')});"
               for slot in contract.TEMPLATE]
-    for name, spec in PHASES.items():
-        tr.function(getattr(loop, name), tuple(kinds[c] if c.isupper() else _kinds()[c] for c in spec.split()), top=True)
+    sig, call = _sample_call(kinds)
+    tr.function(loop.sample, sig, top=True)
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()] + [f"#define RC_NS {int(ns)}"]
     defs += [f"#define RC_{prefix}_T {kinds[prefix].ctype}" for prefix in "PCRQA"]
     defs += [f"#define RC_{s.name} {int(s)}" for s in Status]
@@ -311,7 +292,8 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     head = ["/* Generated by robustctl from the component functions below: do not edit. */",
             "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
     head += [f'#include "{n}"' for n in extra if n.endswith(".h")]
-    text = "\n".join(head + defs + enums + structs + protos + [tr.source()] + entries + [LOOP])
+    text = "\n".join(head + defs + enums + structs + protos + [tr.source()] + entries +
+                     [LOOP.replace("RC_SAMPLE_ARGS", call)])
     return text, extra
 
 

@@ -29,7 +29,7 @@ from robustctl.engine.rng import normals
 SLOTS = TEMPLATE
 #: numba options of the functions the builder compiles (``run_range`` the entry, called from Python)
 _INLINE = {"inline": "always", "no_cpython_wrapper": True}
-JIT = {"any_positive": _INLINE, "measure": _INLINE, "command": _INLINE, "all_finite": _INLINE,
+JIT = {"any_positive": _INLINE, "sample": {"no_cpython_wrapper": True}, "measure": _INLINE, "command": _INLINE, "all_finite": _INLINE,
        "hold_noise": _INLINE, "integrate": _INLINE, "state_status": _INLINE,
        "run_range": {"nogil": True}, "observe_range": {"nogil": True}, "advance_range": {"nogil": True}}
 
@@ -80,94 +80,103 @@ def run_range(P, C, Q, AP, X0, seeds, cfg, rtab, out, i0, i1):
     (plant), C (controller), Q (disturbance), AP (actuator), each of length 1 (shared) or N; the
     reference tabulated on the period grid ``rtab`` (nsteps + 1, nr). The engine runs ranges of one
     batch on several threads (:func:`robustctl.engine.simulate`), one compile serving any batch size
-    and thread count; a sample's bits do not depend on its range.
-
-    One function, the sample loop written out in it: a per-sample function called from here would be
-    optimised by LLVM twice, once on its own and again inside this one (about a second of a first
-    compile)."""
+    and thread count; a sample's bits do not depend on its range. Each sample runs :func:`sample` (inlined
+    here; the C build translates that same function, so the closed loop is written once)."""
     zero = np.int64(0)
     nx = X0.shape[1]
     nu, nz, nr, nd = cfg.nu, cfg.nz, cfg.nr, cfg.nd
-    delay, Ts, nsub = cfg.delay, cfg.Ts, cfg.nsub
-    t0, nsteps, rec_every, noise_every, div_lim = cfg.t0, cfg.nsteps, cfg.rec_every, cfg.noise_every, cfg.div_lim
-    TA, TB, TC = cfg.TA, cfg.TB, cfg.TC
-    noise_std, meas_std, umin, umax, rate = cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate
+    delay = cfg.delay
     out_x, out_u, out_v, out_r, out_z, out_y = out.x, out.u, out.v, out.r, out.z, out.y
-    ny, nyrec = meas_std.shape[0], out_y.shape[2]
+    ny = cfg.meas_std.shape[0]
     status, t_fail, u_peak = out.status, out.t_fail, out.u_peak
-    ns = TB.shape[0]
-    any_dnoise = any_positive(noise_std)
-    any_mnoise = any_positive(meas_std)
-    any_rate = any_finite_rate(rate)
-    h = Ts / nsub
+    ns = cfg.TB.shape[0]
+    any_dnoise = any_positive(cfg.noise_std)
+    any_mnoise = any_positive(cfg.meas_std)
+    any_rate = any_finite_rate(cfg.rate)
+    h = cfg.Ts / cfg.nsub
+    tf = _zeros(1)
     for i in range(i0, i1):
         # ---- sample i: its records, its state, from k = 0 ----
         p = P[i if P.shape[0] > 1 else zero]
         c = C[i if C.shape[0] > 1 else zero]
         q = Q[i if Q.shape[0] > 1 else zero]
         ap = AP[i if AP.shape[0] > 1 else zero]
-        seed = seeds[i]
         x = X0[i].copy()
         xs, K, ybuf = _zeros(nx), _zeros2(ns, nx), _zeros2(delay + 1, ny)      # stage state, stages, delay line
         y, yo, mnoise, r = _zeros(ny), _zeros(ny), _zeros(ny), _zeros(nr)
         z, znew, u, ulim, uprev, v = _zeros(nz), _zeros(nz), _zeros(nu), _zeros(nu), _zeros(nu), _zeros(nu)
         dn, dd, d = _zeros(nd), _zeros(nd), _zeros(nd)
-        rec = 0
-        for k in range(nsteps + 1):
-            t = t0 + k * Ts
-            advancing = False
-            try:
-                # ---- measurement: y_k = h(t_k, x_k, v_{k-1}) + noise, seen after `delay` periods ----
-                measure(t, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y)
-                for j in range(nr):
-                    r[j] = rtab[k, j]
-                # ---- controller tick ----
-                if k == 0:
-                    ctrl_init(t, y, r, c, z)
-                ctrl_step(t, Ts, y, r, c, z, u, znew)
-                for j in range(nz):
-                    z[j] = znew[j]
+        code = sample(cfg.t0, cfg.Ts, h, cfg.nsteps, cfg.nsub, cfg.rec_every, delay, cfg.noise_every, cfg.div_lim,
+                      cfg.TA, cfg.TB, cfg.TC, cfg.noise_std, cfg.meas_std, cfg.umin, cfg.umax, cfg.rate,
+                      any_dnoise, any_mnoise, any_rate, rtab, p, c, q, ap, seeds[i], x, xs, K, ybuf, y, yo, mnoise, r, z, znew, u, ulim, uprev, v, dn, dd, d,
+                      out_x[i], out_u[i], out_v[i], out_r[i], out_z[i], out_y[i], u_peak[i], tf)
+        if code != Status.OK:
+            status[i] = code
+            t_fail[i] = tf[0]
+
+
+def sample(t0, Ts, h, nsteps, nsub, rec_every, delay, noise_every, div_lim, TA, TB, TC,
+           noise_std, meas_std, umin, umax, rate, any_dnoise, any_mnoise, any_rate, rtab,
+           p, c, q, ap, seed, x, xs, K, ybuf, y, yo, mnoise, r, z, znew, u, ulim, uprev, v, dn, dd, d,
+           rx, ru, rv, rr, rz, ry, upeak, tf):
+    """One sample from period 0: state ``x`` (its initial value, advanced in place), its work vectors and delay
+    line (zeros), its records ``rx`` ... ``ry`` (nt, n; NaN-filled) and peak command ``upeak``. Returns its
+    status; ``tf[0]`` the time of a failure. The C loop (:mod:`.cloop`) runs this function translated."""
+    nx, nu, nz, nr, nyrec = x.shape[0], u.shape[0], z.shape[0], r.shape[0], ry.shape[1]
+    rec = 0
+    for k in range(nsteps + 1):
+        t = t0 + k * Ts
+        advancing = False
+        try:
+            # ---- measurement: y_k = h(t_k, x_k, v_{k-1}) + noise, seen after `delay` periods ----
+            measure(t, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y)
+            for j in range(nr):
+                r[j] = rtab[k, j]
+            # ---- controller tick ----
+            if k == 0:
+                ctrl_init(t, y, r, c, z)
+            ctrl_step(t, Ts, y, r, c, z, u, znew)
+            for j in range(nz):
+                z[j] = znew[j]
+            for j in range(nu):
+                a = abs(u[j])
+                if a > upeak[j] or not (a == a):
+                    upeak[j] = a
+            command(u, k, Ts, umin, umax, rate, any_rate, ap, uprev, ulim, v)
+            # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
+            if k % rec_every == 0:
+                for j in range(nx):
+                    rx[rec, j] = x[j]
                 for j in range(nu):
-                    a = abs(u[j])
-                    if a > u_peak[i, j] or not (a == a):
-                        u_peak[i, j] = a
-                command(u, k, Ts, umin, umax, rate, any_rate, ap, uprev, ulim, v)
-                # ---- record (state at t_k, command held over [t_k, t_k+1), controller state after the tick) ----
-                if k % rec_every == 0:
-                    for j in range(nx):
-                        out_x[i, rec, j] = x[j]
-                    for j in range(nu):
-                        out_u[i, rec, j] = ulim[j]
-                        out_v[i, rec, j] = v[j]
-                    for j in range(nr):
-                        out_r[i, rec, j] = r[j]
-                    for j in range(nz):
-                        out_z[i, rec, j] = z[j]
-                    for j in range(nyrec):
-                        out_y[i, rec, j] = yo[j]
-                    rec += 1
-                if not all_finite(v):
-                    status[i] = Status.NONFINITE
-                    t_fail[i] = t
-                    break                          # sample i stops here
-                if k == nsteps:
-                    break
-                # ---- disturbance noise, held over `noise_every` periods; the plant over one period ----
-                hold_noise(seed, k, noise_every, noise_std, any_dnoise, dn)
-                advancing = True
-                integrate(t, x, v, p, q, dn, h, nsub, TA, TB, TC, xs, K, dd, d)
-            except Exception:                      # noqa: BLE001 (numba catches no narrower class)
-                # a component raised (a division by zero: Python's error model): sample i stops here, at the
-                # period whose tick raised (t) or whose state the plant could not reach (t + Ts)
-                status[i] = Status.RAISED
-                t_fail[i] = t + Ts if advancing else t
-                break
-            # ---- status ----
-            code = state_status(x, div_lim)
-            if code != Status.OK:
-                status[i] = code
-                t_fail[i] = t + Ts
-                break                          # sample i stops here
+                    ru[rec, j] = ulim[j]
+                    rv[rec, j] = v[j]
+                for j in range(nr):
+                    rr[rec, j] = r[j]
+                for j in range(nz):
+                    rz[rec, j] = z[j]
+                for j in range(nyrec):
+                    ry[rec, j] = yo[j]
+                rec += 1
+            if not all_finite(v):
+                tf[0] = t
+                return Status.NONFINITE            # the sample stops here
+            if k == nsteps:
+                return Status.OK
+            # ---- disturbance noise, held over `noise_every` periods; the plant over one period ----
+            hold_noise(seed, k, noise_every, noise_std, any_dnoise, dn)
+            advancing = True
+            integrate(t, x, v, p, q, dn, h, nsub, TA, TB, TC, xs, K, dd, d)
+        except Exception:                          # noqa: BLE001 (numba catches no narrower class)
+            # a component raised (a division by zero: Python's error model): the sample stops here, at the
+            # period whose tick raised (t) or whose state the plant could not reach (t + Ts)
+            tf[0] = t + Ts if advancing else t
+            return Status.RAISED
+        # ---- status ----
+        code = state_status(x, div_lim)
+        if code != Status.OK:
+            tf[0] = t + Ts
+            return code
+    return Status.OK
 
 
 # ---- one period's pieces: the closed loop below inlines them, and the open-loop step entries
