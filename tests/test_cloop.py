@@ -446,11 +446,14 @@ class _TzOutputPlant(rc.Plant):
     output = staticmethod(_tzo_output)
 
 
-def test_the_open_loop_step_api_stops_only_the_sample_whose_plant_divides_by_zero():
+@pytest.mark.parametrize("build", ["c", "numba"])
+def test_the_open_loop_step_api_stops_only_the_sample_whose_plant_divides_by_zero(monkeypatch, build):
     """advance: sample 1's plant raises in the third of three substeps of period 2 (stage time 0.5 + 2h); it
     stops there, at x_2, steps 2. observe: sample 1's output raises at period 2 (t = 0.5); it reads NaN and
-    stops with RAISED at 0.5. Sample 0 runs on in both."""
+    stops with RAISED at 0.5. Sample 0 runs on in both. On the step API's C build and on its numba build."""
     from robustctl.engine.stepping import open_loop
+    if build == "numba":
+        monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
     h = 0.25 / 3
     ol = open_loop(plant=[_TzPlant(), _TzPlant(tz=0.5 + 2 * h)], controller=_TzLaw(), x0=[[1.0, 0.0], [0.5, 0.5]],
                    t_final=1.5, Ts=0.25, substeps=3)
@@ -468,7 +471,44 @@ def test_the_open_loop_step_api_stops_only_the_sample_whose_plant_divides_by_zer
         ol.advance(np.zeros((2, 1)))
         assert np.isfinite(y[0]).all() and np.isnan(y[1]).all() == (k >= 2)
     assert list(ol.status) == [rc.Status.OK, rc.Status.RAISED] and ol.t_fail[1] == 0.5
-    assert list(ol.steps) == [4, 2]
+    assert list(ol.steps) == [4, 2] and ol.build == build
+
+
+def test_the_step_api_c_build_gives_its_numba_builds_bits(monkeypatch):
+    """The open-loop step API on the C build (loop.observe_one / advance_one translated) and on numba, fed the
+    same commands: every state, measurement, status and failure time to the bit, with a held Gaussian
+    disturbance, sensor noise and a 2-period delay, a saturation and a rate limit that bind, 3 substeps of
+    a 3-stage tableau, per-sample plants, one sample that diverges and samples stepped one by one."""
+    from robustctl.engine.stepping import open_loop
+    plants = [Quadrotor(b=(0.8 - 0.05 * i, 0.5, 0.7, 0.6)) for i in range(4)]
+    x0 = np.array([X0_Q] * 4)
+    x0[3, 5] = 30.0                                          # beyond the divergence limit after period 0
+    kw = dict(plant=plants, controller=RiseQuadrotor(), x0=x0, t_final=0.1, Ts=2e-3, reference=quadrotor_trajectory(),
+              substeps=3, method="rk3", noise=rc.GaussianNoise(std=(1.0, 0.5, 0.5, 0.5), every=3),
+              sensor=rc.Sensor(noise_std=1e-3, delay=2), limits=rc.Limits(umin=-15.0, umax=20.0, rate=2e3),
+              divergence_limit=20.0, seed=11)
+    runs = {}
+    for build in ("c", "numba"):
+        if build == "numba":
+            monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
+        ol = open_loop(**kw)
+        assert ol.build == build
+        law = np.random.default_rng(4).normal(0.0, 12.0, (50, 4, 4))     # commands that hit both limits
+        seen = []
+        for k in range(50):
+            if k % 7 == 3:
+                for i in range(4):                               # one by one
+                    seen.append(ol.observe(i).copy())
+                    ol.advance(law[k, i], i)
+            else:
+                seen.append(ol.observe().copy())
+                ol.advance(law[k])
+        runs[build] = (np.concatenate([np.ravel(a) for a in seen]), ol.x.copy(), ol.v.copy(), ol.u.copy(),
+                       ol.status.copy(), ol.t_fail.copy(), ol.steps.copy())
+    c, n = runs["c"], runs["numba"]
+    assert all(np.array_equal(a, b, equal_nan=True) and a.tobytes() == b.tobytes() for a, b in zip(c, n))
+    assert list(c[4]) == [0, 0, 0, rc.Status.DIVERGED] and list(c[6]) == [50, 50, 50, 1]
+    assert ((c[3] == -15.0) | (c[3] == 20.0)).any()            # the saturation binds at the end
 
 
 def _oob_step(t, Ts, y, r, c, z, u, znew):

@@ -350,8 +350,8 @@ def trier(x, out):
     n = 0
     for k in range(x.shape[0]):
         try:
-            if 1.0 / x[k] > 0.4:                      # the test divides: it is computed, then the jump
-                out[k] = 1.0
+            if 1.0 / x[k] < 0.4:                      # the test divides: it is computed, then the jump (C's
+                n += 100                              # 1 / 0 gives 0 here: the branch must not run)
             out[k] += 2.0 / (x[k] - 1.0)              # a statement that divides
             n += 1
         except Exception:                             # numba: a ZeroDivisionError, the rest of the body skipped
@@ -381,7 +381,7 @@ def test_try_except_in_the_c_loop_is_numbas_zero_division_exception():
     want, got = np.zeros(8), np.zeros(8)
     n_want = njit(trier)(x, want)
     n_got = lib.w(x.ctypes.data_as(dp), 8, got.ctypes.data_as(dp), 8)
-    assert n_got == n_want == 3 and _same(got, want), (got, want)
-    assert want[1] == -11.0 and want[2] == -12.0 and want[5] == -15.0 and want[6] == 0.0   # broke at k = 5
+    assert n_got == n_want == 103 and _same(got, want), (n_got, got, want)
+    assert list(want) == [2.0, -11.0, -12.0, 1.0, -4.0, -15.0, 0.0, 0.0]                  # broke at k = 5
     with pytest.raises(CodegenError, match="try/except"):
         Translator().function(trier, (ARRAY, ARRAY), top=True)           # hardware C: no exceptions

@@ -820,6 +820,8 @@ class _FuncBody:
                     return tr.const(math.pi)
                 if e.attr == "inf":
                     return "INFINITY"
+                if e.attr == "nan":
+                    return "NAN"
             m = self._enum_member(e)
             if m is not None:
                 return tr.enum_member(m)

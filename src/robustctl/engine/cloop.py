@@ -148,6 +148,60 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
     return 0;
 }
 
+/* loop.observe_range: the step API's measurement of samples i0 .. i1 - 1 at their periods, by loop.observe_one */
+RC_EXPORT int rc_observe_range(char *P, long long sP, double *X, double *V, const uint64_t *seeds, const long long *steps,
+                               const rc_cfg *cfg, double *ybuf, double *Y, signed char *status, double *t_fail,
+                               long long i0, long long i1) {
+    const int any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
+    const long long delay = cfg->delay;
+    double mnoise[RC_BUF(RC_NY)] = {0}, yo[RC_BUF(RC_NY)] = {0};
+    long long i;
+    rc_zerodiv = 0;
+    for (i = i0; i < i1; i++) {
+        RC_P_T *p = (RC_P_T *)(P + i * sP);
+        double *x = X + i * RC_NX, *v = V + i * RC_NU, *y = Y + i * RC_NY, *yb = ybuf + i * (delay + 1) * RC_NY;
+        const long long k = steps[i];
+        const uint64_t seed = seeds[i];
+        const long long code = rc_loop_observe_one(RC_OBSERVE_ARGS);
+        if (code != RC_OK && status[i] == RC_OK) {
+            status[i] = (signed char)code;
+            t_fail[i] = cfg->t0 + (double)k * cfg->Ts;
+        }
+    }
+    return 0;
+}
+
+/* loop.advance_range: the step API's period of samples i0 .. i1 - 1, by loop.advance_one */
+RC_EXPORT int rc_advance_range(char *P, long long sP, char *Q, long long sQ, char *AP, long long sA, double *X, double *U,
+                               double *V, double *ULIM, double *UPREV, double *DN, const uint64_t *seeds,
+                               long long *steps, const rc_cfg *cfg, signed char *status, double *t_fail,
+                               long long i0, long long i1) {
+    const int any_dnoise = rc_any_positive(cfg->noise_std, RC_ND), any_rate = rc_any_finite_rate(cfg->rate, RC_NU);
+    const double Ts = cfg->Ts, h = cfg->Ts / (double)cfg->nsub;
+    double xs[RC_BUF(RC_NX)] = {0}, K[RC_BUF(RC_NS * RC_NX)] = {0}, xk[RC_BUF(RC_NX)] = {0};
+    double dd[RC_BUF(RC_ND)] = {0}, d[RC_BUF(RC_ND)] = {0}, tf[2] = {0};
+    long long i;
+    rc_zerodiv = 0;
+    for (i = i0; i < i1; i++) {
+        RC_P_T *p = (RC_P_T *)(P + i * sP);
+        RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
+        RC_A_T *ap = (RC_A_T *)(AP + i * sA);
+        double *x = X + i * RC_NX, *u = U + i * RC_NU, *v = V + i * RC_NU, *ulim = ULIM + i * RC_NU;
+        double *uprev = UPREV + i * RC_NU, *dn = DN + i * RC_ND;
+        const long long k = steps[i];
+        const uint64_t seed = seeds[i];
+        long long code;
+        if (status[i] != RC_OK) continue;
+        code = rc_loop_advance_one(RC_ADVANCE_ARGS);
+        if (tf[1] > 0.0) steps[i] += 1;
+        if (code != RC_OK) {
+            status[i] = (signed char)code;
+            t_fail[i] = tf[0];
+        }
+    }
+    return 0;
+}
+
 /* calls.tabulate: the reference on the period grid (nsteps + 1, nr) */
 RC_EXPORT int rc_tabulate(char *R, const rc_cfg *cfg, double *rtab) {
     long long k;
@@ -195,16 +249,36 @@ SAMPLE = (
 )
 
 
-def _sample_call(kinds: dict) -> tuple:
-    """(the translator's parameter kinds of :func:`.loop.sample`, the C arguments :data:`LOOP` passes it)."""
+#: what the step API's entries hand :func:`.loop.observe_one` and :func:`.loop.advance_one` (as :data:`SAMPLE`)
+OBSERVE = (
+    ("t0", "r", "cfg->t0"), ("Ts", "r", "cfg->Ts"), ("k", "n", "k"), ("x", "v", "x", "RC_NX"), ("v", "v", "v", "RC_NU"),
+    ("p", "P", "p"), ("seed", "u", "seed"), ("meas_std", "v", "cfg->meas_std", "RC_NY"), ("any_mnoise", "i", "any_mnoise"),
+    ("delay", "n", "delay"), ("ybuf", "m", "yb", "(delay + 1) * RC_NY", "RC_NY"), ("mnoise", "v", "mnoise", "RC_NY"),
+    ("yo", "v", "yo", "RC_NY"), ("y", "v", "y", "RC_NY"),
+)
+ADVANCE = (
+    ("t0", "r", "cfg->t0"), ("Ts", "r", "Ts"), ("h", "r", "h"), ("k", "n", "k"), ("nsub", "p", "cfg->nsub"),
+    ("noise_every", "p", "cfg->noise_every"), ("div_lim", "r", "cfg->div_lim"),
+    ("TA", "m", "cfg->TA", "RC_NS * RC_NS", "RC_NS"), ("TB", "v", "cfg->TB", "RC_NS"), ("TC", "v", "cfg->TC", "RC_NS"),
+    ("noise_std", "v", "cfg->noise_std", "RC_ND"), ("umin", "v", "cfg->umin", "RC_NU"),
+    ("umax", "v", "cfg->umax", "RC_NU"), ("rate", "v", "cfg->rate", "RC_NU"), ("any_dnoise", "i", "any_dnoise"),
+    ("any_rate", "i", "any_rate"), ("p", "P", "p"), ("q", "Q", "q"), ("ap", "A", "ap"), ("seed", "u", "seed"),
+    ("x", "v", "x", "RC_NX"), ("u", "v", "u", "RC_NU"), ("v", "v", "v", "RC_NU"), ("ulim", "v", "ulim", "RC_NU"),
+    ("uprev", "v", "uprev", "RC_NU"), ("dn", "v", "dn", "RC_ND"), ("xs", "v", "xs", "RC_NX"),
+    ("K", "m", "K", "RC_NS * RC_NX", "RC_NX"), ("xk", "v", "xk", "RC_NX"), ("dd", "v", "dd", "RC_ND"),
+    ("d", "v", "d", "RC_ND"), ("tf", "v", "tf", "2"),
+)
+
+
+def _call(fn, table, kinds: dict) -> tuple:
+    """(the translator's parameter kinds of the loop.py function ``fn``, the C arguments its ``table`` gives)."""
     import inspect
     from ..codegen.c import ARRAY, ARRAY2, INT, NONNEG_INT, POS_INT, REAL, U64
-    from . import loop
-    names = list(inspect.signature(loop.sample).parameters)
-    assert names == [a[0] for a in SAMPLE], "cloop.SAMPLE is not loop.sample's parameter list"
+    names = list(inspect.signature(fn).parameters)
+    assert names == [a[0] for a in table], f"cloop's table of {fn.__name__} is not its parameter list"
     kind = {"r": REAL, "i": INT, "n": NONNEG_INT, "p": POS_INT, "u": U64, "v": ARRAY, "m": ARRAY2}
     sig, args = [], []
-    for name, k, value, *dims in SAMPLE:
+    for name, k, value, *dims in table:
         sig.append(kinds[k] if k.isupper() else kind[k])
         args.append(f"(double *){value}" if dims else value)
         args += [f"(long long)({n})" for n in dims]
@@ -282,8 +356,14 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     # the phases of a period, translated from loop.py (they call the entries above, declared here)
     protos = [f"static void rc_{slot}({contract.c_params(slot, f'RC_{_PREFIX[contract.BY_TEMPLATE[slot].kind]}_T')});"
               for slot in contract.TEMPLATE]
-    sig, call = _sample_call(kinds)
-    tr.function(loop.sample, sig, top=True)
+    calls = {}
+    for fn, table, macro in ((loop.sample, SAMPLE, "RC_SAMPLE_ARGS"), (loop.observe_one, OBSERVE, "RC_OBSERVE_ARGS"),
+                             (loop.advance_one, ADVANCE, "RC_ADVANCE_ARGS")):
+        sig, calls[macro] = _call(fn, table, kinds)
+        tr.function(fn, sig, top=True)
+    loop_text = LOOP
+    for macro, args in calls.items():
+        loop_text = loop_text.replace(macro, args)
     defs = [f"#define RC_{n.upper()} {int(v)}" for n, v in sizes.items()] + [f"#define RC_NS {int(ns)}"]
     defs += [f"#define RC_{prefix}_T {kinds[prefix].ctype}" for prefix in "PCRQA"]
     defs += [f"#define RC_{s.name} {int(s)}" for s in Status]
@@ -292,8 +372,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     head = ["/* Generated by robustctl from the component functions below: do not edit. */",
             "#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
     head += [f'#include "{n}"' for n in extra if n.endswith(".h")]
-    text = "\n".join(head + defs + enums + structs + protos + [tr.source()] + entries +
-                     [LOOP.replace("RC_SAMPLE_ARGS", call)])
+    text = "\n".join(head + defs + enums + structs + protos + [tr.source()] + entries + [loop_text])
     return text, extra
 
 
@@ -358,6 +437,10 @@ class CLoop:
         lib.rc_run_range.restype = ctypes.c_int
         lib.rc_tabulate.argtypes = [vp, vp, vp]
         lib.rc_tabulate.restype = ctypes.c_int
+        lib.rc_observe_range.argtypes = [vp, ll, vp, vp, vp, vp, vp, vp, vp, vp, vp, ll, ll]
+        lib.rc_observe_range.restype = ctypes.c_int
+        lib.rc_advance_range.argtypes = [vp, ll, vp, ll, vp, ll] + [vp] * 11 + [ll, ll]
+        lib.rc_advance_range.restype = ctypes.c_int
 
 
 #: seconds a compile may take before the numba build runs instead (a hung compiler never hangs a run)
@@ -554,6 +637,37 @@ def run(cl: CLoop, recs, X0, seeds, cfg, outs, on_threads, per_task, ref_name: s
 
     on_threads(call, N, per_task)
     del keep
+
+
+class Stepper:
+    """The step API on a C build: :func:`.loop.observe_range` and :func:`.loop.advance_range` with the numba
+    entries' arguments (the same bits), for an :class:`~robustctl.engine.stepping.OpenLoop`."""
+
+    def __init__(self, cl: CLoop, cfg):
+        self.cl = cl
+        self._cfg, self._keep = cfg_struct(cfg, 1)
+        self._cref = ctypes.byref(self._cfg)
+
+    @staticmethod
+    def _check(*arrays):
+        for a in arrays:
+            if not a.flags.c_contiguous:
+                raise ValueError("the step API's arrays must be C-contiguous")
+
+    def observe(self, P, X, V, seeds, steps, ybuf, Y, status, t_fail, a: int, b: int) -> None:
+        self._check(X, V, seeds, steps, ybuf, Y, status, t_fail)
+        assert status.dtype == np.int8 and seeds.dtype == np.uint64 and steps.dtype == np.int64
+        self.cl.lib.rc_observe_range(_ptr(P), 0 if P.shape[0] == 1 else P.dtype.itemsize, _ptr(X), _ptr(V),
+                                     _ptr(seeds), _ptr(steps), self._cref, _ptr(ybuf), _ptr(Y), _ptr(status),
+                                     _ptr(t_fail), a, b)
+
+    def advance(self, P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, status, t_fail, a: int, b: int) -> None:
+        self._check(X, U, V, ULIM, UPREV, DN, seeds, steps, status, t_fail)
+        assert status.dtype == np.int8 and seeds.dtype == np.uint64 and steps.dtype == np.int64
+        stride = [0 if r.shape[0] == 1 else r.dtype.itemsize for r in (P, Q, AP)]
+        self.cl.lib.rc_advance_range(_ptr(P), stride[0], _ptr(Q), stride[1], _ptr(AP), stride[2], _ptr(X), _ptr(U),
+                                     _ptr(V), _ptr(ULIM), _ptr(UPREV), _ptr(DN), _ptr(seeds), _ptr(steps),
+                                     self._cref, _ptr(status), _ptr(t_fail), a, b)
 
 
 def unavailable_warning(err: CUnavailable, kernel: str = "scalar") -> None:

@@ -29,9 +29,12 @@ from robustctl.engine.rng import normals
 SLOTS = TEMPLATE
 #: numba options of the functions the builder compiles (``run_range`` the entry, called from Python)
 _INLINE = {"inline": "always", "no_cpython_wrapper": True}
-JIT = {"any_positive": _INLINE, "sample": {"no_cpython_wrapper": True}, "measure": _INLINE, "command": _INLINE, "all_finite": _INLINE,
-       "hold_noise": _INLINE, "integrate": _INLINE, "state_status": _INLINE,
-       "run_range": {"nogil": True}, "observe_range": {"nogil": True}, "advance_range": {"nogil": True}}
+#: ``sample`` and ``advance_one`` are called, not inlined: a call of more than 30 arguments is a star-args call in
+#: Python 3.11's bytecode, which numba's inliner refuses (one call per sample costs nothing)
+_CALLED = {"no_cpython_wrapper": True}
+JIT = {"any_positive": _INLINE, "sample": _CALLED, "measure": _INLINE, "command": _INLINE, "all_finite": _INLINE,
+       "hold_noise": _INLINE, "integrate": _INLINE, "state_status": _INLINE, "observe_one": _INLINE,
+       "advance_one": _CALLED, "run_range": {"nogil": True}, "observe_range": {"nogil": True}, "advance_range": {"nogil": True}}
 
 #: Everything about a run that is the same for all samples. Arrays are float64 and C-contiguous.
 Config = namedtuple("Config", [
@@ -269,16 +272,24 @@ def observe_range(P, X, V, seeds, steps, cfg, ybuf, Y, status, t_fail, i0, i1):
     mnoise, yo = _zeros(ny), _zeros(ny)
     for i in range(i0, i1):
         p = P[i if P.shape[0] > 1 else zero]
-        k = steps[i]
-        t = cfg.t0 + k * cfg.Ts
-        try:
-            measure(t, k, X[i], V[i], p, seeds[i], cfg.meas_std, any_mnoise, cfg.delay, ybuf[i], mnoise, yo, Y[i])
-        except Exception:                          # noqa: BLE001 (as in run_range)
-            for j in range(ny):
-                Y[i, j] = np.nan
-            if status[i] == Status.OK:
-                status[i] = Status.RAISED
-                t_fail[i] = t
+        code = observe_one(cfg.t0, cfg.Ts, steps[i], X[i], V[i], p, seeds[i], cfg.meas_std, any_mnoise, cfg.delay,
+                           ybuf[i], mnoise, yo, Y[i])
+        if code != Status.OK and status[i] == Status.OK:
+            status[i] = code
+            t_fail[i] = cfg.t0 + steps[i] * cfg.Ts
+
+
+def observe_one(t0, Ts, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y):
+    """One sample's measurement at period ``k`` into ``y`` (NaN there, and RAISED returned, where the plant
+    output raises), else OK. The C build (:mod:`.cloop`) runs this function translated."""
+    t = t0 + k * Ts
+    try:
+        measure(t, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y)
+    except Exception:                          # noqa: BLE001 (as in sample)
+        for j in range(y.shape[0]):
+            y[j] = math.nan
+        return Status.RAISED
+    return Status.OK
 
 
 def advance_range(P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, cfg, status, t_fail, i0, i1):
@@ -289,42 +300,56 @@ def advance_range(P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, cfg, status,
     zero = np.int64(0)
     nx = X.shape[1]
     nd = DN.shape[1]
-    Ts, nsub = cfg.Ts, cfg.nsub
     any_dnoise = any_positive(cfg.noise_std)
     any_rate = any_finite_rate(cfg.rate)
-    h = Ts / nsub
+    h = cfg.Ts / cfg.nsub
     ns = cfg.TB.shape[0]
     xs, K, xk = _zeros(nx), _zeros2(ns, nx), _zeros(nx)
-    dd, d = _zeros(nd), _zeros(nd)
+    dd, d, tf = _zeros(nd), _zeros(nd), _zeros(2)
     for i in range(i0, i1):
         if status[i] != Status.OK:
             continue
         p = P[i if P.shape[0] > 1 else zero]
         q = Q[i if Q.shape[0] > 1 else zero]
         ap = AP[i if AP.shape[0] > 1 else zero]
-        k = steps[i]
-        t = cfg.t0 + k * Ts
-        advancing = False
-        try:
-            command(U[i], k, Ts, cfg.umin, cfg.umax, cfg.rate, any_rate, ap, UPREV[i], ULIM[i], V[i])
-            if not all_finite(V[i]):
-                status[i] = Status.NONFINITE
-                t_fail[i] = t
-                continue
-            hold_noise(seeds[i], k, cfg.noise_every, cfg.noise_std, any_dnoise, DN[i])
-            for j in range(nx):
-                xk[j] = X[i, j]
-            advancing = True
-            integrate(t, X[i], V[i], p, q, DN[i], h, nsub, cfg.TA, cfg.TB, cfg.TC, xs, K, dd, d)
-        except Exception:                          # noqa: BLE001 (as in run_range)
-            status[i] = Status.RAISED
-            t_fail[i] = t + Ts if advancing else t
-            if advancing:                          # the sample stays at x_k (not part way through the period)
-                for j in range(nx):
-                    X[i, j] = xk[j]
-            continue
-        steps[i] = k + 1
-        code = state_status(X[i], cfg.div_lim)
+        code = advance_one(cfg.t0, cfg.Ts, h, steps[i], cfg.nsub, cfg.noise_every, cfg.div_lim, cfg.TA, cfg.TB,
+                           cfg.TC, cfg.noise_std, cfg.umin, cfg.umax, cfg.rate, any_dnoise, any_rate, p, q, ap,
+                           seeds[i], X[i], U[i], V[i], ULIM[i], UPREV[i], DN[i], xs, K, xk, dd, d, tf)
+        if tf[1] > 0.0:                        # the period was completed
+            steps[i] += 1
         if code != Status.OK:
             status[i] = code
-            t_fail[i] = t + Ts
+            t_fail[i] = tf[0]
+
+
+def advance_one(t0, Ts, h, k, nsub, noise_every, div_lim, TA, TB, TC, noise_std, umin, umax, rate, any_dnoise,
+                any_rate, p, q, ap, seed, x, u, v, ulim, uprev, dn, xs, K, xk, dd, d, tf):
+    """One sample's period ``k`` from outside: command ``u`` limited and through the actuator, the plant
+    integrated exactly as :func:`sample` does. Returns the status; ``tf[0]`` the time of a failure, ``tf[1]``
+    1 where the period was completed (the state is x_{k+1}), else 0 (the state is still x_k). The C build
+    (:mod:`.cloop`) runs this function translated."""
+    t = t0 + k * Ts
+    tf[1] = 0.0
+    advancing = False
+    try:
+        command(u, k, Ts, umin, umax, rate, any_rate, ap, uprev, ulim, v)
+        if not all_finite(v):
+            tf[0] = t
+            return Status.NONFINITE
+        hold_noise(seed, k, noise_every, noise_std, any_dnoise, dn)
+        for j in range(x.shape[0]):
+            xk[j] = x[j]
+        advancing = True
+        integrate(t, x, v, p, q, dn, h, nsub, TA, TB, TC, xs, K, dd, d)
+    except Exception:                          # noqa: BLE001 (as in sample)
+        tf[0] = t + Ts if advancing else t
+        if advancing:                          # the sample stays at x_k (not part way through the period)
+            for j in range(x.shape[0]):
+                x[j] = xk[j]
+        return Status.RAISED
+    tf[1] = 1.0
+    code = state_status(x, div_lim)
+    if code != Status.OK:
+        tf[0] = t + Ts
+        return code
+    return Status.OK

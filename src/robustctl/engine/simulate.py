@@ -265,7 +265,8 @@ def simulate(plant, controller, x0, *, t_final: float, Ts: float, reference=None
     check_run(p0, c0, ref, dists[0], acts[0], recs, {**sizes, "ny": ny}, reference is not None)
     grab = _OPEN_LOOP.get()
     if grab is not None:                 # :func:`.stepping.open_loop`: this run's records and settings, nothing run
-        grab.update(classes=classes, recs=recs, X0=X0, seeds=seed_arr, cfg=cfg, plant=p0, controllers=ctrls)
+        grab.update(classes=classes, recs=recs, X0=X0, seeds=seed_arr, cfg=cfg, plant=p0, controllers=ctrls,
+                    components=(p0, c0, ref, dists[0], acts[0]), sizes={**sizes, "ny": ny, "nyrec": nyrec})
         return None
     kind = _kernel_kind(kernel)
     sil = _cloop.generated_law(c0)
@@ -423,20 +424,18 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
     N = X0.shape[0]
     per_task = N if work < PARALLEL_MIN_WORK else max(1, -(-N // (4 * _threads())))
     generated = _cloop.generated_law(components[1]) is not None      # robustctl.codegen.sil: C or nothing
-    if generated or _scalar_build() == "c":
+    if generated:
         try:
             cl = _cloop.build(components, recs, sizes, _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
         except _cloop.CUnavailable as e:
-            if generated:
-                raise KernelBuildError(f"the generated C of {type(components[1]).__name__} cannot run here: {e}. "
-                                       f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
-                                       f"ROBUSTCTL_CC") from None
-            if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
-                print(f"[cloop] {', '.join(c.__name__ for c in classes)}: {e}", file=sys.stderr)
-            _cloop.unavailable_warning(e)
-        else:
-            _cloop.run(cl, recs, X0, seed_arr, cfg, outs, _on_threads, per_task, classes[2].__name__)
-            return "c", cl.folder
+            raise KernelBuildError(f"the generated C of {type(components[1]).__name__} cannot run here: {e}. "
+                                   f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
+                                   f"ROBUSTCTL_CC") from None
+    else:
+        cl = scalar_c_build(classes, components, recs, sizes, cfg)
+    if cl is not None:
+        _cloop.run(cl, recs, X0, seed_arr, cfg, outs, _on_threads, per_task, classes[2].__name__)
+        return "c", cl.folder
     kernel = _closed_loop_kernel(*classes)
     rtab = _reference_table(classes[2], recs[2], cfg)
     P, C, _, Q, AP = recs
@@ -444,6 +443,21 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
     entry = kernel.prepare("run_range", *args)
     _on_threads(lambda a, b: entry(P, C, Q, AP, X0, seed_arr, cfg, rtab, outs, a, b), N, per_task)
     return "numba", None
+
+
+def scalar_c_build(classes, components, recs, sizes, cfg):
+    """The scalar kernel's C build of this combination (:mod:`.cloop`), or None where the numba build runs
+    (``ROBUSTCTL_SCALAR=numba``, bounds checks, no compiler, a construct the translator refuses: said where
+    ``ROBUSTCTL_CLOOP_DEBUG`` is set, and warned where ``$ROBUSTCTL_CC`` names a compiler that fails)."""
+    if _scalar_build() != "c":
+        return None
+    try:
+        return _cloop.build(components, recs, sizes, _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
+    except _cloop.CUnavailable as e:
+        if os.environ.get("ROBUSTCTL_CLOOP_DEBUG"):
+            print(f"[cloop] {', '.join(c.__name__ for c in classes)}: {e}", file=sys.stderr)
+        _cloop.unavailable_warning(e)
+        return None
 
 
 def _scalar_build() -> str:

@@ -16,7 +16,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from .result import Status
-from .simulate import _OPEN_LOOP, _closed_loop_kernel, _reference_table, simulate
+from . import cloop
+from .simulate import _OPEN_LOOP, _closed_loop_kernel, _reference_table, scalar_c_build, simulate
 
 __all__ = ["OpenLoop", "open_loop"]
 
@@ -72,8 +73,16 @@ class OpenLoop:
         self.nsteps, self.Ts, self.t0 = self.cfg.nsteps, self.cfg.Ts, self.cfg.t0
         self.lo, self.hi = self.plant.bounds()
         self._bounded = not (np.isinf(self.lo).all() and np.isinf(self.hi).all())
-        kernel = _closed_loop_kernel(*self.classes)
-        self.r = _reference_table(self.classes[2], self.recs[2], self.cfg)
+        # the scalar kernel's C build of this combination where it can be made (the same bits), else numba's
+        cl = None if cloop.generated_law(grab["components"][1]) is not None else \
+            scalar_c_build(self.classes, grab["components"], self.recs, grab["sizes"], self.cfg)
+        #: the build the steps run on: "c" or "numba"
+        self.build = "numba" if cl is None else "c"
+        if cl is None:
+            kernel = _closed_loop_kernel(*self.classes)
+            self.r = _reference_table(self.classes[2], self.recs[2], self.cfg)
+        else:
+            self.r = cloop.tabulate(cl, self.recs[2], self.cfg, self.classes[2].__name__)
         self.x = self.x0.copy()
         N, nu = self.N, self.nu
         self.v, self.u, self._uprev = np.zeros((N, nu)), np.zeros((N, nu)), np.zeros((N, nu))
@@ -84,11 +93,18 @@ class OpenLoop:
         self.status = np.zeros(N, dtype=np.int8)
         self.t_fail = np.full(N, np.nan)
         P, _, _, Q, AP = self.recs
-        self._observe = kernel.prepare("observe_range", P, self.x, self.v, self.seeds, self.steps, self.cfg,
-                                       self._ybuf, self.y, self.status, self.t_fail, 0, N)
-        self._advance = kernel.prepare("advance_range", P, Q, AP, self.x, self.u.copy(), self.v, self.u,
-                                       self._uprev, self._dn, self.seeds, self.steps, self.cfg, self.status,
-                                       self.t_fail, 0, N)
+        if cl is None:
+            self._observe = kernel.prepare("observe_range", P, self.x, self.v, self.seeds, self.steps, self.cfg,
+                                           self._ybuf, self.y, self.status, self.t_fail, 0, N)
+            self._advance = kernel.prepare("advance_range", P, Q, AP, self.x, self.u.copy(), self.v, self.u,
+                                           self._uprev, self._dn, self.seeds, self.steps, self.cfg, self.status,
+                                           self.t_fail, 0, N)
+        else:
+            stepper = cloop.Stepper(cl, self.cfg)
+            self._observe = lambda P, X, V, seeds, steps, cfg, ybuf, Y, status, t_fail, a, b: stepper.observe(
+                P, X, V, seeds, steps, ybuf, Y, status, t_fail, a, b)
+            self._advance = lambda P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, cfg, status, t_fail, a, b: \
+                stepper.advance(P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, status, t_fail, a, b)
         self._U = np.zeros((N, nu))
 
     def reset(self, i: int | None = None, *, x0=None, seed=None) -> None:
