@@ -8,7 +8,8 @@ Each child imports robustctl and runs one 1 s quadrotor + RISE closed loop, and 
 process and of its children. Paths: ``c`` (``kernel="scalar"``, the default: the C build of the loop,
 :mod:`robustctl.engine.cloop`), ``numba`` (``kernel="scalar"`` with ``ROBUSTCTL_SCALAR=numba``),
 ``blocked`` (``kernel="blocked"``: its C build, :mod:`robustctl.engine.cblocked`) and ``blocked-numba``
-(``ROBUSTCTL_BLOCKED=numba``). For each round and path, three children: an empty cache (a fresh install), a cache holding
+(``ROBUSTCTL_BLOCKED=numba``), ``step`` (the open-loop step API: ``open_loop`` and one observe/advance on its
+C build) and ``step-numba`` (``ROBUSTCTL_SCALAR=numba``). For each round and path, three children: an empty cache (a fresh install), a cache holding
 only what any first run leaves (numba's shared engine functions: "a machine that has run robustctl
 before"; for the C path nothing is shared, so it is the empty case again), and the whole cache (the
 pair cached). Then a pair defined in ``__main__`` (a script's own plant and law): its first process and a
@@ -27,11 +28,9 @@ LIBRARY = HEAD + """
 from robustctl.plants.quadrotor import Quadrotor
 from robustctl.controllers.rise_quadrotor import RiseQuadrotor
 from robustctl.references.ramp_sine import quadrotor_trajectory
-c1 = cpu()
-res = rc.simulate(Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0], t_final=1.0,
-                  Ts=1e-3, reference=quadrotor_trajectory(), kernel={kernel!r})
-print(cpu() - c1, res.info["kernel"], res.info["build"])
-"""
+ARGS = (Quadrotor(b=(0.8, 0.5, 0.7, 0.6)), RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0])
+KW = dict(t_final=1.0, Ts=1e-3, reference=quadrotor_trajectory())
+{run}"""
 MAIN = HEAD + """
 import math
 from dataclasses import dataclass
@@ -59,9 +58,20 @@ class Smc(rc.Controller):
     nu, ny = 1, 2
     step = staticmethod(step)
 
-c1 = cpu()
-res = rc.simulate(Pend(), Smc(), [1.0, 0.0], t_final=1.0, Ts=1e-3, kernel={kernel!r})
+ARGS = (Pend(), Smc(), [1.0, 0.0])
+KW = dict(t_final=1.0, Ts=1e-3)
+{run}"""
+#: what a child times: simulate, or the step API (open_loop and one period)
+RUN = """c1 = cpu()
+res = rc.simulate(*ARGS, **KW, kernel={kernel!r})
 print(cpu() - c1, res.info["kernel"], res.info["build"])
+"""
+STEP = """from robustctl.engine.stepping import open_loop
+c1 = cpu()
+ol = open_loop(plant=ARGS[0], controller=ARGS[1], x0=ARGS[2], **KW)
+ol.observe()
+ol.advance(ol.u * 0.0)
+print(cpu() - c1, "step", ol.build)
 """
 
 
@@ -69,20 +79,20 @@ def child(code: str, cache: str, path: str) -> float:
     env = {**os.environ, "ROBUSTCTL_CACHE_DIR": cache}
     env.pop("ROBUSTCTL_SCALAR", None)
     env.pop("ROBUSTCTL_BLOCKED", None)
-    if path == "numba":
+    if path in ("numba", "step-numba"):
         env["ROBUSTCTL_SCALAR"] = "numba"
     if path == "blocked-numba":
         env["ROBUSTCTL_BLOCKED"] = "numba"
     kernel = "blocked" if path.startswith("blocked") else "scalar"
     with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as f:
-        f.write(code.format(kernel=kernel))
+        f.write(code.format(run=(STEP if path.startswith("step") else RUN).format(kernel=kernel)))
     try:
         out = subprocess.run([sys.executable, f.name], env=env, check=True, capture_output=True, text=True)
     finally:
         os.unlink(f.name)
     cpu, kern, build = out.stdout.split()[-3:]
     want = {"c": ("scalar", "c"), "numba": ("scalar", "numba"), "blocked": ("blocked", "c"),
-            "blocked-numba": ("blocked", "numba")}[path]
+            "blocked-numba": ("blocked", "numba"), "step": ("step", "c"), "step-numba": ("step", "numba")}[path]
     if (kern, build) != want:
         raise SystemExit(f"{path}: ran {kern}/{build}")
     return float(cpu)
@@ -91,7 +101,7 @@ def child(code: str, cache: str, path: str) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--paths", default="c,numba,blocked,blocked-numba")
+    ap.add_argument("--paths", default="c,numba,blocked,blocked-numba,step,step-numba")
     a = ap.parse_args()
     out = {}
     with tempfile.TemporaryDirectory() as root:

@@ -203,9 +203,16 @@ def _is_enum_class(g) -> bool:
 
 
 @functools.lru_cache(maxsize=None)
+def _source(py) -> str:
+    """The dedented source of the Python function ``py`` (read once per function: an edit in a running session,
+    a notebook cell run again, defines a new function object)."""
+    return textwrap.dedent(inspect.getsource(py))
+
+
+@functools.lru_cache(maxsize=None)
 def _returns_value(py) -> bool:
     """Whether the Python function ``py`` returns a value (parsed once per function)."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(py))).body[0]
+    tree = ast.parse(_source(py)).body[0]
     return any(isinstance(n, ast.Return) and n.value is not None for n in ast.walk(tree))
 
 
@@ -246,6 +253,7 @@ class Translator:
     u64: bool = False
     _returns: dict = field(default_factory=dict)    # (py function, sig) -> the kind it returns (return_kind)
     _raises: dict = field(default_factory=dict)     # (py function, sig) -> whether it may raise (may_raise)
+    _bodies: dict = field(default_factory=dict)     # (py function, sig) -> its analysed body, not yet rendered
     helpers: list = field(default_factory=list)     # names of the HELPERS the translation calls
 
     def helper(self, name: str) -> str:
@@ -302,19 +310,29 @@ class Translator:
                                f"{', '.join(f'{k}={opts[k]!r}' for k in ('fastmath', 'error_model') if k in opts)}, "
                                f"which the C loop does not reproduce")
         name = f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
+        body = self._bodies.pop(key, None) or self._body(py, sig)
+        f = _Func(name, sig)
+        self.funcs[key] = f
+        f.text, f.ret = body.render(name)
+        self.order.append(key)
+        return f
+
+    def _body(self, py, sig: tuple) -> "_FuncBody":
+        """A new :class:`_FuncBody` of the Python function ``py`` for parameter kinds ``sig`` (its types inferred)."""
         try:
-            src = textwrap.dedent(inspect.getsource(py))
+            src = _source(py)
         except (OSError, TypeError) as exc:
             where = getattr(getattr(py, "__code__", None), "co_filename", "?")
             raise CodegenError(f"{getattr(py, '__qualname__', py)} (in {where}): no Python source to translate "
                                f"({exc})") from None
-        f = _Func(name, sig)
-        self.funcs[key] = f
-        tree = ast.parse(src).body[0]
-        body = _FuncBody(self, py, tree, sig)
-        f.text, f.ret = body.render(name)
-        self.order.append(key)
-        return f
+        return _FuncBody(self, py, ast.parse(src).body[0], sig)
+
+    def _analysed(self, fn, sig: tuple) -> "_FuncBody":
+        """The body :meth:`function` will render for ``(fn, sig)``, made now for an analysis of it (kept)."""
+        key = (_py(fn), sig)
+        if key not in self._bodies:
+            self._bodies[key] = self._body(_py(fn), sig)
+        return self._bodies[key]
 
     def may_raise(self, fn, sig: tuple) -> bool:
         """Whether ``fn`` (for parameter kinds ``sig``) may note a division by zero (numba's ZeroDivisionError):
@@ -322,8 +340,7 @@ class Translator:
         key = (_py(fn), sig)
         if key not in self._raises:
             self._raises[key] = False               # a recursive call: decided by the rest of the body
-            py = _py(fn)
-            body = _FuncBody(self, py, ast.parse(textwrap.dedent(inspect.getsource(py))).body[0], sig)
+            body = self._analysed(fn, sig)
             self._raises[key] = any(body.may_raise(s) for s in body.tree.body)
         return self._raises[key]
 
@@ -332,8 +349,7 @@ class Translator:
         key = (_py(fn), sig)
         if key not in self._returns:
             self._returns[key] = None               # a recursive call while inferring: unknown
-            py = _py(fn)
-            body = _FuncBody(self, py, ast.parse(textwrap.dedent(inspect.getsource(py))).body[0], sig)
+            body = self._analysed(fn, sig)
             ks = {body.kind(n.value, soft=True) for n in ast.walk(body.tree) if isinstance(n, ast.Return)
                   and n.value is not None}
             self._returns[key] = ks.pop() if len(ks) == 1 else None
@@ -436,11 +452,12 @@ class _FuncBody:
 
     def _infer(self):
         changed = True
+        binding = [n for n in ast.walk(self.tree) if isinstance(n, (ast.For, ast.Assign, ast.AugAssign))]
         for _ in range(6):
             if not changed:
                 break
             changed = False
-            for node in ast.walk(self.tree):
+            for node in binding:
                 if isinstance(node, ast.For) and isinstance(node.target, ast.Name):
                     changed |= self._set(node.target.id, INT)
                 elif isinstance(node, ast.Assign):
@@ -714,27 +731,39 @@ class _FuncBody:
             n = g if isinstance(g, int) and not isinstance(g, bool) else None
         return n is not None and n > 0
 
+    @functools.cached_property
+    def _bindings(self) -> dict:
+        """name -> [(kind, statement, target)] for every ``for`` ("for"), assignment ("assign") and augmented or
+        annotated assignment ("aug") whose target names it anywhere (walked once per function)."""
+        out: dict = {}
+        for node in ast.walk(self.tree):
+            if isinstance(node, ast.For):
+                kind, tgts = "for", [node.target]
+            elif isinstance(node, ast.Assign):
+                kind, tgts = "assign", node.targets
+            elif isinstance(node, (ast.AugAssign, ast.AnnAssign)):
+                kind, tgts = "aug", [node.target]
+            else:
+                continue
+            for t in tgts:
+                for name in {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}:
+                    out.setdefault(name, []).append((kind, node, t))
+        return out
+
     def _set_nonneg(self, name) -> bool:
         """``name`` (not a parameter) is only ever assigned plainly (``n = x.shape[0]``, ``m, n = a, b``) from values
         that are provably >= 0."""
         if name in self.params or name in self._visiting:
             return False
         values = []
-        for node in ast.walk(self.tree):
-            if isinstance(node, (ast.AugAssign, ast.AnnAssign, ast.For)) and \
-                    any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(node.target)):
+        for kind, node, tgt in self._bindings.get(name, ()):
+            if kind != "assign" or not isinstance(tgt, (ast.Name, ast.Tuple)):
                 return False
-            if isinstance(node, ast.Assign):
-                for tgt in node.targets:
-                    if not any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(tgt)):
-                        continue
-                    if not isinstance(tgt, (ast.Name, ast.Tuple)):
-                        return False
-                    for t, v in self._pairs(tgt, node.value):
-                        if isinstance(t, ast.Name) and t.id == name:
-                            values.append(v)
-                        elif any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(t)):
-                            return False
+            for t, v in self._pairs(tgt, node.value):
+                if isinstance(t, ast.Name) and t.id == name:
+                    values.append(v)
+                elif any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(t)):
+                    return False
         if not values:
             return False
         self._visiting.add(name)
@@ -745,28 +774,20 @@ class _FuncBody:
 
     def _rebound(self, name) -> bool:
         """``name`` is assigned somewhere in the body (or is a loop target)."""
-        for node in ast.walk(self.tree):
-            tgts = (node.targets if isinstance(node, ast.Assign) else [node.target]
-                    if isinstance(node, (ast.AugAssign, ast.AnnAssign, ast.For)) else [])
-            for t in tgts:
-                if any(isinstance(n, ast.Name) and n.id == name for n in ast.walk(t)):
-                    return True
-        return False
+        return name in self._bindings
 
     def _index(self, name) -> bool:
         """``name`` is only ever the target of ``for name in range(...)`` loops starting at a non-negative value."""
-        if name in self._visiting:
+        if name in self._visiting or name in self.params:
             return False
         loops = []
-        for node in ast.walk(self.tree):
-            if isinstance(node, ast.For) and isinstance(node.target, ast.Name) and node.target.id == name:
-                loops.append(node)
-            elif isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign)):
-                tgts = node.targets if isinstance(node, ast.Assign) else [node.target]
-                flat = [t for tt in tgts for t in (tt.elts if isinstance(tt, ast.Tuple) else [tt])]
-                if any(isinstance(t, ast.Name) and t.id == name for t in flat):
-                    return False
-        if not loops or name in self.params:
+        for kind, node, t in self._bindings.get(name, ()):
+            if kind == "for":
+                if isinstance(t, ast.Name) and t.id == name:
+                    loops.append(node)
+            elif any(isinstance(x, ast.Name) and x.id == name for x in (t.elts if isinstance(t, ast.Tuple) else [t])):
+                return False
+        if not loops:
             return False
         self._visiting.add(name)
         try:
