@@ -6,9 +6,11 @@ returns an :class:`OpenLoop`: ``observe()`` gives what a law would measure at th
 same noise, delay and reference as the run), ``advance(u)`` applies the command through the same
 limits and actuator and integrates the plant over one period with the same substeps, tableau,
 disturbance and held noise. It is the closed-loop kernel's own code (:mod:`.loop`: the closed loop
-inlines the same per-period functions that :func:`.loop.observe_range` and :func:`.loop.advance_range`
-call), so a law fed through it gives :func:`simulate`'s trajectory bit for bit; one compiled call
-steps every sample of the batch. The Gymnasium environments (:mod:`robustctl.gym`) are built on it.
+runs the same per-period functions that :func:`.loop.observe_one` and :func:`.loop.advance_one` call), so
+a law fed through it gives :func:`simulate`'s trajectory bit for bit; one call steps every sample of the
+batch. It runs on the scalar kernel's C build of the combination (:class:`.cloop.Stepper`: the same
+library as :func:`simulate`'s, no numba compiled), else on numba's build (the same bits);
+``OpenLoop.build`` says which. The Gymnasium environments (:mod:`robustctl.gym`) are built on it.
 """
 from __future__ import annotations
 
