@@ -432,7 +432,7 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
                                    f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
                                    f"ROBUSTCTL_CC") from None
     else:
-        cl = scalar_c_build(classes, components, recs, sizes, cfg)
+        cl = _scalar_c_build(classes, components, recs, sizes, cfg)
     if cl is not None:
         _cloop.run(cl, recs, X0, seed_arr, cfg, outs, _on_threads, per_task, classes[2].__name__)
         return "c", cl.folder
@@ -445,7 +445,7 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
     return "numba", None
 
 
-def scalar_c_build(classes, components, recs, sizes, cfg):
+def _scalar_c_build(classes, components, recs, sizes, cfg):
     """The scalar kernel's C build of this combination (:mod:`.cloop`), or None where the numba build runs
     (``ROBUSTCTL_SCALAR=numba``, bounds checks, no compiler, a construct the translator refuses: said where
     ``ROBUSTCTL_CLOOP_DEBUG`` is set, and warned where ``$ROBUSTCTL_CC`` names a compiler that fails)."""

@@ -19,7 +19,7 @@ import numpy as np
 from ..errors import ParameterError
 from .result import Status
 from . import cloop
-from .simulate import _OPEN_LOOP, _closed_loop_kernel, _reference_table, scalar_c_build, simulate
+from .simulate import _OPEN_LOOP, _closed_loop_kernel, _reference_table, _scalar_c_build, simulate
 
 __all__ = ["OpenLoop", "open_loop"]
 
@@ -77,7 +77,7 @@ class OpenLoop:
         self._bounded = not (np.isinf(self.lo).all() and np.isinf(self.hi).all())
         # the scalar kernel's C build of this combination where it can be made (the same bits), else numba's
         cl = None if cloop.generated_law(grab["components"][1]) is not None else \
-            scalar_c_build(self.classes, grab["components"], self.recs, grab["sizes"], self.cfg)
+            _scalar_c_build(self.classes, grab["components"], self.recs, grab["sizes"], self.cfg)
         #: the build the steps run on: "c" or "numba"
         self.build = "numba" if cl is None else "c"
         if cl is None:
