@@ -7,6 +7,7 @@ import itertools
 import math
 import shutil
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -121,6 +122,26 @@ def hash64(x, out):
     out[0] = float(z >> _S11)
     out[1] = float(z & _MASK)
     out[2] = float((z << _S3) | (z - _K2))
+
+
+@njit
+def _half(n):
+    return n // 2                                     # an int: the caller's local is an int too
+
+
+def int_edges(x, out):
+    a = -9223372036854775807 - 1                      # INT64_MIN
+    b = int(x[0])
+    if b != 0:
+        out[0] = float(a // b)                        # numba: 0 for INT64_MIN // -1 (the overflow)
+        out[1] = float(a % b)
+    for k in range(1):
+        m = int(x[1]) + 9007199254740993             # beyond 2**53: exact only as an int
+    c = _half(m)                                      # typed by what _half returns once m's kind is known
+    out[2] = float(c * 2 - m)
+    out[3] = 1.0 if math.isfinite(b) and not math.isnan(b) else 0.0     # of an int: a real's test
+    big = np.uint64(18446744073709551615)             # a uint64 literal beyond INT64_MAX
+    out[4] = float((big >> _S3) & _MASK)
 
 
 def loops(x, out):
@@ -365,7 +386,7 @@ def test_try_except_in_the_c_loop_is_numbas_zero_division_exception():
     """``try``/``except Exception`` as the C loop translates it (Translator(zero_division=True)): a division by
     zero in an ``if`` test or a statement jumps to the handler, which clears the flag, so the next iteration
     runs; numba's ZeroDivisionError gives the same outputs, on inputs where each statement raises."""
-    tr = Translator("float64", zero_division=True, integer="long long", length="long long")
+    tr = Translator("float64", zero_division=True, integer="long long", length="long long", try_modules=(__name__,))
     name = tr.function(trier, (ARRAY, ARRAY), top=True).name
     src = ("#include <math.h>\n#include <stdint.h>\nstatic __thread int rc_zerodiv;\n" + tr.source()
            + f"\nlong long w(double *x, long long n, double *out, long long m) {{ return {name}(x, n, out, m); }}\n")
@@ -385,3 +406,55 @@ def test_try_except_in_the_c_loop_is_numbas_zero_division_exception():
     assert list(want) == [2.0, -11.0, -12.0, 1.0, -4.0, -15.0, 0.0, 0.0]                  # broke at k = 5
     with pytest.raises(CodegenError, match="try/except"):
         Translator().function(trier, (ARRAY, ARRAY), top=True)           # hardware C: no exceptions
+    with pytest.raises(CodegenError, match="try/except in a component"):  # the loop's own functions only
+        Translator("float64", zero_division=True).function(trier, (ARRAY, ARRAY), top=True)
+
+
+def powi_extreme(x, out):
+    out[0] = x[0] ** int(x[1])                        # exponent INT64_MIN: numba raises OverflowError
+
+
+def test_an_extreme_integer_power_returns():
+    """x ** n with n = INT64_MIN: rc_powi's exponent is unsigned (a signed one overflowed and never reached 0: the
+    call did not return); numba raises OverflowError there, C gives the C library's pow."""
+    tr = Translator("float64", integer="long long", length="long long")
+    name = tr.function(powi_extreme, (ARRAY, ARRAY), top=True).name
+    src = (f"#include <math.h>\n{tr.source()}\n"
+           f"void w(double *x, long long n, double *out, long long m) {{ {name}(x, n, out, m); }}\n")
+    folder = Path(tempfile.mkdtemp())
+    (folder / "p.c").write_text(src)
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", str(folder / "p.c"),
+                        "-lm", "-o", str(folder / "p.so")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + src
+    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({str(folder / 'p.so')!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
+             f"x = np.array([1.5, -9.223372036854775808e18]); o = np.zeros(1)\n"
+             f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(2), o.ctypes.data_as(dp), ctypes.c_longlong(1)); print(o[0])")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and float(out.stdout) == 0.0, out     # 1.5 ** -2**63 underflows to 0
+
+
+def test_64_bit_integer_edges_give_numbas_answers():
+    """The C loop's integers (long long, as numba's int64): INT64_MIN // -1 (numba: 0), a helper's int result typed
+    an int where its argument's kind is known only in a later inference pass (beyond 2**53), math.isfinite of an
+    int and a uint64 literal beyond INT64_MAX."""
+    tr = Translator("float64", integer="long long", length="long long")
+    name = tr.function(int_edges, (ARRAY, ARRAY), top=True).name
+    src = (f"#include <math.h>\n#include <stdint.h>\n{tr.source()}\n"
+           f"void w(double *x, long long n, double *out, long long m) {{ {name}(x, n, out, m); }}\n")
+    folder = Path(tempfile.mkdtemp())
+    (folder / "e.c").write_text(src)
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", str(folder / "e.c"),
+                        "-lm", "-o", str(folder / "e.so")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + src
+    lib = ctypes.CDLL(str(folder / "e.so"))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+    jit = njit(int_edges)
+    for x in _inputs(2, INTS):
+        want, got = np.zeros(5), np.zeros(5)
+        jit(x, want)
+        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 5)
+        assert _same(got, want), (x, got, want)
+    want = np.zeros(5)
+    jit(np.array([-1.0, 2.0]), want)
+    assert want[0] == 0.0 and want[2] == -1.0 and want[4] == float(2**32 - 1)     # the edges numba gives

@@ -31,9 +31,11 @@ positive literal; a zero divisor gives 0, noted in ``rc_zerodiv`` in the C loop)
 values wrap as numba's. For the C loop (:mod:`robustctl.engine.cloop`, which translates the engine's own
 loop with it) also: 2-D array parameters (``ARRAY2``), integer parameters the caller guarantees >= 0 or
 > 0 (``NONNEG_INT``, ``POS_INT``: ``%`` by them is C's), calls of the loop's C functions by name
-(:attr:`Translator.externs`) and ``try: ... except Exception:``, whose body tests ``rc_zerodiv`` after
-each statement that may divide by zero and jumps to the handler, as numba's ZeroDivisionError leaves
-it (hardware code refuses ``try``: C has no exceptions). Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
+(:attr:`Translator.externs`) and, in the loop's own functions (:attr:`Translator.try_modules`),
+``try: ... except Exception:``, whose body tests ``rc_zerodiv`` after each statement that may divide by
+zero and jumps to the handler. Unlike numba's exception, the statement that divided completes first (its
+division giving 0), so the loop's handlers set every output such a statement leaves; a component's own
+``try`` is refused (it runs on numba), and hardware code refuses ``try`` (C has no exceptions). Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
 (numba computes that in float64), a ``range`` step other than a positive integer literal, ``int **
 int`` with an exponent other than a non-negative literal, chained assignment.
 ``tests/test_codegen_corpus.py`` compiles each construct with gcc and compares it with numba and
@@ -80,7 +82,8 @@ HELPERS = {
     "isign": "static {I} rc_isign({I} a) {{ return (a > 0) - (a < 0); }}",
     # a real to an integer power as numba computes it (exponentiation by squaring, 1/r for a negative
     # exponent; pow beyond 2**16), not the C library's pow, which differs in the last bit
-    "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; long long e = b < 0 ? -b : b; "
+    "powi": ("static {R} rc_powi({R} a, long long b) {{ {R} r = ({R})1; "
+             "unsigned long long e = b < 0 ? 0ULL - (unsigned long long)b : (unsigned long long)b; "
              "if (e > 0x10000) return {pow}(a, ({R})b); "
              "while (e != 0) {{ if (e & 1) r *= a; e >>= 1; a *= a; }} "
              "if (b < 0) {{ {zerodiv_r}return ({R})1 / r; }} return r; }}"),
@@ -92,9 +95,10 @@ HELPERS = {
     "pow_half": "static {R} rc_pow_half({R} a) {{ return a == -INFINITY ? INFINITY : {fabs}({sqrt}(a)); }}",
     # Python's (numba's) integer // and % for a divisor not known to be a positive literal: floored, the
     # remainder of the divisor's sign; a zero divisor (numba raises ZeroDivisionError) gives 0, noted in
-    # rc_zerodiv in the C loop; -1 is answered without dividing (INT_MIN / -1 would trap)
+    # rc_zerodiv in the C loop; -1 is answered without dividing (INT_MIN / -1 would trap; numba gives 0 there)
     "ifloordiv": ("static {I} rc_ifloordiv({I} a, {I} b) {{ {I} q; "
-                  "if (b == 0) {{ {zerodiv_i}return 0; }} if (b == -1) return ({I})(0ULL - (unsigned long long)a); "
+                  "if (b == 0) {{ {zerodiv_i}return 0; }} "
+                  "if (b == -1) return a == ({I})(1ULL << (8 * sizeof({I}) - 1)) ? 0 : -a; "
                   "q = a / b; if (a % b != 0 && ((a < 0) != (b < 0))) q -= 1; return q; }}"),
     "imod": ("static {I} rc_imod({I} a, {I} b) {{ {I} r; if (b == 0) {{ {zerodiv_i}return 0; }} if (b == -1) return 0; "
              "r = a % b; if (r != 0 && ((r < 0) != (b < 0))) r += b; return r; }}"),
@@ -186,6 +190,9 @@ def _boolean(e) -> bool:
     Python's value for it."""
     if isinstance(e, ast.Compare) or (isinstance(e, ast.UnaryOp) and isinstance(e.op, ast.Not)):
         return True
+    if isinstance(e, ast.Call) and isinstance(e.func, ast.Attribute) and isinstance(e.func.value, ast.Name) and \
+            e.func.value.id == "math" and e.func.attr in ("isfinite", "isnan", "isinf"):
+        return True                                     # a bool (C's test is `!= 0`)
     if isinstance(e, ast.Constant):
         return isinstance(e.value, bool)
     if isinstance(e, ast.BoolOp):
@@ -249,6 +256,10 @@ class Translator:
     #: module-level names a translated function may call that are C functions of the including file (the C loop's
     #: component entries): name -> C name; arrays are passed as pointers only, records as pointers
     externs: dict = field(default_factory=dict)
+    #: modules whose functions may use ``try: ... except Exception:`` (the engine's loop, whose handlers define
+    #: every output a raising statement leaves: in C that statement completes, its division giving 0, before the
+    #: jump); a component's own ``try`` is refused, so it runs on numba
+    try_modules: tuple = ()
     #: a translated function uses uint64 (the file then needs <stdint.h>)
     u64: bool = False
     _returns: dict = field(default_factory=dict)    # (py function, sig) -> the kind it returns (return_kind)
@@ -416,6 +427,7 @@ class _FuncBody:
                                f"{py.__code__.co_filename}: {len(self.params)} parameters, called with {len(sig)}")
         self.kinds = dict(zip(self.params, sig))
         self.strides = {}            # name -> column count of a reshaped 2-D view (or of a 2-D array parameter)
+        self.rows = {}               # name -> row count of a reshaped 2-D view
         self.array2 = [p for p in self.params if self.kinds[p] == ARRAY2]
         self.facts = {p: self.kinds[p] for p in self.params if self.kinds[p] in (NONNEG_INT, POS_INT)}
         for p in self.facts:         # an integer the caller guarantees >= 0 or > 0 (while the body does not rebind it)
@@ -585,6 +597,8 @@ class _FuncBody:
             return REAL
         if isinstance(e, ast.Call):
             fn = self.callee(e)
+            if fn == "int" and e.args and self.kind(e.args[0], soft) == U64:
+                return U64                      # numba's int() of a uint64 is a uint64
             if fn in ("int", "isfinite", "isnan", "isinf"):
                 return INT
             if fn == "np.uint64":
@@ -603,8 +617,10 @@ class _FuncBody:
                 if not _returns_value(_py(fn)):
                     return None
                 ks = self.call_sig(e.args, soft=True)
-                # the kind it returns where the arguments' kinds are known and it returns one kind, else a real
-                rk = self.tr.return_kind(fn, ks) if None not in ks else None
+                if None in ks:
+                    return None                 # decided by a later pass of the inference, once they are known
+                # the kind it returns where it returns one kind, else a real
+                rk = self.tr.return_kind(fn, ks)
                 return rk if rk in SCALARS else REAL
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
@@ -620,6 +636,15 @@ class _FuncBody:
         if type(e.op) not in self._U64_OPS:
             self.fail(e, f"{type(e.op).__name__} on uint64 (only ^ & | >> << + - *)")
         return U64
+
+    def _u64_const(self, e):
+        """The value of a uint64 constant (a global np.uint64, np.uint64(literal)), else None."""
+        if isinstance(e, ast.Name) and e.id not in self.kinds and isinstance(self._global(e.id), np.uint64):
+            return int(self._global(e.id))
+        if isinstance(e, ast.Call) and isinstance(e.func, ast.Attribute) and e.func.attr == "uint64" and \
+                len(e.args) == 1 and _int_literal(e.args[0]) is not None:
+            return _int_literal(e.args[0]) % 2**64
+        return None
 
     def _no_u64(self, e, kinds, what):
         if U64 in kinds:
@@ -649,9 +674,9 @@ class _FuncBody:
                     return True
                 if callable(fn) and self.tr.may_raise(fn, self.call_sig(n.args)):
                     return True
-            elif isinstance(n, ast.BinOp) and isinstance(n.op, ast.Div) and self.number(n.right) is None:
-                return True
-            elif isinstance(n, ast.AugAssign) and isinstance(n.op, ast.Div) and self.number(n.value) is None:
+            elif isinstance(n, ast.BinOp) and isinstance(n.op, ast.Div) and not self.number(n.right):
+                return True                           # a divisor that is not a literal, or a literal 0 (rc_div)
+            elif isinstance(n, ast.AugAssign) and isinstance(n.op, ast.Div) and not self.number(n.value):
                 return True
             elif isinstance(n, ast.BinOp) and isinstance(n.op, (ast.FloorDiv, ast.Mod)) and \
                     not (self.nonneg(n.left) and self.positive(n.right)):
@@ -857,6 +882,8 @@ class _FuncBody:
             ka, kb = self.kind(e.left), self.kind(e.right)
             if U64 in (ka, kb):
                 self._u64_op(e, ka, kb)
+                if isinstance(e.op, (ast.RShift, ast.LShift)) and (self._u64_const(e.right) or 0) >= 64:
+                    return f"((void)({a}), ({tr.ctype(U64)})0)"  # numba's answer; a C shift by 64 or more is undefined
                 return f"({a} {self._U64_OPS[type(e.op)]} {b})"
             if isinstance(e.op, ast.Pow):
                 if (ka, kb) == (INT, INT):
@@ -873,7 +900,7 @@ class _FuncBody:
             if isinstance(e.op, ast.Div):
                 if (ka, kb) == (INT, INT):
                     a = f"({tr.real})({a})"
-                if tr.zero_division and not self.number(e.right):
+                if tr.zero_division and not self.number(e.right):         # a literal 0 too: numba raises
                     return f"{tr.helper('div')}({a}, {b})"
                 return f"({a} / {b})"
             if isinstance(e.op, (ast.FloorDiv, ast.Mod)):
@@ -950,7 +977,9 @@ class _FuncBody:
             if e.id in self.shapes:
                 return _ArrayView(e.id, self.shapes[e.id], nested=e.id in self.nested)
             if e.id in self.strides:
-                return _ArrayView(e.id, (f"(({self.length(e.id)}) / ({self.strides[e.id]}))", self.strides[e.id]))
+                cols = self.strides[e.id]
+                rows = self.rows.get(e.id) or f"(({cols}) != 0 ? ({self.length(e.id)}) / ({cols}) : 0)"
+                return _ArrayView(e.id, (rows, cols))
             return _ArrayView(e.id, (self.length(e.id),))
         if isinstance(e, ast.Attribute):
             fk = self.field_kind(e)
@@ -1039,15 +1068,20 @@ class _FuncBody:
         if e.keywords:
             self.fail(e, "keyword arguments")
         if fn == "int":
+            if self.kind(args[0]) == U64:
+                return f"({self.expr(args[0])})"
             return f"(({tr.integer})({self.expr(args[0])}))"
         if fn == "np.uint64":
             if len(args) != 1 or self.kind(args[0]) not in (INT, U64):
                 self.fail(e, "np.uint64 of something other than one integer")
+            n = _int_literal(args[0])
+            if n is not None:
+                return tr.const(np.uint64(n % 2**64))
             return f"(({tr.ctype(U64)})({self.expr(args[0])}))"
         if fn in ("isfinite", "isnan", "isinf"):
             if len(args) != 1 or self.kind(args[0]) not in (INT, REAL):
                 self.fail(e, f"math.{fn} of something other than one number")
-            return f"({fn}({self.expr(args[0])}) != 0)"
+            return f"({fn}(({tr.real})({self.expr(args[0])})) != 0)"
         if isinstance(fn, _Extern):
             cargs = []
             for a in args:
@@ -1138,6 +1172,11 @@ class _FuncBody:
         ind = "    " * d
         if not self.tr.zero_division:
             self.fail(s, "try/except (C has no exceptions)")
+        if self.py.__module__ not in self.tr.try_modules:
+            self.fail(s, "try/except in a component (the C build cannot stop a statement part way, as numba's "
+                         "exception does; numba runs it)")
+        if any(isinstance(n, ast.Call) and self.callee(n) in ("np.empty", "np.zeros") for n in ast.walk(s)):
+            self.fail(s, "an array allocated inside try/except")
         hd = s.handlers[0] if len(s.handlers) == 1 else None
         if s.orelse or s.finalbody or hd is None or hd.name or not (
                 hd.type is None or (isinstance(hd.type, ast.Name) and hd.type.id == "Exception")):
@@ -1152,8 +1191,8 @@ class _FuncBody:
         handler = [x for b in hd.body for x in self.stmt(b, d + 1)]
         if not any(f"goto rc_except_{n};" in line for line in body):
             return [ind + "{"] + body + [ind + "}"]          # nothing in the body can raise: no handler
-        return ([ind + "{"] + body + [ind + f"    goto rc_tried_{n};", ind + "}", ind + f"rc_except_{n}:",
-                                      ind + "    rc_zerodiv = 0;"] + handler + [ind + f"rc_tried_{n}: ;"])
+        return ([ind + "{"] + body + [ind + f"    goto rc_tried_{n};", ind + "}", ind + f"rc_except_{n}: {{",
+                                      ind + "    rc_zerodiv = 0;"] + handler + [ind + "}", ind + f"rc_tried_{n}: ;"])
 
     def _stmt(self, s, d):
         ind = "    " * d
@@ -1301,11 +1340,14 @@ class _FuncBody:
                 if t.id in self.arrays:
                     self.fail(t, f"rebinding array {t.id!r}")
                 base, blen = self.array_ref(v.func.value)
-                shape = v.args[0].elts if isinstance(v.args[0], ast.Tuple) else v.args
+                shape = v.args[0].elts if len(v.args) == 1 and isinstance(v.args[0], ast.Tuple) else v.args
+                if len(shape) != 2:
+                    self.fail(v, "a reshape to other than two dimensions")
                 self.strides[t.id] = self.expr(shape[1])
+                self.rows[t.id] = self.expr(shape[0])
                 self.arrays[t.id] = blen
                 self.kinds[t.id] = ARRAY
-                return [ind + f"{self.tr.real} *{t.id} = {base};"]
+                return [ind + f"{self.tr.real} *{t.id} = {base}; (void){t.id};"]
             k = self.kind(v)
             if isinstance(k, Rec):                    # q = c.nominal: a pointer to the nested record
                 if t.id in self.arrays or (isinstance(self.kinds.get(t.id), Rec) and self.kinds[t.id] != k):

@@ -329,6 +329,7 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     from .result import Status
     from . import loop
     tr = Translator("float64", zero_division=True, integer="long long", length="long long", enums={Status: "RC"},
+                    try_modules=(loop.__name__,),
                     externs={slot: f"rc_{slot}" for slot in contract.TEMPLATE})
     structs, enums, entries, kinds = [], [], [], {}
     for kind, idx in contract.OWNER.items():

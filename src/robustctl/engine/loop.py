@@ -280,14 +280,17 @@ def observe_range(P, X, V, seeds, steps, cfg, ybuf, Y, status, t_fail, i0, i1):
 
 
 def observe_one(t0, Ts, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y):
-    """One sample's measurement at period ``k`` into ``y`` (NaN there, and RAISED returned, where the plant
-    output raises), else OK. The C build (:mod:`.cloop`) runs this function translated."""
+    """One sample's measurement at period ``k`` into ``y`` (NaN there and in its slot of the delay line, and
+    RAISED returned, where the plant output raises), else OK. The C build (:mod:`.cloop`) runs this function
+    translated (its handler defines every output: in C the raising call runs to its end)."""
     t = t0 + k * Ts
     try:
         measure(t, k, x, v, p, seed, meas_std, any_mnoise, delay, ybuf, mnoise, yo, y)
     except Exception:                          # noqa: BLE001 (as in sample)
+        slot = k % (delay + 1)
         for j in range(y.shape[0]):
             y[j] = math.nan
+            ybuf[slot, j] = math.nan
         return Status.RAISED
     return Status.OK
 
@@ -326,8 +329,9 @@ def advance_one(t0, Ts, h, k, nsub, noise_every, div_lim, TA, TB, TC, noise_std,
                 any_rate, p, q, ap, seed, x, u, v, ulim, uprev, dn, xs, K, xk, dd, d, tf):
     """One sample's period ``k`` from outside: command ``u`` limited and through the actuator, the plant
     integrated exactly as :func:`sample` does. Returns the status; ``tf[0]`` the time of a failure, ``tf[1]``
-    1 where the period was completed (the state is x_{k+1}), else 0 (the state is still x_k). The C build
-    (:mod:`.cloop`) runs this function translated."""
+    1 where the period was completed (the state is x_{k+1}), else 0 (the state is still x_k; the plant input
+    ``v`` NaN where the actuator raised). The C build (:mod:`.cloop`) runs this function translated (its handler
+    defines every output: in C the raising call runs to its end)."""
     t = t0 + k * Ts
     tf[1] = 0.0
     advancing = False
@@ -346,6 +350,9 @@ def advance_one(t0, Ts, h, k, nsub, noise_every, div_lim, TA, TB, TC, noise_std,
         if advancing:                          # the sample stays at x_k (not part way through the period)
             for j in range(x.shape[0]):
                 x[j] = xk[j]
+        else:                                  # the actuator raised: its output is not defined
+            for j in range(v.shape[0]):
+                v[j] = math.nan
         return Status.RAISED
     tf[1] = 1.0
     code = state_status(x, div_lim)
