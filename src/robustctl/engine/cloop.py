@@ -7,7 +7,7 @@ definition of the Python a slot may use, in docs/components.md), and with them t
 sample, :func:`.loop.sample`, with every phase and helper it calls (``measure``, ``command``,
 ``hold_noise``, ``integrate``, ``state_status``, and the noise generator :func:`.rng.normals`): the
 numba kernel's own source. :data:`LOOP` is what is left in C: ``run_range``'s buffers and the call of
-the translated ``sample`` for each sample of a range, its arguments from :data:`SAMPLE`. The file is
+the translated ``sample`` for each sample of a range, its arguments from :data:`ARGS`. The file is
 compiled with the system's C compiler and loaded with :mod:`ctypes`.
 
 **The same bits as the numba kernel.** The loop is numba's source, translated; the translator keeps
@@ -100,7 +100,7 @@ static int rc_any_finite_rate(const double *a, int n) {
 """
 
 #: :func:`robustctl.engine.loop.run_range` in C: a range of samples, each run by the translated
-#: :func:`.loop.sample` (``rc_loop_sample``, its arguments ``RC_SAMPLE_ARGS`` from :data:`SAMPLE`). ``RC_*`` sizes,
+#: :func:`.loop.sample` (``rc_loop_sample``, its arguments ``RC_SAMPLE_ARGS`` from :data:`ARGS`). ``RC_*`` sizes,
 #: the component entries ``rc_plant_deriv`` ... and ``rc_loop_sample`` are defined by :func:`source` above it.
 LOOP = SHARED + r"""
 /* loop.run_range: samples i0 .. i1 - 1, each run by loop.sample (translated: rc_loop_sample); records of N or 1
@@ -133,7 +133,7 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
         RC_Q_T *q = (RC_Q_T *)(Q + i * sQ);
         RC_A_T *ap = (RC_A_T *)(AP + i * sA);
         uint64_t seed = seeds[i];
-        double tf = 0.0;
+        double tf[2] = {0.0, 0.0};
         long long code;
         int j;
         memset(work, 0, nwork * sizeof(double));
@@ -141,7 +141,7 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
         code = rc_loop_sample(RC_SAMPLE_ARGS);
         if (code != RC_OK) {
             status[i] = (signed char)code;
-            t_fail[i] = tf;
+            t_fail[i] = tf[0];
         }
     }
     free(work);
@@ -150,16 +150,17 @@ RC_EXPORT int rc_run_range(char *P, long long sP, char *C, long long sC, char *Q
 
 /* loop.observe_range: the step API's measurement of samples i0 .. i1 - 1 at their periods, by loop.observe_one */
 RC_EXPORT int rc_observe_range(char *P, long long sP, double *X, double *V, const uint64_t *seeds, const long long *steps,
-                               const rc_cfg *cfg, double *ybuf, double *Y, signed char *status, double *t_fail,
+                               const rc_cfg *cfg, double *YBUF, double *Y, signed char *status, double *t_fail,
                                long long i0, long long i1) {
     const int any_mnoise = rc_any_positive(cfg->meas_std, RC_NY);
     const long long delay = cfg->delay;
+    const double Ts = cfg->Ts;
     double mnoise[RC_BUF(RC_NY)] = {0}, yo[RC_BUF(RC_NY)] = {0};
     long long i;
     rc_zerodiv = 0;
     for (i = i0; i < i1; i++) {
         RC_P_T *p = (RC_P_T *)(P + i * sP);
-        double *x = X + i * RC_NX, *v = V + i * RC_NU, *y = Y + i * RC_NY, *yb = ybuf + i * (delay + 1) * RC_NY;
+        double *x = X + i * RC_NX, *v = V + i * RC_NU, *y = Y + i * RC_NY, *ybuf = YBUF + i * (delay + 1) * RC_NY;
         const long long k = steps[i];
         const uint64_t seed = seeds[i];
         const long long code = rc_loop_observe_one(RC_OBSERVE_ARGS);
@@ -219,66 +220,40 @@ class _Cfg(ctypes.Structure):
                [(n, ctypes.c_void_p) for n in ("noise_std", "meas_std", "umin", "umax", "rate", "TA", "TB", "TC")]
 
 
-#: The arguments :data:`LOOP` hands :func:`.loop.sample` (translated from loop.py as ``rc_loop_sample``, with every
-#: phase and helper it calls): per parameter, in order, its translator kind (``r`` real, ``i`` integer, ``n`` / ``p``
-#: an integer the loop guarantees >= 0 / > 0, validated by simulate: the period count, the delay, the substeps, the
-#: decimation and the noise hold; ``u`` uint64; ``v`` a vector, passed with its length; ``m`` a 2-D array, passed
-#: with its element and column counts; ``P``, ``C``, ``Q``, ``A`` a component's record), its C value and, for an
-#: array, its length and column count.
-SAMPLE = (
-    ("t0", "r", "cfg->t0"), ("Ts", "r", "Ts"), ("h", "r", "h"), ("nsteps", "n", "cfg->nsteps"),
-    ("nsub", "p", "cfg->nsub"), ("rec_every", "p", "cfg->rec_every"), ("delay", "n", "delay"),
-    ("noise_every", "p", "cfg->noise_every"), ("div_lim", "r", "cfg->div_lim"),
-    ("TA", "m", "cfg->TA", "RC_NS * RC_NS", "RC_NS"), ("TB", "v", "cfg->TB", "RC_NS"), ("TC", "v", "cfg->TC", "RC_NS"),
-    ("noise_std", "v", "cfg->noise_std", "RC_ND"), ("meas_std", "v", "cfg->meas_std", "RC_NY"),
-    ("umin", "v", "cfg->umin", "RC_NU"), ("umax", "v", "cfg->umax", "RC_NU"), ("rate", "v", "cfg->rate", "RC_NU"),
-    ("any_dnoise", "i", "any_dnoise"), ("any_mnoise", "i", "any_mnoise"), ("any_rate", "i", "any_rate"),
-    ("rtab", "m", "rtab", "(cfg->nsteps + 1) * RC_NR", "RC_NR"),
-    ("p", "P", "p"), ("c", "C", "c"), ("q", "Q", "q"), ("ap", "A", "ap"), ("seed", "u", "seed"),
-    ("x", "v", "x", "RC_NX"), ("xs", "v", "xs", "RC_NX"), ("K", "m", "K", "RC_NS * RC_NX", "RC_NX"),
-    ("ybuf", "m", "ybuf", "(delay + 1) * RC_NY", "RC_NY"), ("y", "v", "y", "RC_NY"), ("yo", "v", "yo", "RC_NY"),
-    ("mnoise", "v", "mnoise", "RC_NY"), ("r", "v", "r", "RC_NR"), ("z", "v", "z", "RC_NZ"),
-    ("znew", "v", "znew", "RC_NZ"), ("u", "v", "u", "RC_NU"), ("ulim", "v", "ulim", "RC_NU"),
-    ("uprev", "v", "uprev", "RC_NU"), ("v", "v", "v", "RC_NU"), ("dn", "v", "dn", "RC_ND"), ("dd", "v", "dd", "RC_ND"),
-    ("d", "v", "d", "RC_ND"),
-    ("rx", "m", "out_x + i * nt * RC_NX", "nt * RC_NX", "RC_NX"), ("ru", "m", "out_u + i * nt * RC_NU", "nt * RC_NU", "RC_NU"),
-    ("rv", "m", "out_v + i * nt * RC_NU", "nt * RC_NU", "RC_NU"), ("rr", "m", "out_r + i * nt * RC_NR", "nt * RC_NR", "RC_NR"),
-    ("rz", "m", "out_z + i * nt * RC_NZ", "nt * RC_NZ", "RC_NZ"),
-    ("ry", "m", "out_y + i * nt * RC_NYREC", "nt * RC_NYREC", "RC_NYREC"),
-    ("upeak", "v", "u_peak + i * RC_NU", "RC_NU"), ("tf", "v", "&tf", "1"),
-)
+#: What :data:`LOOP`'s entries hand the loop.py functions they call (:func:`.loop.sample`, :func:`.loop.observe_one`,
+#: :func:`.loop.advance_one`, translated with every phase and helper they call), by parameter name: its
+#: translator kind (``r`` real, ``i`` integer, ``n`` / ``p`` an integer the loop guarantees >= 0 / > 0, validated
+#: by simulate: the period, the delay, the substeps, the decimation and the noise hold; ``u`` uint64; ``v`` a
+#: vector, passed with its length; ``m`` a 2-D array, passed with its element and column counts; ``P``, ``C``,
+#: ``Q``, ``A`` a component's record), its C value in the entry and, for an array, its length and column count.
+ARGS = {
+    "t0": ("r", "cfg->t0"), "Ts": ("r", "Ts"), "h": ("r", "h"), "nsteps": ("n", "cfg->nsteps"),
+    "nsub": ("p", "cfg->nsub"), "rec_every": ("p", "cfg->rec_every"), "delay": ("n", "delay"),
+    "noise_every": ("p", "cfg->noise_every"), "div_lim": ("r", "cfg->div_lim"), "k": ("n", "k"),
+    "TA": ("m", "cfg->TA", "RC_NS * RC_NS", "RC_NS"), "TB": ("v", "cfg->TB", "RC_NS"), "TC": ("v", "cfg->TC", "RC_NS"),
+    "noise_std": ("v", "cfg->noise_std", "RC_ND"), "meas_std": ("v", "cfg->meas_std", "RC_NY"),
+    "umin": ("v", "cfg->umin", "RC_NU"), "umax": ("v", "cfg->umax", "RC_NU"), "rate": ("v", "cfg->rate", "RC_NU"),
+    "any_dnoise": ("i", "any_dnoise"), "any_mnoise": ("i", "any_mnoise"), "any_rate": ("i", "any_rate"),
+    "rtab": ("m", "rtab", "(cfg->nsteps + 1) * RC_NR", "RC_NR"),
+    "p": ("P", "p"), "c": ("C", "c"), "q": ("Q", "q"), "ap": ("A", "ap"), "seed": ("u", "seed"),
+    "ybuf": ("m", "ybuf", "(delay + 1) * RC_NY", "RC_NY"), "K": ("m", "K", "RC_NS * RC_NX", "RC_NX"),
+    **{n: ("v", n, "RC_NX") for n in ("x", "xs", "xk")}, **{n: ("v", n, "RC_NY") for n in ("y", "yo", "mnoise")},
+    "r": ("v", "r", "RC_NR"), **{n: ("v", n, "RC_NZ") for n in ("z", "znew")},
+    **{n: ("v", n, "RC_NU") for n in ("u", "ulim", "uprev", "v")}, **{n: ("v", n, "RC_ND") for n in ("dn", "dd", "d")},
+    **{f"r{n}": ("m", f"out_{n} + i * nt * RC_{m}", f"nt * RC_{m}", f"RC_{m}")
+       for n, m in (("x", "NX"), ("u", "NU"), ("v", "NU"), ("r", "NR"), ("z", "NZ"), ("y", "NYREC"))},
+    "upeak": ("v", "u_peak + i * RC_NU", "RC_NU"), "tf": ("v", "tf", "2"),
+}
 
 
-#: what the step API's entries hand :func:`.loop.observe_one` and :func:`.loop.advance_one` (as :data:`SAMPLE`)
-OBSERVE = (
-    ("t0", "r", "cfg->t0"), ("Ts", "r", "cfg->Ts"), ("k", "n", "k"), ("x", "v", "x", "RC_NX"), ("v", "v", "v", "RC_NU"),
-    ("p", "P", "p"), ("seed", "u", "seed"), ("meas_std", "v", "cfg->meas_std", "RC_NY"), ("any_mnoise", "i", "any_mnoise"),
-    ("delay", "n", "delay"), ("ybuf", "m", "yb", "(delay + 1) * RC_NY", "RC_NY"), ("mnoise", "v", "mnoise", "RC_NY"),
-    ("yo", "v", "yo", "RC_NY"), ("y", "v", "y", "RC_NY"),
-)
-ADVANCE = (
-    ("t0", "r", "cfg->t0"), ("Ts", "r", "Ts"), ("h", "r", "h"), ("k", "n", "k"), ("nsub", "p", "cfg->nsub"),
-    ("noise_every", "p", "cfg->noise_every"), ("div_lim", "r", "cfg->div_lim"),
-    ("TA", "m", "cfg->TA", "RC_NS * RC_NS", "RC_NS"), ("TB", "v", "cfg->TB", "RC_NS"), ("TC", "v", "cfg->TC", "RC_NS"),
-    ("noise_std", "v", "cfg->noise_std", "RC_ND"), ("umin", "v", "cfg->umin", "RC_NU"),
-    ("umax", "v", "cfg->umax", "RC_NU"), ("rate", "v", "cfg->rate", "RC_NU"), ("any_dnoise", "i", "any_dnoise"),
-    ("any_rate", "i", "any_rate"), ("p", "P", "p"), ("q", "Q", "q"), ("ap", "A", "ap"), ("seed", "u", "seed"),
-    ("x", "v", "x", "RC_NX"), ("u", "v", "u", "RC_NU"), ("v", "v", "v", "RC_NU"), ("ulim", "v", "ulim", "RC_NU"),
-    ("uprev", "v", "uprev", "RC_NU"), ("dn", "v", "dn", "RC_ND"), ("xs", "v", "xs", "RC_NX"),
-    ("K", "m", "K", "RC_NS * RC_NX", "RC_NX"), ("xk", "v", "xk", "RC_NX"), ("dd", "v", "dd", "RC_ND"),
-    ("d", "v", "d", "RC_ND"), ("tf", "v", "tf", "2"),
-)
-
-
-def _call(fn, table, kinds: dict) -> tuple:
-    """(the translator's parameter kinds of the loop.py function ``fn``, the C arguments its ``table`` gives)."""
+def _call(fn, kinds: dict) -> tuple:
+    """(the translator's parameter kinds of the loop.py function ``fn``, the C arguments :data:`ARGS` gives it)."""
     import inspect
     from ..codegen.c import ARRAY, ARRAY2, INT, NONNEG_INT, POS_INT, REAL, U64
-    names = list(inspect.signature(fn).parameters)
-    assert names == [a[0] for a in table], f"cloop's table of {fn.__name__} is not its parameter list"
     kind = {"r": REAL, "i": INT, "n": NONNEG_INT, "p": POS_INT, "u": U64, "v": ARRAY, "m": ARRAY2}
     sig, args = [], []
-    for name, k, value, *dims in table:
+    for name in inspect.signature(fn).parameters:
+        k, value, *dims = ARGS[name]
         sig.append(kinds[k] if k.isupper() else kind[k])
         args.append(f"(double *){value}" if dims else value)
         args += [f"(long long)({n})" for n in dims]
@@ -358,9 +333,9 @@ def source(components, recs, sizes: dict, slots: dict, ns: int, Ts: float = 0.0)
     protos = [f"static void rc_{slot}({contract.c_params(slot, f'RC_{_PREFIX[contract.BY_TEMPLATE[slot].kind]}_T')});"
               for slot in contract.TEMPLATE]
     calls = {}
-    for fn, table, macro in ((loop.sample, SAMPLE, "RC_SAMPLE_ARGS"), (loop.observe_one, OBSERVE, "RC_OBSERVE_ARGS"),
-                             (loop.advance_one, ADVANCE, "RC_ADVANCE_ARGS")):
-        sig, calls[macro] = _call(fn, table, kinds)
+    for fn, macro in ((loop.sample, "RC_SAMPLE_ARGS"), (loop.observe_one, "RC_OBSERVE_ARGS"),
+                      (loop.advance_one, "RC_ADVANCE_ARGS")):
+        sig, calls[macro] = _call(fn, kinds)
         tr.function(fn, sig, top=True)
     loop_text = LOOP
     for macro, args in calls.items():
