@@ -367,6 +367,21 @@ def test_untranslatable_is_refused_with_file_and_line(fn, what):
 
 
 # ---------------------------------------------------------------------- the C loop's own constructs
+def _alone(tr: Translator, fn, ret: str = "void", prelude: str = "") -> str:
+    """The shared library (its path) of ``fn`` translated by ``tr`` on its own, called as ``w(x, n, out, m)``
+    (returning ``ret``), compiled with gcc -Wall -Wextra -Werror."""
+    name = tr.function(fn, (ARRAY, ARRAY), top=True).name
+    back = "" if ret == "void" else "return "
+    src = ("#include <math.h>\n#include <stdint.h>\n" + prelude + tr.source()
+           + f"\n{ret} w(double *x, long long n, double *out, long long m) {{ {back}{name}(x, n, out, m); }}\n")
+    folder = Path(tempfile.mkdtemp())
+    (folder / "t.c").write_text(src)
+    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared",
+                        str(folder / "t.c"), "-lm", "-o", str(folder / "t.so")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr + src
+    return str(folder / "t.so")
+
+
 def trier(x, out):
     n = 0
     for k in range(x.shape[0]):
@@ -387,15 +402,7 @@ def test_try_except_in_the_c_loop_is_numbas_zero_division_exception():
     zero in an ``if`` test or a statement jumps to the handler, which clears the flag, so the next iteration
     runs; numba's ZeroDivisionError gives the same outputs, on inputs where each statement raises."""
     tr = Translator("float64", zero_division=True, integer="long long", length="long long", try_modules=(__name__,))
-    name = tr.function(trier, (ARRAY, ARRAY), top=True).name
-    src = ("#include <math.h>\n#include <stdint.h>\nstatic __thread int rc_zerodiv;\n" + tr.source()
-           + f"\nlong long w(double *x, long long n, double *out, long long m) {{ return {name}(x, n, out, m); }}\n")
-    folder = Path(tempfile.mkdtemp())
-    (folder / "t.c").write_text(src)
-    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared",
-                        str(folder / "t.c"), "-lm", "-o", str(folder / "t.so")], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr + src
-    lib = ctypes.CDLL(str(folder / "t.so"))
+    lib = ctypes.CDLL(_alone(tr, trier, "long long", "static __thread int rc_zerodiv;\n"))
     dp = ctypes.POINTER(ctypes.c_double)
     lib.w.argtypes, lib.w.restype = [dp, ctypes.c_longlong, dp, ctypes.c_longlong], ctypes.c_longlong
     x = np.array([2.0, 0.0, 1.0, 3.0, 0.5, 1.0, 0.0, 4.0])     # raises in the test (0), the statement (1), neither
@@ -417,16 +424,8 @@ def powi_extreme(x, out):
 def test_an_extreme_integer_power_returns():
     """x ** n with n = INT64_MIN: rc_powi's exponent is unsigned (a signed one overflowed and never reached 0: the
     call did not return); numba raises OverflowError there, C gives the C library's pow."""
-    tr = Translator("float64", integer="long long", length="long long")
-    name = tr.function(powi_extreme, (ARRAY, ARRAY), top=True).name
-    src = (f"#include <math.h>\n{tr.source()}\n"
-           f"void w(double *x, long long n, double *out, long long m) {{ {name}(x, n, out, m); }}\n")
-    folder = Path(tempfile.mkdtemp())
-    (folder / "p.c").write_text(src)
-    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", str(folder / "p.c"),
-                        "-lm", "-o", str(folder / "p.so")], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr + src
-    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({str(folder / 'p.so')!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
+    so = _alone(Translator("float64", integer="long long", length="long long"), powi_extreme)
+    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({so!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
              f"x = np.array([1.5, -9.223372036854775808e18]); o = np.zeros(1)\n"
              f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(2), o.ctypes.data_as(dp), ctypes.c_longlong(1)); print(o[0])")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
@@ -437,16 +436,7 @@ def test_64_bit_integer_edges_give_numbas_answers():
     """The C loop's integers (long long, as numba's int64): INT64_MIN // -1 (numba: 0), a helper's int result typed
     an int where its argument's kind is known only in a later inference pass (beyond 2**53), math.isfinite of an
     int and a uint64 literal beyond INT64_MAX."""
-    tr = Translator("float64", integer="long long", length="long long")
-    name = tr.function(int_edges, (ARRAY, ARRAY), top=True).name
-    src = (f"#include <math.h>\n#include <stdint.h>\n{tr.source()}\n"
-           f"void w(double *x, long long n, double *out, long long m) {{ {name}(x, n, out, m); }}\n")
-    folder = Path(tempfile.mkdtemp())
-    (folder / "e.c").write_text(src)
-    r = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-fPIC", "-shared", str(folder / "e.c"),
-                        "-lm", "-o", str(folder / "e.so")], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr + src
-    lib = ctypes.CDLL(str(folder / "e.so"))
+    lib = ctypes.CDLL(_alone(Translator("float64", integer="long long", length="long long"), int_edges))
     dp = ctypes.POINTER(ctypes.c_double)
     lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
     jit = njit(int_edges)
