@@ -104,7 +104,7 @@ def main(argv=None) -> int:
     import numpy as np
     W = cblocked.W
     flags = [f for f in cblocked.CFLAGS if f not in ("-fPIC", "-shared")]
-    head = (cvmath.SOURCE + "\n#include <stdlib.h>\n#define RC_W %d\n#define RC_TWO_PI 6.283185307179586\n" % W
+    head = (cvmath.source() + "\n#include <stdlib.h>\n#define RC_W %d\n#define RC_TWO_PI 6.283185307179586\n" % W
             + SHARED)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)

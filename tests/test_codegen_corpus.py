@@ -238,6 +238,37 @@ def branches(x, out):
     out[1] = x[0] if x[0] > x[1] else x[1]
 
 
+def bits(x, out):
+    a = int(x[0])
+    b = int(x[1])
+    out[0] = a & b
+    out[1] = a | b
+    out[2] = a ^ b
+    out[3] = a >> 1                                   # arithmetic: -7 >> 1 is -4
+    out[4] = a << 3
+    out[5] = (a ^ -1) & 0xFF
+
+
+@njit
+def _sum_and_count(a, b):
+    return a + b, int(a) - 1                          # a real and an int, through pointers in C
+
+
+@njit
+def _forwarded(a):
+    return _sum_and_count(a, 2.0)                     # returns what the callee returns
+
+
+def tuples(x, out):
+    s, n = _sum_and_count(x[0], x[1])
+    out[0] = s
+    out[1] = n
+    t, m = _forwarded(x[0])
+    out[2] = t * m
+    m, t = _sum_and_count(t, 1.0)                     # into names already bound to the other kinds
+    out[3] = m + t
+
+
 #: (function, input length, output length, inputs, compare with plain Python too)
 CASES = [
     (arith, 2, 7, EDGE, True),
@@ -257,6 +288,8 @@ CASES = [
     (augmented, 2, 4, EDGE, True),
     (swap, 2, 2, EDGE, True),
     (branches, 2, 2, EDGE, True),
+    (bits, 2, 6, INTS, True),
+    (tuples, 2, 4, INTS, True),
 ]
 
 
@@ -351,7 +384,22 @@ def chained(x, out):
     out[0] = a + b
 
 
+def shift_computed(x, out):
+    out[0] = 1 << int(x[0])                           # refused: a computed shift count
+
+
+def bit_of_real(x, out):
+    out[0] = int(x[0]) & 1.5                          # refused: a bit operation of a real
+
+
+def tuple_indexed(x, out):
+    out[0] = _sum_and_count(x[0], x[1])[0]            # refused: several values used as one
+
+
 @pytest.mark.parametrize("fn, what", [(u64_mixed, "uint64 arithmetic with a signed integer"),
+                                      (shift_computed, "shift by other than an integer literal"),
+                                      (bit_of_real, "BitAnd of a real"),
+                                      (tuple_indexed, "a call returning several values"),
                                       (u64_compare, "comparison of a uint64 with another type"),
                                       (step_negative, "range step other than a positive integer literal"),
                                       (step_computed, "range step other than a positive integer literal"),
@@ -448,3 +496,48 @@ def test_64_bit_integer_edges_give_numbas_answers():
     want = np.zeros(5)
     jit(np.array([-1.0, 2.0]), want)
     assert want[0] == 0.0 and want[2] == -1.0 and want[4] == float(2**32 - 1)     # the edges numba gives
+
+
+def shifts64(x, out):
+    a = int(x[0])
+    out[0] = (a << 62) >> 62                          # into and past the sign bit: numba's int64 wraps
+    out[1] = a >> 63                                  # 0 or -1
+    out[2] = (a << 1) ^ (a >> 2)
+
+
+def selected(x, out):
+    a = x[0] * 1e300                                  # both arms computed: the selects' arms overflow freely
+    out[0] = a if x[0] > x[1] else x[1] - 1.0
+    out[1] = (1 if x[0] == 0.0 else -1) if x[1] < 0.0 else 7
+    out[2] = math.copysign(x[1], x[0]) if abs(x[0]) > 0.5 else x[0]
+
+
+def test_int64_shifts_and_selects_give_numbas_bits():
+    """The constructs vmath's C build uses (engine/cvmath.py): int64 shifts that wrap into the sign bit (C's own
+    signed << would be undefined there), arithmetic >> of negatives, and, with Translator(selects=True,
+    inline=True), conditional expressions as selects whose arms are both computed, in inline functions."""
+    tr = Translator("float64", integer="long long", length="long long", selects=True, inline=True)
+    lib = ctypes.CDLL(_alone(tr, shifts64))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+    jit = njit(shifts64)
+    values = [-7.0, -2.0, -1.0, 0.0, 1.0, 3.0, 4.611686018427388e18, -4.611686018427388e18]
+    for v in values:
+        x, want, got = np.array([v]), np.zeros(3), np.zeros(3)
+        jit(x, want)
+        lib.w(x.ctypes.data_as(dp), 1, got.ctypes.data_as(dp), 3)
+        assert _same(got, want), (v, got, want)
+    want = np.zeros(3)
+    jit(np.array([-7.0]), want)
+    assert list(want) == [1.0, -1.0, float(-14 ^ -2)]            # -7 << 62 wraps to 2**62: back to 1
+    lib = ctypes.CDLL(_alone(tr, selected))
+    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+    text = tr.source()
+    assert "rc_selr(" in text and "rc_seli(" in text and "static inline __attribute__((always_inline))" in text
+    jit = njit(selected)
+    for x in _inputs(2, EDGE):
+        want, got = np.zeros(3), np.zeros(3)
+        with np.errstate(all="ignore"):
+            jit(x, want)
+        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 3)
+        assert _same(got, want), (x, got, want)

@@ -33,7 +33,7 @@ def build_test_library(folder):
     if gcc is None:
         return None
     src = folder / "cvmath_test.c"
-    src.write_text(cvmath.SOURCE + _WRAPPERS)
+    src.write_text(cvmath.source() + _WRAPPERS)
     lib_path = folder / "cvmath_test.so"
     subprocess.run([gcc, *CFLAGS, "-fopt-info-vec-optimized=" + str(folder / "vec.txt"),
                     "-o", str(lib_path), str(src), "-lm"], check=True)

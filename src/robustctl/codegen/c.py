@@ -28,7 +28,11 @@ numba's code computes them (integer exponents by squaring; LLVM's rewrites of a 
 ``pow``), ``and``/``or`` of non-boolean values give an operand's value, integer ``//`` and ``%``
 floor as Python's (a helper unless the left operand is provably non-negative and the right one a
 positive literal; a zero divisor gives 0, noted in ``rc_zerodiv`` in the C loop), ``np.uint64``
-values wrap as numba's. For the C loop (:mod:`robustctl.engine.cloop`, which translates the engine's own
+values wrap as numba's, signed integers take ``& | ^`` and shifts by a literal below their width (``<<`` on the
+unsigned bits, wrapping as numba's int64), and a helper may ``return a, b`` (through pointers in C), taken
+apart by ``a, b = helper(...)`` or returned on. For vmath's C build (:mod:`robustctl.engine.cvmath`):
+conditional expressions as selects whose arms are both computed, as LLVM's are (``selects``), inline
+functions (``inline``) and numba intrinsics as typed externs. For the C loop (:mod:`robustctl.engine.cloop`, which translates the engine's own
 loop with it) also: 2-D array parameters (``ARRAY2``), integer parameters the caller guarantees >= 0 or
 > 0 (``NONNEG_INT``, ``POS_INT``: ``%`` by them is C's), calls of the loop's C functions by name
 (:attr:`Translator.externs`) and, in the loop's own functions (:attr:`Translator.try_modules`),
@@ -56,6 +60,8 @@ import numpy as np
 from ..errors import RobustCtlError
 
 INT, REAL, ARRAY = "int", "real", "array"
+_BIT_SYMBOL = {ast.BitAnd: "&", ast.BitOr: "|", ast.BitXor: "^"}
+_BIT_OPS = (ast.BitAnd, ast.BitOr, ast.BitXor, ast.LShift, ast.RShift)
 #: numba's uint64 (``np.uint64(...)``, a global ``np.uint64`` constant): wrapping arithmetic and bit operations
 U64 = "u64"
 #: a parameter kind only: a C-contiguous 2-D float64 array, passed as pointer, element count and column count
@@ -73,6 +79,11 @@ MATH2 = {"atan2", "copysign", "hypot", "pow"}
 #: -0.0 behave as in Python and numba), sign returns the argument itself for 0, -0.0 and NaN (as
 #: numba's np.sign), integer abs needs no <stdlib.h>
 HELPERS = {
+    # selects (Translator.selects): the test an integer of the lanes' width (an int, narrowed to a bool, is not
+    # vectorised by gcc 12)
+    "selr": "static inline {R} rc_selr({I} c, {R} a, {R} b) {{ return c ? a : b; }}",
+    "seli": "static inline {I} rc_seli({I} c, {I} a, {I} b) {{ return c ? a : b; }}",
+    "selu": "static inline uint64_t rc_selu({I} c, uint64_t a, uint64_t b) {{ return c ? a : b; }}",
     "rmax": "static {R} rc_rmax({R} a, {R} b) {{ return b > a ? b : a; }}",
     "rmin": "static {R} rc_rmin({R} a, {R} b) {{ return b < a ? b : a; }}",
     "imax": "static {I} rc_imax({I} a, {I} b) {{ return b > a ? b : a; }}",
@@ -225,9 +236,11 @@ def _returns_value(py) -> bool:
 
 @dataclass(frozen=True)
 class _Extern:
-    """A call of a C function of the including file (:attr:`Translator.externs`)."""
+    """A call of a C function of the including file (:attr:`Translator.externs`); ``kind``: what it returns where
+    it is used as a value (None: a statement only)."""
 
     cname: str
+    kind: str | None = None
 
 
 @dataclass
@@ -236,6 +249,7 @@ class _Func:
     sig: tuple         # kinds of the parameters
     text: str = ""
     ret: str = "void"
+    outs: tuple = ()   # the kinds it returns through pointers (``return a, b``)
 
 
 @dataclass
@@ -254,8 +268,15 @@ class Translator:
     order: list = field(default_factory=list)
     enums: dict = field(default_factory=dict)       # IntEnum class -> C prefix of its constants
     #: module-level names a translated function may call that are C functions of the including file (the C loop's
-    #: component entries): name -> C name; arrays are passed as pointers only, records as pointers
+    #: component entries; vmath's intrinsics): name -> C name, or (C name, the kind it returns); arrays are passed
+    #: as pointers only, records as pointers
     externs: dict = field(default_factory=dict)
+    #: conditional expressions as selects (``rc_selr(c, a, b)``): both arms computed, as LLVM's selects compute
+    #: them, so gcc if-converts and vectorises the loop that calls the function (vmath's C build); else C's ``?:``
+    selects: bool = False
+    #: the translated functions are ``static inline __attribute__((always_inline))`` (inlined into the lane loops
+    #: that call them, as numba's ``forceinline``)
+    inline: bool = False
     #: modules whose functions may use ``try: ... except Exception:`` (the engine's loop, whose handlers define
     #: every output a raising statement leaves: in C that statement completes, its division giving 0, before the
     #: jump); a component's own ``try`` is refused, so it runs on numba
@@ -308,8 +329,9 @@ class Translator:
         return f"{prefix}_{member.name}" if prefix else str(int(member))
 
     # ------------------------------------------------------------------ functions
-    def function(self, fn, sig: tuple, top: bool = False) -> _Func:
-        """Translate ``fn`` for parameter kinds ``sig`` (INT / REAL / ARRAY / a :class:`Rec` per parameter)."""
+    def function(self, fn, sig: tuple, top: bool = False, name: str | None = None) -> _Func:
+        """Translate ``fn`` for parameter kinds ``sig`` (INT / REAL / ARRAY / a :class:`Rec` per parameter); ``name``:
+        its C name (else ``rc_<module>_<function>``, with a number unless ``top``)."""
         py = _py(fn)
         key = (py, sig)
         if key in self.funcs:
@@ -320,11 +342,12 @@ class Translator:
             raise CodegenError(f"{getattr(py, '__qualname__', py)} is compiled by numba with "
                                f"{', '.join(f'{k}={opts[k]!r}' for k in ('fastmath', 'error_model') if k in opts)}, "
                                f"which the C loop does not reproduce")
-        name = f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
+        name = name or f"rc_{py.__module__.split('.')[-1]}_{py.__name__}" + ("" if top else f"_{len(self.funcs)}")
         body = self._bodies.pop(key, None) or self._body(py, sig)
         f = _Func(name, sig)
         self.funcs[key] = f
         f.text, f.ret = body.render(name)
+        f.outs = body.ret if isinstance(body.ret, tuple) else ()
         self.order.append(key)
         return f
 
@@ -361,9 +384,13 @@ class Translator:
         if key not in self._returns:
             self._returns[key] = None               # a recursive call while inferring: unknown
             body = self._analysed(fn, sig)
-            ks = {body.kind(n.value, soft=True) for n in ast.walk(body.tree) if isinstance(n, ast.Return)
-                  and n.value is not None}
-            self._returns[key] = ks.pop() if len(ks) == 1 else None
+            ks = {body.returned_kind(n.value) for n in ast.walk(body.tree)
+                  if isinstance(n, ast.Return) and n.value is not None}
+            if ks and all(isinstance(k, tuple) for k in ks) and len({len(k) for k in ks}) == 1:
+                merged = tuple(REAL if REAL in col else (col[0] if len(set(col)) == 1 else None) for col in zip(*ks))
+                self._returns[key] = None if None in merged else merged   # a, b, ...: the kind of each
+            else:
+                self._returns[key] = ks.pop() if len(ks) == 1 else None
         return self._returns[key]
 
     def source(self) -> str:
@@ -460,7 +487,9 @@ class _FuncBody:
             return list(zip(tgt.elts, value.elts))
         if isinstance(value, ast.Attribute) and value.attr == "shape":
             return [(t, ("shape", value, i)) for i, t in enumerate(tgt.elts)]
-        self.fail(tgt, "a tuple assignment other than a, b = x, y or m, n = a.shape")
+        if isinstance(value, ast.Call):                    # a, b = f(...) of a function that returns a, b
+            return [(t, ("call", value, i)) for i, t in enumerate(tgt.elts)]
+        self.fail(tgt, "a tuple assignment other than a, b = x, y, a, b = f(...) or m, n = a.shape")
 
     def _infer(self):
         changed = True
@@ -476,10 +505,25 @@ class _FuncBody:
                     for tgt in node.targets:
                         for t, v in self._pairs(tgt, node.value):
                             if isinstance(t, ast.Name):
-                                changed |= self._set(t.id, INT if isinstance(v, tuple) else self.kind(v, soft=True))
+                                changed |= self._set(t.id, self._item_kind(v, soft=True) if isinstance(v, tuple)
+                                                     else self.kind(v, soft=True))
                 elif isinstance(node, ast.AugAssign) and isinstance(node.target, ast.Name):   # a /= b: a real
                     changed |= self._set(node.target.id, REAL if isinstance(node.op, ast.Div)
                                          else self.kind(node.value, soft=True))
+
+    def _item_kind(self, item, soft=False):
+        """Kind of one target of ``m, n = a.shape`` (an int) or of ``a, b = f(...)`` (what f returns there)."""
+        if item[0] == "shape":
+            return INT
+        call, i = item[1], item[2]
+        fn = self.callee(call)
+        ks = self.call_sig(call.args, soft=True) if callable(fn) and not isinstance(fn, _Extern) else None
+        rk = None if ks is None or None in ks else self.tr.return_kind(fn, ks)
+        if isinstance(rk, tuple) and i < len(rk):
+            return rk[i]
+        if soft:
+            return None
+        self.fail(call, "a, b = f(...) of a function that does not return that many values")
 
     def _set(self, name, kind):
         if kind is None or name in self.params and self.kinds[name] not in SCALARS:
@@ -570,6 +614,8 @@ class _FuncBody:
                 return REAL
             if a is None or b is None:
                 return None
+            if isinstance(e.op, _BIT_OPS):
+                return INT if (a, b) == (INT, INT) else (None if soft else self.fail(e, f"{type(e.op).__name__} of a real"))
             if isinstance(e.op, ast.Pow) and (a, b) == (INT, INT) and _int_literal(e.right) is None:
                 return REAL                     # int ** int is a float in Python for a negative exponent
             return INT if (a, b) == (INT, INT) else REAL
@@ -612,7 +658,7 @@ class _FuncBody:
             if fn in ("np.empty", "np.zeros", "reshape"):
                 return ARRAY
             if isinstance(fn, _Extern):
-                return None
+                return fn.kind
             if callable(fn):
                 if not _returns_value(_py(fn)):
                     return None
@@ -621,6 +667,8 @@ class _FuncBody:
                     return None                 # decided by a later pass of the inference, once they are known
                 # the kind it returns where it returns one kind, else a real
                 rk = self.tr.return_kind(fn, ks)
+                if isinstance(rk, tuple):
+                    return None if soft else self.fail(e, "a call returning several values other than a, b = f(...)")
                 return rk if rk in SCALARS else REAL
             return None if soft else self.fail(e, "call")
         return None if soft else self.fail(e, type(e).__name__)
@@ -636,6 +684,22 @@ class _FuncBody:
         if type(e.op) not in self._U64_OPS:
             self.fail(e, f"{type(e.op).__name__} on uint64 (only ^ & | >> << + - *)")
         return U64
+
+    def bit_op(self, e, a: str, b: str) -> str:
+        """``&``, ``|``, ``^``, ``>>``, ``<<`` of two signed integers (numba's int64: two's complement). A shift
+        count must be an integer literal within the type's width (numba's result is undefined beyond it); ``>>``
+        is arithmetic (gcc's, and numba's, for a signed integer); ``<<`` shifts the unsigned bits, so a bit
+        shifted into or past the sign wraps as numba's does (C's signed ``<<`` would be undefined there)."""
+        if self.kind(e.left) != INT or self.kind(e.right) != INT:
+            self.fail(e, f"{type(e.op).__name__} of a real")
+        if isinstance(e.op, (ast.LShift, ast.RShift)):
+            n, bits = _int_literal(e.right), 32 if self.tr.integer == "int" else 64
+            if n is None or not 0 <= n < bits:
+                self.fail(e, f"a shift by other than an integer literal from 0 to {bits - 1}")
+            if isinstance(e.op, ast.LShift):
+                return f"(({self.tr.integer})((unsigned {self.tr.integer})({a}) << {n}))"
+            return f"({a} >> {n})"
+        return f"({a} {_BIT_SYMBOL[type(e.op)]} {b})"
 
     def _u64_const(self, e):
         """The value of a uint64 constant (a global np.uint64, np.uint64(literal)), else None."""
@@ -702,7 +766,8 @@ class _FuncBody:
             if f.id in ("int", "float", "abs", "min", "max", "range"):
                 return f.id
             if f.id in self.tr.externs and f.id not in self.kinds:
-                return _Extern(self.tr.externs[f.id])
+                got = self.tr.externs[f.id]
+                return _Extern(*got) if isinstance(got, tuple) else _Extern(got)
             g = self._global(f.id)
             if g is None:
                 self.fail(call, f"call of unknown {f.id!r}")
@@ -793,7 +858,8 @@ class _FuncBody:
             return False
         self._visiting.add(name)
         try:
-            return all(isinstance(v, tuple) or self.nonneg(v) for v in values)      # a tuple: one of a.shape
+            return all((isinstance(v, tuple) and v[0] == "shape") or (not isinstance(v, tuple) and self.nonneg(v))
+                       for v in values)      # ("shape", ...): one of a.shape
         finally:
             self._visiting.discard(name)
 
@@ -912,6 +978,8 @@ class _FuncBody:
                     # answer (C's operator where both signs are known)
                     return f"{tr.helper('ifloordiv' if sym == '//' else 'imod')}({a}, {b})"
                 return f"({a} / {b})" if sym == "//" else f"({a} % {b})"
+            if isinstance(e.op, _BIT_OPS):
+                return self.bit_op(e, a, b)
             op = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}.get(type(e.op))
             if op is None:
                 self.fail(e, type(e.op).__name__)
@@ -939,6 +1007,10 @@ class _FuncBody:
                 out = f"(({tr.real}){out})"
             return out
         if isinstance(e, ast.IfExp):
+            if tr.selects:                  # both arms computed (function arguments), then a select
+                k = self.kind(e)
+                return (f"{tr.helper({INT: 'seli', REAL: 'selr', U64: 'selu'}[k])}({self.expr(e.test)}, "
+                        f"{self.expr(e.body)}, {self.expr(e.orelse)})")
             return f"({self.expr(e.test)} ? {self.expr(e.body)} : {self.expr(e.orelse)})"
         if isinstance(e, ast.Subscript):
             return self.subscript(e)
@@ -1020,6 +1092,8 @@ class _FuncBody:
 
     def subscript(self, e):
         v = e.value
+        if isinstance(v, ast.Call) and self._returns_several(v):
+            self.fail(e, "a call returning several values, indexed (write a, b = f(...))")
         if isinstance(v, ast.Attribute) and v.attr == "shape":
             if not isinstance(e.slice, ast.Constant) or not isinstance(e.slice.value, int):
                 self.fail(e, "a shape index other than a constant")
@@ -1154,8 +1228,12 @@ class _FuncBody:
                                                          if self.kinds[p] == ARRAY]
         used += [f"(void){p}_cols;" for p in self.array2]
         decl.append("    " + " ".join(used))
-        ret = "void" if self.ret is None else tr.ctype(self.ret)
-        head = f"static {ret} {cname}({', '.join(params) or 'void'})"
+        if isinstance(self.ret, tuple):             # return a, b: through pointers to the caller's variables
+            params += [f"{tr.ctype(k)} *rc_out{i}" for i, k in enumerate(self.ret)]
+            ret = "void"
+        else:
+            ret = "void" if self.ret is None else tr.ctype(self.ret)
+        head = f"static {'inline __attribute__((always_inline)) ' * tr.inline}{ret} {cname}({', '.join(params) or 'void'})"
         return head + " {\n" + "\n".join(decl + lines) + "\n}", ret
 
     def stmt(self, s, d):
@@ -1207,6 +1285,12 @@ class _FuncBody:
         if isinstance(s, ast.Return):
             if s.value is None:
                 return [ind + "return;"]
+            if isinstance(s.value, ast.Tuple):
+                return self.return_tuple(s, ind)
+            if isinstance(s.value, ast.Call) and self._returns_several(s.value):
+                return self.return_call_tuple(s, s.value, ind)
+            if isinstance(self.ret, tuple):
+                self.fail(s, "returning one value and, elsewhere, several")
             k = self.kind(s.value)
             if k not in SCALARS:
                 self.fail(s, "returning an array or a record")
@@ -1219,6 +1303,8 @@ class _FuncBody:
         if isinstance(s, ast.Assign):
             if len(s.targets) > 1:
                 self.fail(s, "a chained assignment a = b = ... (write one assignment per name)")
+            if isinstance(s.targets[0], ast.Tuple) and isinstance(s.value, ast.Call):
+                return self.assign_call_tuple(s, s.targets[0].elts, s.value, ind)
             if isinstance(s.targets[0], ast.Tuple) and isinstance(s.value, ast.Tuple) and \
                     len(s.targets[0].elts) == len(s.value.elts) and len(s.value.elts) > 1:
                 if all(self.kind(v, soft=True) in SCALARS for v in s.value.elts):
@@ -1289,6 +1375,77 @@ class _FuncBody:
             out += [ind + "}"]
             return [ind + "{"] + ["    " + x for x in out] + [ind + "}"] if pre else out
         self.fail(s, type(s).__name__)
+
+    def return_tuple(self, s, ind):
+        """``return a, b``: each value into a temporary, then through the caller's pointers ``rc_out0``, ``rc_out1``."""
+        ks = [self.kind(v) for v in s.value.elts]
+        if any(k not in SCALARS for k in ks) or len(ks) < 2:
+            self.fail(s, "returning a tuple of other than two or more numbers")
+        if self.ret is not None and (not isinstance(self.ret, tuple) or len(self.ret) != len(ks)):
+            self.fail(s, "returning tuples of different lengths, or a tuple and, elsewhere, one value")
+        if self._try and self.may_raise(s.value):
+            self.fail(s, "inside try, a return value that may divide by zero (assign it first)")
+        old = self.ret or tuple(ks)
+        if any(U64 in (a, b) and a != b for a, b in zip(old, ks)):
+            self.fail(s, "returning a uint64 and another type in one place")
+        self.ret = tuple(REAL if REAL in (a, b) else a for a, b in zip(old, ks))
+        self.loops += 1
+        n = self.loops
+        lines = [ind + "{"]
+        lines += [ind + f"    {self.tr.ctype(k)} _rv{n}_{i} = {self.expr(v)};" for i, (k, v) in enumerate(zip(ks, s.value.elts))]
+        lines += [ind + f"    *rc_out{i} = _rv{n}_{i};" for i in range(len(ks))]
+        return lines + [ind + "    return;", ind + "}"]
+
+    def returned_kind(self, v):
+        """Kind of the value of ``return v`` (a tuple of kinds for ``return a, b`` or ``return f(...)`` of such an f;
+        None where not yet known)."""
+        if isinstance(v, ast.Tuple):
+            return tuple(self.kind(x, soft=True) for x in v.elts)
+        if isinstance(v, ast.Call) and self._returns_several(v):
+            fn = self.callee(v)
+            return self.tr.return_kind(fn, self.call_sig(v.args, soft=True))
+        return self.kind(v, soft=True)
+
+    def _returns_several(self, call) -> bool:
+        fn = self.callee(call)
+        if not callable(fn) or isinstance(fn, _Extern):
+            return False
+        ks = self.call_sig(call.args, soft=True)
+        return None not in ks and isinstance(self.tr.return_kind(fn, ks), tuple)
+
+    def return_call_tuple(self, s, call, ind):
+        """``return f(...)`` of a function that returns ``a, b``: f writes them through this function's pointers."""
+        if self._try:
+            self.fail(s, "inside try, return f(...) of a function returning several values")
+        text = self.call(call)
+        rk = self.tr.funcs[(_py(self.callee(call)), self.call_sig(call.args))].outs
+        if self.ret is not None and self.ret != rk:
+            self.fail(s, "returning values of other kinds or number elsewhere")
+        self.ret = rk
+        outs = ", ".join(f"rc_out{i}" for i in range(len(rk)))
+        return [ind + text[:-1] + ("" if text.endswith("()") else ", ") + outs + ");", ind + "return;"]
+
+    def assign_call_tuple(self, s, targets, call, ind):
+        """``a, b = f(...)`` of a function that returns ``a, b``: f writes them through pointers to temporaries,
+        then the targets (plain names) are assigned left to right."""
+        fn = self.callee(call)
+        if not callable(fn) or isinstance(fn, _Extern):
+            self.fail(s, "a, b = f(...) of other than a translated function")
+        for t in targets:
+            if not isinstance(t, ast.Name) or self.kinds.get(t.id) not in SCALARS:
+                self.fail(t, "a, b = f(...) into other than plain names of numbers")
+        text = self.call(call)                      # translates f: its kinds are now known
+        rk = self.tr.funcs[(_py(fn), self.call_sig(call.args))].outs
+        if len(rk) != len(targets):
+            self.fail(s, f"a, b = f(...) of a function that does not return {len(targets)} values")
+        self.loops += 1
+        n = self.loops
+        outs = ", ".join(f"&_rt{n}_{i}" for i in range(len(targets)))
+        head = text[:-1] + ("" if text.endswith("()") else ", ") + outs + ")"
+        lines = [ind + "{"] + [ind + f"    {self.tr.ctype(k)} _rt{n}_{i};" for i, k in enumerate(rk)]
+        lines.append(ind + f"    {head};")
+        lines += [ind + f"    {t.id} = _rt{n}_{i};" for i, t in enumerate(targets)]
+        return lines + [ind + "}"]
 
     def tuple_assign(self, targets, values, ind):
         """``a, b = x, y``: every value first (into temporaries), then the targets left to right, as in Python

@@ -40,7 +40,7 @@ gives the same bits alone, in a block of 32 or in a batch of any size. They comp
 fast-math: every fused multiply-add is explicit (:func:`_fma`, ``llvm.fma``: the sine-cosine
 polynomial, the reduction by pi, the logarithm's polynomial) and nothing else of fast-math is used
 (no contraction, no reassociation), so the bits are those of the IEEE operations as written, in
-numba and in the C twin alike (:mod:`.cvmath`, which must change with this module).
+numba and in C alike (:mod:`.cvmath` translates this module's Python to C with :mod:`robustctl.codegen.c`).
 """
 import math
 
@@ -52,7 +52,7 @@ from numba.core.extending import intrinsic
 
 #: how every function here compiles: inlined, no zero-division checks, and no fast-math at all (no
 #: contraction of mul + add either: each fused multiply-add is an explicit :func:`_fma`, so every
-#: rounding is the one written here and :mod:`.cvmath` reproduces the bits; the ulp bounds above are
+#: rounding is the one written here and its C translation (:mod:`.cvmath`) gives the same bits; the ulp bounds above are
 #: measured so)
 _vjit = njit(forceinline=True, error_model="numpy", _nrt=False)
 
