@@ -97,6 +97,7 @@ CBLOCKED = ("tests/test_cblocked.py", "tests/test_cvmath.py")
 RAISED = ("tests/test_cloop.py::test_a_division_by_zero_stops_only_its_sample_at_the_phase_that_raised",)
 AUGMENTED = ("tests/test_cloop.py::test_augmented_division_by_zero_and_64_bit_loop_bounds_on_both_builds",)
 OPEN_LOOP = ("tests/test_cloop.py::test_the_open_loop_step_api_stops_only_the_sample_whose_plant_divides_by_zero",)
+ZIG = ("tests/test_cloop.py::test_without_a_system_compiler_the_ziglang_package_builds_both_kernels_with_the_same_bits",)
 
 
 def CORPUS(*cases):
@@ -335,6 +336,8 @@ MUTANTS = (
            "w = np.where(s >= 0, -1.0, 1.0)", TE("test_ideal_exponential_reaching_with_drift_input_gain_ramp_and_disturbance"),
            "off the surface w = -sgn(sigma)"),
     # ---- blocked kernels ----
+    Mutant("cloop-no-zig", "engine/cloop.py", 'cmd = [sys.executable, "-m", "ziglang", "cc"]', "cmd = None", ZIG,
+           "no system compiler and ziglang installed: the numba builds run instead of zig cc's C builds"),
     Mutant("cloop-phase-rows", "codegen/c.py", 'self.strides[p] = f"{p}_cols"', 'self.strides[p] = "1"', CLOOP,
            "a 2-D parameter of a translated phase indexed with rows one element apart (the stages overlap)"),
     Mutant("cloop-u64-xor", "codegen/c.py", 'ast.BitXor: "^", ast.BitAnd', 'ast.BitXor: "|", ast.BitAnd',

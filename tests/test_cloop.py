@@ -715,3 +715,44 @@ def test_a_compiler_that_hangs_is_given_up_and_numba_runs(monkeypatch, tmp_path)
     monkeypatch.setattr(cloop, "_LOADED", {})
     res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
     assert res.info["build"] == "numba"
+
+
+_ZIG_CHILD = textwrap.dedent("""
+    import hashlib, json, numpy as np, robustctl as rc
+    from robustctl.engine import cloop
+    from robustctl.plants.quadrotor import Quadrotor
+    from robustctl.controllers.rise_quadrotor import RiseQuadrotor
+    from robustctl.references.ramp_sine import quadrotor_trajectory
+    plants = [Quadrotor(b=tuple(r)) for r in np.random.default_rng(5).uniform(0.5, 1.0, (40, 4))]
+    out = {"cc": cloop.compiler()}
+    for kernel in ("scalar", "blocked"):
+        r = rc.simulate(plants, RiseQuadrotor(), [0, .1, .1, .1, 0, 0, 0, 0], t_final=0.3, Ts=1e-3,
+                        reference=quadrotor_trajectory(), record_every=10, seed=3, kernel=kernel,
+                        noise=rc.GaussianNoise(std=(1.0, 0.5, 0.5, 0.5)), sensor=rc.Sensor(noise_std=1e-3, delay=1))
+        h = hashlib.sha256(b"".join(np.ascontiguousarray(getattr(r, f)).tobytes()
+                                    for f in ("x", "u", "v", "z", "u_peak", "status", "t_fail")))
+        out[kernel] = [r.info["build"], h.hexdigest()]
+    print(json.dumps(out))
+""")
+
+
+def test_without_a_system_compiler_the_ziglang_package_builds_both_kernels_with_the_same_bits(tmp_path):
+    """A machine with no C compiler on PATH and the ``ziglang`` package installed (``pip install ziglang``):
+    robustctl picks ``zig cc`` (clang) by itself, and the scalar and the blocked kernel's C builds it makes give
+    the bits of the system compiler's builds (noise, sensor noise and a delay in use). Each in a child process
+    with its own cache; the zig child sees a PATH with nothing on it."""
+    pytest.importorskip("ziglang")
+    import json
+    if shutil.which("gcc") is None and shutil.which("cc") is None:
+        pytest.skip("no system C compiler to compare with")
+    runs = {}
+    for name, path in (("zig", str(tmp_path / "empty-bin")), ("system", os.environ.get("PATH", ""))):
+        env = {k: v for k, v in os.environ.items() if k not in ("ROBUSTCTL_CC", "ROBUSTCTL_SCALAR", "ROBUSTCTL_BLOCKED")}
+        env.update(PATH=path, ROBUSTCTL_CACHE_DIR=str(tmp_path / name))
+        r = subprocess.run([sys.executable, "-c", _ZIG_CHILD], capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-3000:]
+        runs[name] = json.loads(r.stdout.strip().splitlines()[-1])
+    assert runs["zig"]["cc"][-3:] == ["-m", "ziglang", "cc"] and "ziglang" not in " ".join(runs["system"]["cc"])
+    for kernel in ("scalar", "blocked"):
+        assert runs["zig"][kernel][0] == runs["system"][kernel][0] == "c"
+        assert runs["zig"][kernel][1] == runs["system"][kernel][1], kernel

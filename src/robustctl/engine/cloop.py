@@ -32,7 +32,7 @@ text to translate: that combination runs on the numba kernel, in memory.
 
 Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails warns, and the
 numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
-(``pip install ziglang``); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
+(``pip install "robustctl[cc]"``: the ``ziglang`` package); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
 why a combination runs on numba.
 """
 from __future__ import annotations
