@@ -596,7 +596,8 @@ def test_divisions_by_parameters_become_reciprocal_rows():
 
 def test_the_generated_module_names_each_row_of_its_parameter_tables():
     """The blocked kernel's kernel.py carries the field-to-row map of every table it indexes, reciprocals
-    included: a reader can tell which parameter `_rc_F_c[(10 + j) * 32 + _rc_j]` is."""
+    included: a reader can tell which parameter `_rc_F_c[(10 + j) * 32 + _rc_j]` is; so does its C build's
+    kernel.c, as a comment before the code (and nothing of the code itself)."""
     import os
     sim = _sim_module()
     rc.simulate([Quadrotor(b=(0.8, 0.5, 0.7, 0.6))] * 2, RiseQuadrotor(beta=(1.5, 1.0, 1.0, 1.0)), X0_Q,
@@ -606,3 +607,10 @@ def test_the_generated_module_names_each_row_of_its_parameter_tables():
     text = fast.generated[0] if fast.folder is None else open(os.path.join(fast.folder, "kernel.py")).read()
     assert "#   _rc_F_c row 6-9: k1 [4]" in text and "#   _rc_F_c row 10-13: beta [4]" in text
     assert "#   _rc_F_p row 6-9: b [4]" in text and "#   _rc_R_c row 0: 1 / nominal.m" in text
+    from robustctl.engine import cblocked, cloop
+    if cloop.compiler() is not None:
+        c = cblocked.source(sim._BLOCKED[memo][3]("fast")[0], sim._BLOCKED[memo][3]("fast")[1], {"nx": 8, "nu": 4,
+                            "nz": 12, "nr": 8, "nd": 4})
+        notes = c[c.index("/*\n * parameter tables"):c.index(" */\n#include")]
+        assert " *   _rc_F_c row 10-13: beta [4]" in notes and " *   _rc_R_c row 0: 1 / nominal.m" in notes
+        assert " * from " not in notes and "def " not in notes         # the map alone

@@ -636,7 +636,7 @@ def _blocked_kernel(classes, recs, sizes, tableau, warn: bool = True):
                 code = _cblocked.fuse(code, glob)       # explicit multiply-adds: the same bits in both builds
             except _cblocked.Untranslatable:
                 pass
-            return _field_map(classes, layouts, recips) + "\n" + code, glob
+            return _field_map(classes, layouts, recips) + "\n\n" + code, glob     # the map: the first paragraph
         texts = functools.cache(generated)         # each variant's module, generated when first asked for
         texts("fast")                               # what cannot be generated is known now (safe: on a rerun)
         made: dict = {}
