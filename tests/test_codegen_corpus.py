@@ -507,9 +507,13 @@ def shifts64(x, out):
 
 def selected(x, out):
     a = x[0] * 1e300                                  # both arms computed: the selects' arms overflow freely
-    out[0] = a if x[0] > x[1] else x[1] - 1.0
-    out[1] = (1 if x[0] == 0.0 else -1) if x[1] < 0.0 else 7
-    out[2] = math.copysign(x[1], x[0]) if abs(x[0]) > 0.5 else x[0]
+    b, c = x[0], x[1]
+    out[0] = a if b > c else c - 1.0
+    out[1] = (1 if b == 0.0 else -1) if c < 0.0 else 7
+    out[2] = math.copysign(c, b) if abs(b) > 0.5 else b
+    out[3] = 1.0 if x[0] else 2.0                     # a real test: its truth (0.5 is true), not int(0.5)
+    u = np.uint64(1) << np.uint64(32)
+    out[4] = 1.0 if u else 2.0
 
 
 def test_int64_shifts_and_selects_give_numbas_bits():
@@ -530,14 +534,131 @@ def test_int64_shifts_and_selects_give_numbas_bits():
     want = np.zeros(3)
     jit(np.array([-7.0]), want)
     assert list(want) == [1.0, -1.0, float(-14 ^ -2)]            # -7 << 62 wraps to 2**62: back to 1
-    lib = ctypes.CDLL(_alone(tr, selected))
+    for hardware in (False, True):                    # the hardware translator's int is 32 bits: a uint64 test too
+        tr = (Translator("float64", selects=True, inline=True) if hardware else
+              Translator("float64", integer="long long", length="long long", selects=True, inline=True))
+        lib = ctypes.CDLL(_alone(tr, selected, prelude="#include <stdint.h>\n"))
+        lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+        text = tr.source()
+        assert "rc_selr(" in text and "rc_seli(" in text and "static inline __attribute__((always_inline))" in text
+        jit = njit(selected)
+        for x in _inputs(2, EDGE + [0.25]):
+            want, got = np.zeros(5), np.zeros(5)
+            with np.errstate(all="ignore"):
+                jit(x, want)
+            lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 5)
+            assert _same(got, want), (hardware, x, got, want)
+
+
+@njit
+def _two_ints(a):
+    return a, a + 1
+
+
+@njit
+def _mixed(a, c):
+    if c > 0.0:
+        return _two_ints(a)                           # (int, int) here, (real, int) below: numba makes (real, int)
+    return 1.5, a
+
+
+@njit
+def _mixed_reversed(a, c):
+    if c <= 0.0:
+        return 1.5, a
+    return _two_ints(a)
+
+
+def forwarded_mixed(x, out):
+    n = int(x[1])
+    a, b = _mixed(n, x[0])
+    out[0] = a
+    out[1] = b
+    c, d = _mixed_reversed(n, x[0])
+    out[2] = c + d
+    out[3] = n ^ (-9223372036854775807 - 1)           # INT64_MIN: folded by CPython, written as C allows
+
+
+def test_forwarded_returns_of_other_kinds_give_numbas_bits():
+    """``return f(...)`` where f returns other kinds than the function's other returns (numba unifies them, an int
+    made a real): the callee writes temporaries of its own kinds (a pointer of the caller's kinds read int64 bits as
+    a double), in either order of the returns."""
+    lib = ctypes.CDLL(_alone(Translator("float64", integer="long long", length="long long"), forwarded_mixed))
+    dp = ctypes.POINTER(ctypes.c_double)
     lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
-    text = tr.source()
-    assert "rc_selr(" in text and "rc_seli(" in text and "static inline __attribute__((always_inline))" in text
-    jit = njit(selected)
-    for x in _inputs(2, EDGE):
-        want, got = np.zeros(3), np.zeros(3)
-        with np.errstate(all="ignore"):
-            jit(x, want)
-        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 3)
+    jit = njit(forwarded_mixed)
+    for x in _inputs(2, INTS):
+        want, got = np.zeros(4), np.zeros(4)
+        jit(x, want)
+        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 4)
         assert _same(got, want), (x, got, want)
+    want = np.zeros(4)
+    jit(np.array([1.0, 3.0]), want)
+    assert list(want[:3]) == [3.0, 4.0, 7.0]
+
+
+def several_as_statement(x, out):
+    _two_ints(int(x[0]))                              # refused: several values, discarded
+    out[0] = 1.0
+
+
+def several_as_test(x, out):
+    if _two_ints(int(x[0])):                          # refused: several values as a truth
+        out[0] = 1.0
+
+
+def folded_beyond_int64(x, out):
+    out[0] = int(x[0]) | (1 << 63)                    # refused: CPython folds 1 << 63, numba makes it a uint64
+
+
+def literal_beyond_int64(x, out):
+    out[0] = int(x[0]) ^ 0x8000000000000000           # refused: a uint64 literal in numba
+
+
+@njit
+def _some_paths(a):
+    if a > 0.0:
+        return a, 1.0                                 # and nothing otherwise: numba raises there
+
+
+def falls_off(x, out):
+    a, b = _some_paths(x[0])                          # refused (the callee's line)
+    out[0] = a + b
+
+
+def select_reads(x, out):
+    i = int(x[0])
+    out[0] = x[i] if i < 2 else 0.0                   # refused: a read that may be out of range, computed anyway
+
+
+@njit
+def _writes(out):
+    out[1] = 1.0
+    return 2.0
+
+
+def select_calls(x, out):
+    out[0] = _writes(out) if x[0] > 0.0 else 0.0      # refused: a call computed either way
+
+
+@pytest.mark.parametrize("fn, what, selects", [
+    (several_as_statement, "a call returning several values other than", False),
+    (several_as_test, "a call returning several values other than", False),
+    (folded_beyond_int64, "beyond int64", False),
+    (literal_beyond_int64, "beyond int64", False),
+    (falls_off, "does not end with return a, b", False),
+    (select_reads, "array read in an arm", True),
+    (select_calls, "a call in an arm", True)])
+def test_what_several_values_literals_and_selects_refuse(fn, what, selects):
+    import inspect
+    tr = Translator("float64", integer="long long", length="long long", selects=selects)
+    with pytest.raises(CodegenError, match=what) as e:
+        tr.function(fn, (ARRAY, ARRAY), top=True)
+    if fn is falls_off:                               # named at the callee's definition
+        assert f"_some_paths, line {inspect.getsourcelines(_some_paths)[1] + 1} of {__file__}" in str(e.value)
+    else:
+        lines, first = inspect.getsourcelines(fn)
+        line = first + next(i for i, s in enumerate(lines) if "# refused" in s)
+        assert f"{fn.__name__}, line {line} of {__file__}" in str(e.value)
+    with pytest.raises(CodegenError, match="zero_division"):
+        Translator("float64", zero_division=True, selects=True).function(selected, (ARRAY, ARRAY), top=True)

@@ -41,7 +41,8 @@ zero and jumps to the handler. Unlike numba's exception, the statement that divi
 division giving 0), so the loop's handlers set every output such a statement leaves; a component's own
 ``try`` is refused (it runs on numba), and hardware code refuses ``try`` (C has no exceptions). Refused: ``//`` and ``%`` on reals, a uint64 mixed with another type
 (numba computes that in float64), a ``range`` step other than a positive integer literal, ``int **
-int`` with an exponent other than a non-negative literal, chained assignment.
+int`` with an exponent other than a non-negative literal, chained assignment, a shift by a computed count, a bit
+operation of a real, the result of a function returning several values used other than as ``a, b = f(...)``.
 ``tests/test_codegen_corpus.py`` compiles each construct with gcc and compares it with numba and
 Python on edge inputs.
 """
@@ -196,6 +197,29 @@ def _int_literal(e):
     return None
 
 
+_FOLD = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+         ast.BitAnd: lambda a, b: a & b, ast.BitOr: lambda a, b: a | b, ast.BitXor: lambda a, b: a ^ b,
+         ast.LShift: lambda a, b: a << b if 0 <= b <= 128 else None, ast.RShift: lambda a, b: a >> b if b >= 0 else None,
+         ast.FloorDiv: lambda a, b: a // b if b else None, ast.Mod: lambda a, b: a % b if b else None}
+
+
+def _folded_int(e):
+    """The value CPython gives the integer expression ``e`` of literals alone (``3``, ``-3``, ``1 << 62``, ``a``
+    literal ``2 * 3``): CPython folds such constants before numba sees them, so numba types the result (a
+    uint64 beyond int64); else None."""
+    v = _int_literal(e)
+    if v is not None:
+        return v
+    if isinstance(e, ast.UnaryOp) and isinstance(e.op, (ast.USub, ast.UAdd, ast.Invert)):
+        a = _folded_int(e.operand)
+        return None if a is None else (-a if isinstance(e.op, ast.USub) else ~a if isinstance(e.op, ast.Invert) else a)
+    if isinstance(e, ast.BinOp) and type(e.op) in _FOLD:
+        a, b = _folded_int(e.left), _folded_int(e.right)
+        if a is not None and b is not None:
+            return _FOLD[type(e.op)](a, b)
+    return None
+
+
 def _boolean(e) -> bool:
     """``e`` is a truth value by its form (a comparison, ``not``, True/False, and/or of such): C's && and || give
     Python's value for it."""
@@ -336,6 +360,9 @@ class Translator:
         key = (py, sig)
         if key in self.funcs:
             return self.funcs[key]
+        if self.selects and self.zero_division:
+            raise CodegenError("Translator(selects=True) computes both arms of a conditional expression: it cannot "
+                               "note a division by zero in one (zero_division=True)")
         opts = getattr(fn, "targetoptions", None) or {}
         if self.zero_division and (opts.get("fastmath") or opts.get("error_model", "python") != "python"):
             # the C loop gives numba's bits and exceptions for numba's defaults only
@@ -685,6 +712,26 @@ class _FuncBody:
             self.fail(e, f"{type(e.op).__name__} on uint64 (only ^ & | >> << + - *)")
         return U64
 
+    def _select_arm(self, arm):
+        """An arm of a conditional expression as a select (``Translator.selects``) is computed whichever way the
+        test goes: arithmetic, comparisons, constants, names, ``abs``, ``math.copysign``, ``math.fabs`` and the
+        externs only (no array read, which may be out of range on the other way, and no call of a function,
+        which may write, recurse or raise a flag)."""
+        for n in ast.walk(arm):
+            if isinstance(n, ast.Subscript):
+                self.fail(n, "an array read in an arm of a conditional expression (selects compute both arms)")
+            if isinstance(n, ast.Call):
+                fn = self.callee(n)
+                if not (isinstance(fn, _Extern) or fn in ("abs", "copysign", "fabs", "float", "int")):
+                    self.fail(n, "a call in an arm of a conditional expression (selects compute both arms)")
+
+    def int_const(self, e, v: int) -> str:
+        """C text of the integer constant ``v``: an int64 as numba's (INT64_MIN written as C allows it); beyond the
+        int64 range numba makes it a uint64 (``1 << 63``, ``0xFFFFFFFFFFFFFFFF``): refused, write np.uint64(...)."""
+        if not -2**63 <= v < 2**63:
+            self.fail(e, f"the integer constant {v} beyond int64 (numba makes it a uint64): write np.uint64(...)")
+        return "(-9223372036854775807LL - 1)" if v == -2**63 else (f"({v})" if v < 0 else str(v))
+
     def bit_op(self, e, a: str, b: str) -> str:
         """``&``, ``|``, ``^``, ``>>``, ``<<`` of two signed integers (numba's int64: two's complement). A shift
         count must be an integer literal within the type's width (numba's result is undefined beyond it); ``>>``
@@ -909,6 +956,9 @@ class _FuncBody:
     # ------------------------------------------------------------------ expressions
     def expr(self, e) -> str:
         tr = self.tr
+        folded = _folded_int(e)
+        if folded is not None:                  # an integer literal, or literals CPython folds into one
+            return self.int_const(e, folded)
         if isinstance(e, ast.Constant):
             if isinstance(e.value, str):
                 self.fail(e, "a string")
@@ -923,7 +973,9 @@ class _FuncBody:
                 return tr.const(g)
             if isinstance(g, enum.IntEnum):
                 return tr.enum_member(g)
-            if isinstance(g, (int, float)) and not isinstance(g, bool):
+            if isinstance(g, (int, np.integer)) and not isinstance(g, (bool, np.bool_)):
+                return self.int_const(e, int(g))
+            if isinstance(g, float):
                 return tr.const(g)
             self.fail(e, f"name {e.id!r}")
         if isinstance(e, ast.Attribute):
@@ -1008,8 +1060,12 @@ class _FuncBody:
             return out
         if isinstance(e, ast.IfExp):
             if tr.selects:                  # both arms computed (function arguments), then a select
-                k = self.kind(e)
-                return (f"{tr.helper({INT: 'seli', REAL: 'selr', U64: 'selu'}[k])}({self.expr(e.test)}, "
+                for arm in (e.body, e.orelse):
+                    self._select_arm(arm)
+                k, test = self.kind(e), self.expr(e.test)
+                if self.kind(e.test) in (REAL, U64):           # its truth, not its value narrowed to an integer
+                    test = f"(({test}) != 0)"
+                return (f"{tr.helper({INT: 'seli', REAL: 'selr', U64: 'selu'}[k])}({test}, "
                         f"{self.expr(e.body)}, {self.expr(e.orelse)})")
             return f"({self.expr(e.test)} ? {self.expr(e.body)} : {self.expr(e.orelse)})"
         if isinstance(e, ast.Subscript):
@@ -1135,7 +1191,9 @@ class _FuncBody:
             self.fail(shape_attr, f"shape[{k}] of an array of {len(v.shape)} dimension(s)")
         return v.shape[k]
 
-    def call(self, e):
+    def call(self, e, several: bool = False):
+        """C text of the call ``e``; ``several``: the caller takes apart what it returns (``a, b = f(...)``,
+        ``return f(...)``) and appends the pointers itself."""
         fn = self.callee(e)
         tr = self.tr
         args = e.args
@@ -1204,6 +1262,8 @@ class _FuncBody:
                 else:
                     cargs.append(self.expr(a))
             f = tr.function(fn, sig)
+            if f.outs and not several:
+                self.fail(e, "a call returning several values other than a, b = f(...) or return f(...)")
             return f"{f.name}({', '.join(cargs)})"
         self.fail(e, "call")
 
@@ -1228,6 +1288,10 @@ class _FuncBody:
                                                          if self.kinds[p] == ARRAY]
         used += [f"(void){p}_cols;" for p in self.array2]
         decl.append("    " + " ".join(used))
+        if isinstance(self.ret, tuple) and (not self.tree.body or not isinstance(self.tree.body[-1], ast.Return) or any(
+                isinstance(n, ast.Return) and n.value is None for n in ast.walk(self.tree))):
+            self.fail(self.tree, "a function returning several values that does not end with return a, b (or "
+                                 "returns nothing somewhere: numba raises there)")
         if isinstance(self.ret, tuple):             # return a, b: through pointers to the caller's variables
             params += [f"{tr.ctype(k)} *rc_out{i}" for i, k in enumerate(self.ret)]
             ret = "void"
@@ -1381,14 +1445,9 @@ class _FuncBody:
         ks = [self.kind(v) for v in s.value.elts]
         if any(k not in SCALARS for k in ks) or len(ks) < 2:
             self.fail(s, "returning a tuple of other than two or more numbers")
-        if self.ret is not None and (not isinstance(self.ret, tuple) or len(self.ret) != len(ks)):
-            self.fail(s, "returning tuples of different lengths, or a tuple and, elsewhere, one value")
         if self._try and self.may_raise(s.value):
             self.fail(s, "inside try, a return value that may divide by zero (assign it first)")
-        old = self.ret or tuple(ks)
-        if any(U64 in (a, b) and a != b for a, b in zip(old, ks)):
-            self.fail(s, "returning a uint64 and another type in one place")
-        self.ret = tuple(REAL if REAL in (a, b) else a for a, b in zip(old, ks))
+        self._merge_returned(s, ks)
         self.loops += 1
         n = self.loops
         lines = [ind + "{"]
@@ -1417,13 +1476,25 @@ class _FuncBody:
         """``return f(...)`` of a function that returns ``a, b``: f writes them through this function's pointers."""
         if self._try:
             self.fail(s, "inside try, return f(...) of a function returning several values")
-        text = self.call(call)
+        text = self.call(call, several=True)
         rk = self.tr.funcs[(_py(self.callee(call)), self.call_sig(call.args))].outs
-        if self.ret is not None and self.ret != rk:
-            self.fail(s, "returning values of other kinds or number elsewhere")
-        self.ret = rk
-        outs = ", ".join(f"rc_out{i}" for i in range(len(rk)))
-        return [ind + text[:-1] + ("" if text.endswith("()") else ", ") + outs + ");", ind + "return;"]
+        self._merge_returned(s, rk)
+        self.loops += 1
+        n = self.loops
+        outs = ", ".join(f"&_rf{n}_{i}" for i in range(len(rk)))      # the callee's kinds, then this function's
+        return ([ind + "{"] + [ind + f"    {self.tr.ctype(k)} _rf{n}_{i};" for i, k in enumerate(rk)]
+                + [ind + "    " + text[:-1] + ("" if text.endswith("()") else ", ") + outs + ");"]
+                + [ind + f"    *rc_out{i} = _rf{n}_{i};" for i in range(len(rk))] + [ind + "    return;", ind + "}"])
+
+    def _merge_returned(self, s, ks):
+        """This function returns the kinds ``ks`` at ``s`` too: the kinds it returns, merged (a real where any
+        return gives a real, as numba unifies them)."""
+        if self.ret is not None and (not isinstance(self.ret, tuple) or len(self.ret) != len(ks)):
+            self.fail(s, "returning tuples of different lengths, or a tuple and, elsewhere, one value")
+        old = self.ret or tuple(ks)
+        if any(U64 in (a, b) and a != b for a, b in zip(old, ks)):
+            self.fail(s, "returning a uint64 and another type in one place")
+        self.ret = tuple(REAL if REAL in (a, b) else a for a, b in zip(old, ks))
 
     def assign_call_tuple(self, s, targets, call, ind):
         """``a, b = f(...)`` of a function that returns ``a, b``: f writes them through pointers to temporaries,
@@ -1434,7 +1505,7 @@ class _FuncBody:
         for t in targets:
             if not isinstance(t, ast.Name) or self.kinds.get(t.id) not in SCALARS:
                 self.fail(t, "a, b = f(...) into other than plain names of numbers")
-        text = self.call(call)                      # translates f: its kinds are now known
+        text = self.call(call, several=True)        # translates f: its kinds are now known
         rk = self.tr.funcs[(_py(fn), self.call_sig(call.args))].outs
         if len(rk) != len(targets):
             self.fail(s, f"a, b = f(...) of a function that does not return {len(targets)} values")

@@ -14,7 +14,8 @@ Python groups it), the bit casts are ``memcpy`` (one move, or nothing, once comp
 operations are int64's (``<<`` on the unsigned bits, so a bit shifted into the sign wraps as numba's does), and
 a conditional expression is a select whose arms are both computed (``rc_selr(c, a, b)``, as LLVM's selects
 compute them), so gcc if-converts and vectorises a loop that calls these functions (``Translator(selects=True,
-inline=True)``). vmath compiles with no fast-math at all, so its bits are those of the operations as written,
+inline=True)``; an arm there may only compute: no array read and no call but ``abs``, ``math.copysign`` and the
+intrinsics, and a test is taken by its truth). vmath compiles with no fast-math at all, so its bits are those of the operations as written,
 and so are these.
 
 Compile the code with ``-ffp-contract=off`` (gcc's default in its GNU modes is ``fast``, which fuses a * b + c
