@@ -662,3 +662,26 @@ def test_what_several_values_literals_and_selects_refuse(fn, what, selects):
         assert f"{fn.__name__}, line {line} of {__file__}" in str(e.value)
     with pytest.raises(CodegenError, match="zero_division"):
         Translator("float64", zero_division=True, selects=True).function(selected, (ARRAY, ARRAY), top=True)
+
+
+def huge_step(x, out):
+    c = 0
+    last = -1
+    for i in range(int(x[0]), 9223372036854775807, 4611686018427387904):
+        c += 1                                        # 0, 2**62; a third step would pass INT64_MAX
+        last = i
+    out[0] = c
+    out[1] = last
+
+
+def test_a_range_whose_step_would_pass_int64_max_ends():
+    """range(start, INT64_MAX, 2**62): the counter stops before it would pass the bound (k += step overflowed and
+    wrapped below it: the loop never ended), in a child process (a hang times out)."""
+    so = _alone(Translator("float64", integer="long long", length="long long"), huge_step)
+    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({so!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
+             f"x = np.array([0.0, 0.0]); o = np.zeros(2)\n"
+             f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(2), o.ctypes.data_as(dp), ctypes.c_longlong(2)); print(list(o))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    want = np.zeros(2)
+    njit(huge_step)(np.array([0.0, 0.0]), want)
+    assert out.returncode == 0 and eval(out.stdout) == list(want) == [2.0, float(2**62)], out

@@ -1421,7 +1421,12 @@ class _FuncBody:
             self.loops += 1
             k, n = f"_k{self.loops}", f"_n{self.loops}"       # bounds read once; the body may rebind v, as in Python
             body = [x for b in s.body for x in self.stmt(b, d + 1)]
-            return ([ind + f"for ({self.tr.integer} {k} = {lo}, {n} = {hi}; {k} < {n}; {k} += {st}) {{",
+            # a step beyond 1 stops before the counter passes the bound (k += step could overflow past INT64_MAX,
+            # and a wrapped counter never ends the loop): the distance left, in unsigned arithmetic (exact for k < n)
+            inc = (f"{k} += {st}" if st == "1" else
+                   f"{k} = ((unsigned {self.tr.integer})({n}) - (unsigned {self.tr.integer})({k}) > "
+                   f"(unsigned {self.tr.integer})({st})) ? {k} + {st} : {n}")
+            return ([ind + f"for ({self.tr.integer} {k} = {lo}, {n} = {hi}; {k} < {n}; {inc}) {{",
                      ind + f"    {v} = {k}; (void){v};"]
                     + body + [ind + "}"])
         if isinstance(s, (ast.Break, ast.Continue)):
