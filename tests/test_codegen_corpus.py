@@ -430,6 +430,35 @@ def _alone(tr: Translator, fn, ret: str = "void", prelude: str = "") -> str:
     return str(folder / "t.so")
 
 
+def _against_numba(tr, fn, inputs, n_out: int, prelude: str = ""):
+    """``fn`` translated by ``tr`` on its own and compiled (:func:`_alone`), its outputs compared bit for bit with
+    numba's on every input; returns numba's build of ``fn`` (for the edge values a test asserts)."""
+    lib = ctypes.CDLL(_alone(tr, fn, prelude=prelude))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+    jit = njit(fn)
+    for x in inputs:
+        x = np.ascontiguousarray(x, dtype=float)
+        want, got = np.zeros(n_out), np.zeros(n_out)
+        with np.errstate(all="ignore"):
+            jit(x, want)
+        lib.w(x.ctypes.data_as(dp), x.size, got.ctypes.data_as(dp), n_out)
+        assert _same(got, want), (fn.__name__, x, got, want)
+    return jit
+
+
+def _in_child(so: str, x, n_out: int) -> list:
+    """The outputs of ``w(x, len(x), out, n_out)`` of the library ``so`` (:func:`_alone`), called in a child process
+    (a call that never returns times out instead of hanging the suite)."""
+    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({so!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
+             f"x = np.array({[float(v) for v in x]!r}); o = np.zeros({n_out})\n"
+             f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(x.size), o.ctypes.data_as(dp), ctypes.c_longlong({n_out}))\n"
+             f"print([float(v) for v in o])")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out
+    return eval(out.stdout)
+
+
 def trier(x, out):
     n = 0
     for k in range(x.shape[0]):
@@ -473,26 +502,15 @@ def test_an_extreme_integer_power_returns():
     """x ** n with n = INT64_MIN: rc_powi's exponent is unsigned (a signed one overflowed and never reached 0: the
     call did not return); numba raises OverflowError there, C gives the C library's pow."""
     so = _alone(Translator("float64", integer="long long", length="long long"), powi_extreme)
-    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({so!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
-             f"x = np.array([1.5, -9.223372036854775808e18]); o = np.zeros(1)\n"
-             f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(2), o.ctypes.data_as(dp), ctypes.c_longlong(1)); print(o[0])")
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0 and float(out.stdout) == 0.0, out     # 1.5 ** -2**63 underflows to 0
+    assert _in_child(so, [1.5, -9.223372036854775808e18], 1) == [0.0]     # 1.5 ** -2**63 underflows to 0
 
 
 def test_64_bit_integer_edges_give_numbas_answers():
     """The C loop's integers (long long, as numba's int64): INT64_MIN // -1 (numba: 0), a helper's int result typed
     an int where its argument's kind is known only in a later inference pass (beyond 2**53), math.isfinite of an
     int and a uint64 literal beyond INT64_MAX."""
-    lib = ctypes.CDLL(_alone(Translator("float64", integer="long long", length="long long"), int_edges))
-    dp = ctypes.POINTER(ctypes.c_double)
-    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
-    jit = njit(int_edges)
-    for x in _inputs(2, INTS):
-        want, got = np.zeros(5), np.zeros(5)
-        jit(x, want)
-        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 5)
-        assert _same(got, want), (x, got, want)
+    jit = _against_numba(Translator("float64", integer="long long", length="long long"), int_edges,
+                         _inputs(2, INTS), 5)
     want = np.zeros(5)
     jit(np.array([-1.0, 2.0]), want)
     assert want[0] == 0.0 and want[2] == -1.0 and want[4] == float(2**32 - 1)     # the edges numba gives
@@ -521,33 +539,17 @@ def test_int64_shifts_and_selects_give_numbas_bits():
     signed << would be undefined there), arithmetic >> of negatives, and, with Translator(selects=True,
     inline=True), conditional expressions as selects whose arms are both computed, in inline functions."""
     tr = Translator("float64", integer="long long", length="long long", selects=True, inline=True)
-    lib = ctypes.CDLL(_alone(tr, shifts64))
-    dp = ctypes.POINTER(ctypes.c_double)
-    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
-    jit = njit(shifts64)
     values = [-7.0, -2.0, -1.0, 0.0, 1.0, 3.0, 4.611686018427388e18, -4.611686018427388e18]
-    for v in values:
-        x, want, got = np.array([v]), np.zeros(3), np.zeros(3)
-        jit(x, want)
-        lib.w(x.ctypes.data_as(dp), 1, got.ctypes.data_as(dp), 3)
-        assert _same(got, want), (v, got, want)
+    jit = _against_numba(tr, shifts64, [[v] for v in values], 3)
     want = np.zeros(3)
     jit(np.array([-7.0]), want)
     assert list(want) == [1.0, -1.0, float(-14 ^ -2)]            # -7 << 62 wraps to 2**62: back to 1
     for hardware in (False, True):                    # the hardware translator's int is 32 bits: a uint64 test too
         tr = (Translator("float64", selects=True, inline=True) if hardware else
               Translator("float64", integer="long long", length="long long", selects=True, inline=True))
-        lib = ctypes.CDLL(_alone(tr, selected, prelude="#include <stdint.h>\n"))
-        lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
+        _against_numba(tr, selected, _inputs(2, EDGE + [0.25]), 5, prelude="#include <stdint.h>\n")
         text = tr.source()
         assert "rc_selr(" in text and "rc_seli(" in text and "static inline __attribute__((always_inline))" in text
-        jit = njit(selected)
-        for x in _inputs(2, EDGE + [0.25]):
-            want, got = np.zeros(5), np.zeros(5)
-            with np.errstate(all="ignore"):
-                jit(x, want)
-            lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 5)
-            assert _same(got, want), (hardware, x, got, want)
 
 
 @njit
@@ -583,15 +585,8 @@ def test_forwarded_returns_of_other_kinds_give_numbas_bits():
     """``return f(...)`` where f returns other kinds than the function's other returns (numba unifies them, an int
     made a real): the callee writes temporaries of its own kinds (a pointer of the caller's kinds read int64 bits as
     a double), in either order of the returns."""
-    lib = ctypes.CDLL(_alone(Translator("float64", integer="long long", length="long long"), forwarded_mixed))
-    dp = ctypes.POINTER(ctypes.c_double)
-    lib.w.argtypes = [dp, ctypes.c_longlong, dp, ctypes.c_longlong]
-    jit = njit(forwarded_mixed)
-    for x in _inputs(2, INTS):
-        want, got = np.zeros(4), np.zeros(4)
-        jit(x, want)
-        lib.w(x.ctypes.data_as(dp), 2, got.ctypes.data_as(dp), 4)
-        assert _same(got, want), (x, got, want)
+    jit = _against_numba(Translator("float64", integer="long long", length="long long"), forwarded_mixed,
+                         _inputs(2, INTS), 4)
     want = np.zeros(4)
     jit(np.array([1.0, 3.0]), want)
     assert list(want[:3]) == [3.0, 4.0, 7.0]
@@ -678,10 +673,7 @@ def test_a_range_whose_step_would_pass_int64_max_ends():
     """range(start, INT64_MAX, 2**62): the counter stops before it would pass the bound (k += step overflowed and
     wrapped below it: the loop never ended), in a child process (a hang times out)."""
     so = _alone(Translator("float64", integer="long long", length="long long"), huge_step)
-    probe = (f"import ctypes, numpy as np; lib = ctypes.CDLL({so!r}); dp = ctypes.POINTER(ctypes.c_double)\n"
-             f"x = np.array([0.0, 0.0]); o = np.zeros(2)\n"
-             f"lib.w(x.ctypes.data_as(dp), ctypes.c_longlong(2), o.ctypes.data_as(dp), ctypes.c_longlong(2)); print(list(o))")
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    got = _in_child(so, [0.0, 0.0], 2)
     want = np.zeros(2)
     njit(huge_step)(np.array([0.0, 0.0]), want)
-    assert out.returncode == 0 and eval(out.stdout) == list(want) == [2.0, float(2**62)], out
+    assert got == list(want) == [2.0, float(2**62)]

@@ -214,8 +214,9 @@ def _folded_int(e):
         a = _folded_int(e.operand)
         return None if a is None else (-a if isinstance(e.op, ast.USub) else ~a if isinstance(e.op, ast.Invert) else a)
     if isinstance(e, ast.BinOp) and type(e.op) in _FOLD:
-        a, b = _folded_int(e.left), _folded_int(e.right)
-        if a is not None and b is not None:
+        a = _folded_int(e.left)
+        b = None if a is None else _folded_int(e.right)        # stop at the first operand that is not a literal
+        if b is not None:
             return _FOLD[type(e.op)](a, b)
     return None
 
@@ -532,25 +533,19 @@ class _FuncBody:
                     for tgt in node.targets:
                         for t, v in self._pairs(tgt, node.value):
                             if isinstance(t, ast.Name):
-                                changed |= self._set(t.id, self._item_kind(v, soft=True) if isinstance(v, tuple)
+                                changed |= self._set(t.id, self._item_kind(v) if isinstance(v, tuple)
                                                      else self.kind(v, soft=True))
                 elif isinstance(node, ast.AugAssign) and isinstance(node.target, ast.Name):   # a /= b: a real
                     changed |= self._set(node.target.id, REAL if isinstance(node.op, ast.Div)
                                          else self.kind(node.value, soft=True))
 
-    def _item_kind(self, item, soft=False):
-        """Kind of one target of ``m, n = a.shape`` (an int) or of ``a, b = f(...)`` (what f returns there)."""
+    def _item_kind(self, item):
+        """Kind of one target of ``m, n = a.shape`` (an int) or of ``a, b = f(...)`` (what f returns there; None
+        while not known, or where f does not return that many: the statement's translation says so)."""
         if item[0] == "shape":
             return INT
-        call, i = item[1], item[2]
-        fn = self.callee(call)
-        ks = self.call_sig(call.args, soft=True) if callable(fn) and not isinstance(fn, _Extern) else None
-        rk = None if ks is None or None in ks else self.tr.return_kind(fn, ks)
-        if isinstance(rk, tuple) and i < len(rk):
-            return rk[i]
-        if soft:
-            return None
-        self.fail(call, "a, b = f(...) of a function that does not return that many values")
+        ks = self._several(item[1])
+        return ks[item[2]] if ks and item[2] < len(ks) else None
 
     def _set(self, name, kind):
         if kind is None or name in self.params and self.kinds[name] not in SCALARS:
@@ -1148,7 +1143,7 @@ class _FuncBody:
 
     def subscript(self, e):
         v = e.value
-        if isinstance(v, ast.Call) and self._returns_several(v):
+        if isinstance(v, ast.Call) and self._several(v):
             self.fail(e, "a call returning several values, indexed (write a, b = f(...))")
         if isinstance(v, ast.Attribute) and v.attr == "shape":
             if not isinstance(e.slice, ast.Constant) or not isinstance(e.slice.value, int):
@@ -1351,7 +1346,7 @@ class _FuncBody:
                 return [ind + "return;"]
             if isinstance(s.value, ast.Tuple):
                 return self.return_tuple(s, ind)
-            if isinstance(s.value, ast.Call) and self._returns_several(s.value):
+            if isinstance(s.value, ast.Call) and self._several(s.value):
                 return self.return_call_tuple(s, s.value, ind)
             if isinstance(self.ret, tuple):
                 self.fail(s, "returning one value and, elsewhere, several")
@@ -1465,17 +1460,17 @@ class _FuncBody:
         None where not yet known)."""
         if isinstance(v, ast.Tuple):
             return tuple(self.kind(x, soft=True) for x in v.elts)
-        if isinstance(v, ast.Call) and self._returns_several(v):
-            fn = self.callee(v)
-            return self.tr.return_kind(fn, self.call_sig(v.args, soft=True))
-        return self.kind(v, soft=True)
+        return (self._several(v) if isinstance(v, ast.Call) else None) or self.kind(v, soft=True)
 
-    def _returns_several(self, call) -> bool:
+    def _several(self, call):
+        """The kinds a call of a function returning several values gives (a tuple), else None (also while its
+        arguments' kinds are not known)."""
         fn = self.callee(call)
         if not callable(fn) or isinstance(fn, _Extern):
-            return False
+            return None
         ks = self.call_sig(call.args, soft=True)
-        return None not in ks and isinstance(self.tr.return_kind(fn, ks), tuple)
+        rk = None if None in ks else self.tr.return_kind(fn, ks)
+        return rk if isinstance(rk, tuple) else None
 
     def return_call_tuple(self, s, call, ind):
         """``return f(...)`` of a function that returns ``a, b``: f writes them through this function's pointers."""
