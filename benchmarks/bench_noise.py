@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark: the blocked kernel's noise generator in C, alone: its own form (``rc_vlog_u01``,
+"""Benchmark: the blocked kernel's noise generator in C (``blocked._lane_normals`` translated), alone: its own form (``rc_vlog_u01``,
 ``rc_vsincos_turn``) against the same generator with the general ``rc_vlog`` and ``rc_vsincos``, and
 the hand-written yardstick's Box-Muller loop (``../shared/bench/rise_reference.c``'s, compiled as the
 yardstick is, ``-O3 -march=native -ffast-math``), one thread, alternating in one process.
@@ -22,8 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from robustctl.engine import cblocked, cvmath
-from robustctl.engine.cloop import SHARED
+from robustctl.engine import cblocked
 
 #: the yardstick's noise loop (rise_reference.c's sim_block, noise on), on its own: 64 samples per block
 YARDSTICK = r"""
@@ -61,19 +60,24 @@ _DRIVER = r"""
 double draw_%(name)s(long periods, const uint64_t *seeds, double *out) {
     double acc = 0.0;
     for (long k = 0; k < periods; k++) {
-        rc_bnormals_%(name)s(seeds, k, out, 4);
+        #pragma omp simd
+        for (long long l = 0; l < RC_W; l++)
+            rc_lane_normals_%(name)s(seeds[l], k, out, 4 * RC_W, 4, l);
         acc += out[k & 127];
     }
     return acc;
 }
 """
+_HEAD = "static inline __attribute__((always_inline)) void rc_lane_normals("
 
 
 def _generator(name: str, general: bool) -> str:
-    """cblocked's rc_bnormals, renamed; with ``general`` the general log and sine-cosine in place of its own."""
-    rt = cblocked.RUNTIME
-    text = rt[rt.index("/* blocked._normals */"):rt.index("/* blocked._fill */")]
-    text = text.replace("rc_bnormals(", f"rc_bnormals_{name}(")
+    """The blocked kernel's noise generator as the kernel has it (``blocked._lane_normals`` translated), renamed;
+    with ``general`` the general log and sine-cosine in place of its own. Called in a lane loop as the kernel
+    calls it."""
+    c = cblocked._translated()
+    text = c[c.index(_HEAD):]
+    text = text[:text.index("\n}\n") + 3].replace("rc_lane_normals(", f"rc_lane_normals_{name}(")
     if general:
         text = text.replace("rc_vlog_u01(", "rc_vlog(").replace("rc_vsincos_turn(", "rc_vsincos(")
     return text + _DRIVER % {"name": name}
@@ -104,8 +108,8 @@ def main(argv=None) -> int:
     import numpy as np
     W = cblocked.W
     flags = [f for f in cblocked.CFLAGS if f not in ("-fPIC", "-shared")]
-    head = (cvmath.source() + "\n#include <stdlib.h>\n#define RC_W %d\n#define RC_TWO_PI 6.283185307179586\n" % W
-            + SHARED)
+    c = cblocked._translated()
+    head = "#include <stdlib.h>\n#define RC_W %d\n" % W + c[:c.index(_HEAD)]
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         ours = _build(folder, "ours", head + _generator("own", False) + _generator("general", True), flags)

@@ -236,6 +236,18 @@ def _boolean(e) -> bool:
     return False
 
 
+def _bound(t) -> set:
+    """The names an assignment to target ``t`` binds: ``a``, ``a, b``, ``*a``; none of an element or attribute
+    (``out[n - 1] = ...`` rebinds neither ``out`` nor ``n``)."""
+    if isinstance(t, ast.Name):
+        return {t.id}
+    if isinstance(t, (ast.Tuple, ast.List)):
+        return set().union(*map(_bound, t.elts))
+    if isinstance(t, ast.Starred):
+        return _bound(t.value)
+    return set()
+
+
 def _simple(e) -> bool:
     """``e`` calls nothing, so reading it twice costs nothing and changes nothing."""
     return not any(isinstance(n, ast.Call) for n in ast.walk(e))
@@ -878,7 +890,7 @@ class _FuncBody:
             else:
                 continue
             for t in tgts:
-                for name in {n.id for n in ast.walk(t) if isinstance(n, ast.Name)}:
+                for name in _bound(t):
                     out.setdefault(name, []).append((kind, node, t))
         return out
 

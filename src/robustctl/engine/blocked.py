@@ -91,44 +91,21 @@ def _all_alive():
     return np.ones(BLOCK, np.bool_)
 
 
-@njit(forceinline=True)
-def _fill(src, dst, i0, nb):
-    """Rows of a parameter table (or its one shared column) into a block's rows ``dst``: lane l holds
-    sample i0 + l, a spare lane (l >= nb) a copy of the block's last sample."""
-    shared = src.shape[1] == 1
-    for f in range(src.shape[0]):
-        for l in range(BLOCK):
-            dst[f * BLOCK + l] = src[f, 0 if shared else i0 + min(l, nb - 1)]
-
-
 @njit(forceinline=True, error_model="numpy")
-def _normals(seeds, k, out, n):
-    """rng.normals(seeds[l], k, row l of out) for every lane l, with the arithmetic log/cos/sin (one
-    sine-cosine pair per two numbers); ``out`` holds n rows of BLOCK lanes."""
-    kk = mix64(np.uint64(k) * _GOLDEN + np.uint64(1))
-    for l in range(BLOCK):
-        base = mix64(seeds[l] ^ kk)
-        for p in range(n // 2):
-            a = _u01(mix64(base + np.uint64(2 * p + 1)))
-            b = _u01(mix64(base + np.uint64(2 * p + 2)))
-            r = vsqrt(-2.0 * vlog_u01(a))
-            s, c = vsincos_turn(_TWO_PI * b)
-            out[2 * p * BLOCK + l] = r * c
-            out[(2 * p + 1) * BLOCK + l] = r * s
-        if n % 2 == 1:
-            a = _u01(mix64(base + np.uint64(n)))
-            b = _u01(mix64(base + np.uint64(n + 1)))
-            out[(n - 1) * BLOCK + l] = vsqrt(-2.0 * vlog_u01(a)) * vsincos_turn(_TWO_PI * b)[1]
-
-
-@njit
-def _kill(l, S, ybuf, alive, xrow, nx, zrow, nz):
-    """Lane l stops: its state, controller state and delayed measurements are zeroed."""
-    alive[l] = False
-    for j in range(nx):
-        S[(xrow + j) * BLOCK + l] = 0.0
-    for j in range(nz):
-        S[(zrow + j) * BLOCK + l] = 0.0
-    for i in range(ybuf.shape[0] // BLOCK):
-        ybuf[i * BLOCK + l] = 0.0
-
+def _lane_normals(seed, k, out, n, l):
+    """rng.normals(seed, k, ...) for lane ``l``: n numbers into rows 0 .. n - 1 of ``out`` (its lane l), with
+    vmath's log and sine-cosine pair (one pair per two numbers). The generated loop calls it in a loop over
+    the lanes; the C build translates it with :mod:`robustctl.codegen.c` (:func:`.cblocked.source`)."""
+    base = mix64(seed ^ mix64(np.uint64(k) * _GOLDEN + np.uint64(1)))
+    for p in range(n // 2):
+        a = _u01(mix64(base + np.uint64(2 * p + 1)))
+        b = _u01(mix64(base + np.uint64(2 * p + 2)))
+        r = vsqrt(-2.0 * vlog_u01(a))
+        s, c = vsincos_turn(_TWO_PI * b)
+        out[2 * p * BLOCK + l] = r * c
+        out[(2 * p + 1) * BLOCK + l] = r * s
+    if n % 2 == 1:
+        a = _u01(mix64(base + np.uint64(n)))
+        b = _u01(mix64(base + np.uint64(n + 1)))
+        s, c = vsincos_turn(_TWO_PI * b)
+        out[(n - 1) * BLOCK + l] = vsqrt(-2.0 * vlog_u01(a)) * c

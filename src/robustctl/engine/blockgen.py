@@ -76,14 +76,14 @@ def _rows(ind: str, n: int, line) -> list:
     return [ind + line(str(j * W), str(j)) for j in range(n)]
 
 
-def _stop(ind: str, status: str, t_fail: str, kill: str) -> list:
+def _stop(ind: str, status: str, t_fail: str, kill: list) -> list:
     """Lines (indented ``ind``) that stop lane l of the slow-path loop over its rows, then ``break``:
     a lane already stopped that went on diverging is only zeroed again; a live one gets its status
     and time (written for real samples only), is zeroed and counted out."""
     return [f"{ind}if not alive[l]:            # a stopped lane that went on diverging: zero it again",
-            f"{ind}    {kill}", f"{ind}    break",
+            *[f"{ind}    {k}" for k in kill], f"{ind}    break",
             f"{ind}if l < nb:", f"{ind}    out.status[i0 + l] = {status}", f"{ind}    out.t_fail[i0 + l] = {t_fail}",
-            f"{ind}{kill}", f"{ind}n_alive -= 1", f"{ind}break"]
+            *[f"{ind}{k}" for k in kill], f"{ind}n_alive -= 1", f"{ind}break"]
 
 
 def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, small: tuple = ()) -> str:
@@ -112,8 +112,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
         R.add(f"F{r}", nF[r])
         R.add(f"R{r}", max(len(recips.get(r, ())), 1))
         Ri.add(f"I{r}", nI[r])
-    # lane l stops: zero its state x and controller state z (their first rows and counts)
-    kill = f"_kill(l, S, ybuf, alive, {R.at['x'][0]}, {nx}, {R.at['z'][0]}, {nz})"
+    # lane l stops: it is marked, its state x, controller state z and delayed measurements zeroed
+    kill = (["alive[l] = False"] + [f"x[{j * W} + l] = 0.0" for j in range(nx)] + [f"z[{j * W} + l] = 0.0" for j in range(nz)]
+            + [f"for kj in range((delay + 1) * {nx}):", f"    ybuf[kj * {W} + l] = 0.0"])
     L = []              # the body for block b, at the indentation of a function body (indented once more below)
     e = L.append
     e(f"    i0 = b * {W}")
@@ -129,8 +130,10 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     for name in Ri.at:
         e("    " + Ri.view("Si", name))
     for r in "pcqa":
-        e(f"    _fill(tab.F_{r}, F{r}, i0, nb)")
-        e(f"    _fill(tab.I_{r}, I{r}, i0, nb)")
+        for T in "FI":          # the table's rows into the block's: lane l holds sample i0 + l, a spare lane the last
+            e(f"    for f in range(tab.{T}_{r}.shape[0]):")
+            e(f"        for l in range({W}):")
+            e(f"            {T}{r}[f * {W} + l] = tab.{T}_{r}[f, 0 if tab.{T}_{r}.shape[1] == 1 else i0 + min(l, nb - 1)]")
         for i, off in enumerate(recips.get(r, ())):      # 1 / field, once per block (x / field -> x * this)
             e(f"    for l in range({W}):")
             e(f"        R{r}[{i * W} + l] = 1.0 / F{r}[{off * W} + l]")
@@ -166,7 +169,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("        t = t0 + k * Ts")
     e("        # ---- measurement: y_k = x_k + noise, seen after `delay` periods ----")
     e("        if any_mnoise:")
-    e(f"            _normals(msd, k, mn, {nx})")
+    e(f"            for l in range({W}):")
+    e(f"                _lane_normals(msd[l], k, mn, {nx}, l)")
     e("        if delay == 0 and not any_mnoise:")
     e(f"            for l in range({W}):")
     L.extend(_rows(" " * 16, nx, lambda o, j: f"y[{o} + l] = x[{o} + l]"))
@@ -257,7 +261,9 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
     e("            break")
     e("        # ---- disturbance noise, held over `noise_every` periods ----")
     e("        if any_dnoise and k % noise_every == 0:")
-    e(f"            _normals(sd, k // noise_every, dn, {nd})")
+    e("            kn = k // noise_every")
+    e(f"            for l in range({W}):")
+    e(f"                _lane_normals(sd[l], kn, dn, {nd}, l)")
     for j in range(nd):
         e(f"            s{j} = noise_std[{j}]")
     e(f"            for l in range({W}):")

@@ -3,8 +3,8 @@
 :mod:`.lanes` rewrites the component functions into lane form and :mod:`.blockgen` writes the time
 loop around them, as Python for numba (:mod:`.blocked`). This module translates that generated
 Python, statement for statement, into C99 that gcc vectorises (the loops over a block's lanes carry
-``#pragma omp simd``), around :data:`RUNTIME` (the blocked template's helpers in C) and :mod:`.vmath` translated
-to C by :mod:`robustctl.codegen.c` (:func:`.cvmath.source`). It translates *generated* code only: the subset of Python a
+``#pragma omp simd``), around :data:`RUNTIME` (the structs of the entry, an aligned allocation) and :mod:`.vmath`
+and the noise generator ``blocked._lane_normals`` translated to C by :mod:`robustctl.codegen.c` (:func:`_translated`). It translates *generated* code only: the subset of Python a
 component may use is defined once, by what :mod:`.lanes` (and, for the scalar kernel and hardware,
 :mod:`robustctl.codegen.c`) accept; what comes out of them is the small, regular language handled
 here (flat arrays indexed by row and lane, scalars, calls of generated functions, the engine's
@@ -91,6 +91,11 @@ _KEYWORDS = {"auto", "break", "case", "char", "const", "continue", "default", "d
              "extern", "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return",
              "short", "signed", "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void",
              "volatile", "while", "fma", "sqrt", "fabs", "isfinite", "INFINITY", "NAN"}
+
+
+def _table(v) -> bool:
+    """``tab.F_p`` (``tab.I_c`` ...): one of run_blocks' parameter tables."""
+    return isinstance(v, ast.Attribute) and isinstance(v.value, ast.Name) and v.value.id == "tab"
 
 
 def _cname(n: str) -> str:
@@ -343,6 +348,8 @@ class _Body:
             return {"status": I}.get(v.attr, F)
         if isinstance(v, ast.Attribute) and v.attr == "shape":
             return I
+        if _table(v):
+            return F if v.attr.startswith("F_") else I
         if isinstance(v, ast.Name):
             if v.id == "X0":
                 return F
@@ -369,10 +376,8 @@ class _Body:
             return I
         if fn == "np.uint64":
             return U
-        if fn in ("float", "_fma") or fn in _NATIVE or fn in ("_u01",):
+        if fn in ("float", "_fma") or fn in _NATIVE:
             return F
-        if fn == "mix64":
-            return U
         if fn in ("math.isfinite", "fp_flag_clear", "any_positive", "any_finite_rate"):
             return B
         if fn in ("math.floor", "math.ceil"):
@@ -392,7 +397,7 @@ class _Body:
             return P("b")
         if fn in ("np.empty", "np.zeros"):
             return P(self._dtype(e))
-        if fn in ("_fill", "_normals", "_kill"):
+        if fn == "_lane_normals":
             return None
         if fn in self.mod.defs:
             sig = tuple(self.type(a, soft) for a in e.args)
@@ -539,6 +544,8 @@ class _Body:
                 return "N"
             if base == "rtab" and k == 1:
                 return "nr"
+            if _table(v.value) and k in (0, 1):
+                return f"tab->{('rows', 'cols')[int(k)]}_{v.value.attr}"
             t = self.type(v.value)
             if isinstance(t, P) and k == 0:
                 return self._length(v.value)
@@ -546,6 +553,9 @@ class _Body:
         if isinstance(v, ast.Name) and v.id == "X0":
             i, j = idx.elts
             return f"X0[({self.expr(i)}) * RC_NX + ({self.expr(j)})]"
+        if _table(v):                           # a parameter table: rows of fields, a column per sample (or one)
+            i, j = idx.elts
+            return f"tab->{v.attr}[({self.expr(i)}) * tab->cols_{v.attr} + ({self.expr(j)})]"
         if isinstance(v, ast.Name) and v.id == "rtab":
             return f"(rtab + ({self.expr(idx)}) * nr)"
         t = self.type(v) if isinstance(v, ast.Name) else None
@@ -644,18 +654,9 @@ class _Body:
         if fn in ("any_positive", "any_finite_rate"):
             n = {"noise_std": "RC_ND", "meas_std": "RC_NX", "rate": "RC_NU"}[args[0].id]
             return f"rc_{fn}({self.expr(args[0])}, {n})"
-        if fn == "_fill":
-            src = args[0]
-            if not (isinstance(src, ast.Attribute) and isinstance(src.value, ast.Name) and src.value.id == "tab"):
-                self.fail(e, "_fill of something other than a table")
-            a = src.attr
-            return (f"rc_fill(tab->{a}, tab->rows_{a}, tab->cols_{a}, {self.expr(args[1])}, "
-                    f"{self.expr(args[2])}, {self.expr(args[3])})")
-        if fn == "_normals":
-            return f"rc_bnormals({', '.join(self.expr(a) for a in args)})"
-        if fn == "_kill":
-            a = [self.expr(x) for x in args]
-            return f"rc_kill({a[0]}, {a[1]}, {a[2]}, {self._length(args[2])}, {', '.join(a[3:])})"
+        if fn == "_lane_normals":            # translated by codegen.c: (seed, k, out, its length, n, lane)
+            seed, k, out, n, lane = (self.expr(a) for a in args)
+            return f"rc_lane_normals({seed}, {k}, {out}, {self._length(args[2])}, {n}, {lane})"
         if fn in m.defs:
             sig = tuple(self.type(a) for a in args)
             cname, _ = m.function(fn, sig)
@@ -867,7 +868,7 @@ class _Body:
                 if not (isinstance(n.op, ast.Add) and self.types.get(n.target.id) == I):
                     return False
                 sums.add(n.target.id)           # an integer count over the lanes: a reduction
-            if isinstance(n, ast.Call) and self._callee(n) in ("_kill", "_fill", "_normals", "fp_flag_clear"):
+            if isinstance(n, ast.Call) and self._callee(n) == "fp_flag_clear":
                 return False
             if isinstance(n, ast.Subscript) and isinstance(n.value, ast.Attribute):
                 return False                    # an output
@@ -1102,8 +1103,9 @@ def _param_use(mod, fn: str, param: str) -> tuple:
     return mod.uses[key]
 
 
-#: the blocked template's helpers (robustctl.engine.blocked: _fill, _normals, _kill, _zeros64) in C and the
-#: structs the entry receives, after :data:`.cloop.SHARED` (the settings, the noise hash, rc_any_positive ...)
+#: the blocked template's helpers (robustctl.engine.blocked: _zeros64) in C and the structs the entry
+#: receives, after :data:`.cloop.SHARED` (the settings, rc_any_positive ...); the noise generator,
+#: ``blocked._lane_normals``, is translated (:func:`_translated`)
 RUNTIME = r"""
 typedef struct {
     const double *F_p; const long long *I_p; const double *F_c; const long long *I_c;
@@ -1126,48 +1128,6 @@ static void *rc_alloc(long long n, size_t size) {
     void *p = aligned_alloc(64, bytes);
     if (p) memset(p, 0, bytes);
     return p;
-}
-
-/* blocked._normals */
-static void rc_bnormals(const uint64_t *seeds, long long k, double *out, long long n) {
-    uint64_t kk = rc_mix64((uint64_t)k * 0x9E3779B97F4A7C15ULL + 1ULL);
-    #pragma omp simd
-    for (int l = 0; l < RC_W; l++) {
-        uint64_t base = rc_mix64(seeds[l] ^ kk);
-        for (long long p = 0; p < n / 2; p++) {
-            double a = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 1)));
-            double b = rc_u01(rc_mix64(base + (uint64_t)(2 * p + 2)));
-            double r = sqrt(-2.0 * rc_vlog_u01(a)), s, c;
-            rc_vsincos_turn(RC_TWO_PI * b, &s, &c);
-            out[2 * p * RC_W + l] = r * c;
-            out[(2 * p + 1) * RC_W + l] = r * s;
-        }
-        if (n % 2 == 1) {
-            double a = rc_u01(rc_mix64(base + (uint64_t)n));
-            double b = rc_u01(rc_mix64(base + (uint64_t)(n + 1))), s, c;
-            rc_vsincos_turn(RC_TWO_PI * b, &s, &c);
-            out[(n - 1) * RC_W + l] = sqrt(-2.0 * rc_vlog_u01(a)) * c;
-        }
-    }
-}
-
-/* blocked._fill */
-static void rc_fill(const void *src, long long rows, long long cols, void *dst, long long i0, long long nb) {
-    const char *s = (const char *)src; char *o = (char *)dst;
-    for (long long f = 0; f < rows; f++)
-        for (long long l = 0; l < RC_W; l++) {
-            long long c = cols == 1 ? 0 : i0 + (l < nb - 1 ? l : nb - 1);
-            memcpy(o + (f * RC_W + l) * 8, s + (f * cols + c) * 8, 8);
-        }
-}
-
-/* blocked._kill */
-static void rc_kill(long long l, double *S, double *ybuf, long long ylen, long long *alive, long long xrow,
-                    long long nx, long long zrow, long long nz) {
-    alive[l] = 0;
-    for (long long j = 0; j < nx; j++) S[(xrow + j) * RC_W + l] = 0.0;
-    for (long long j = 0; j < nz; j++) S[(zrow + j) * RC_W + l] = 0.0;
-    for (long long i = 0; i < ylen / RC_W; i++) ybuf[i * RC_W + l] = 0.0;
 }
 
 static inline double rc_fmodpy(double a, double b) {
@@ -1197,7 +1157,6 @@ RC_EXPORT int rc_run_blocks(const rc_tables *tab, const double *X0, const uint64
 def source(text: str, glob: dict, sizes: dict) -> str:
     """The C file of a generated blocked module (``text``: its lane functions and ``run_blocks``; ``glob``: the
     globals they were generated with)."""
-    from . import cvmath
     from .cloop import SHARED
     mod = _module_of(text, glob)
     helpers = [(HELPERS.get(h) or _HELPERS[h]).format(R="double", I="long long", pow="pow", fabs="fabs", sqrt="sqrt",
@@ -1213,7 +1172,18 @@ def source(text: str, glob: dict, sizes: dict) -> str:
     if notes:                   # the module's first paragraph: which parameter each table row holds (the field map)
         head += ["/*"] + [" *" + n for n in notes] + [" */"]
     head += ["#include <math.h>", "#include <stdint.h>", "#include <stdlib.h>", "#include <string.h>"]
-    return "\n".join(head + defs + [cvmath.source(), SHARED, RUNTIME] + helpers + mod.texts + [mod.loop, ENTRY])
+    return "\n".join(head + defs + [_translated(), SHARED, RUNTIME] + helpers + mod.texts + [mod.loop, ENTRY])
+
+
+@functools.cache
+def _translated() -> str:
+    """vmath's functions and the blocked template's noise generator (``blocked._lane_normals``, with the hash of
+    :mod:`.rng` it calls) in C, translated from their Python by :mod:`robustctl.codegen.c`."""
+    from ..codegen.c import ARRAY, INT, NONNEG_INT, U64
+    from . import blocked, cvmath
+    tr = cvmath.translator()
+    tr.function(blocked._lane_normals, (U64, INT, ARRAY, NONNEG_INT, NONNEG_INT), name="rc_lane_normals")
+    return cvmath.PRELUDE + "\n" + tr.source() + "\n"
 
 
 # ---------------------------------------------------------------------- fused multiply-adds

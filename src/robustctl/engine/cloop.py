@@ -69,22 +69,13 @@ class CUnavailable(RobustCtlError):
 
 # ---------------------------------------------------------------------- the loop
 #: What both C builds of the loop use (this module's and :mod:`.cblocked`'s): the run's settings as ctypes
-#: passes them (:class:`_Cfg`), the noise generator's hash and uniform (the blocked build's), the two tests
-#: of the settings.
+#: passes them (:class:`_Cfg`) and the two tests of the settings.
 SHARED = r"""
 typedef struct {
     double t0, Ts, div_lim;
     long long nsteps, nsub, rec_every, delay, noise_every, nt;
     const double *noise_std, *meas_std, *umin, *umax, *rate, *TA, *TB, *TC;
 } rc_cfg;
-
-static inline uint64_t rc_mix64(uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-static inline double rc_u01(uint64_t h) { return ((double)(h >> 11) + 1.0) * (1.0 / 9007199254740992.0); }
 
 static int rc_any_positive(const double *a, int n) {
     int j;

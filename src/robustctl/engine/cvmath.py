@@ -64,9 +64,10 @@ PUBLIC = ("vcos", "vsin", "vcos_small", "vsin_small", "vcos_safe", "vsin_safe", 
           "vsincos", "vsincos_turn")
 
 
-@functools.cache
-def source() -> str:
-    """The C99 source: :data:`PRELUDE` and vmath's :data:`PUBLIC` functions (``rc_<name>``), translated."""
+def translator():
+    """A new :class:`robustctl.codegen.c.Translator` with vmath's :data:`PUBLIC` functions translated (``rc_<name>``):
+    vmath's options (selects, inline functions, the intrinsics of :data:`PRELUDE` as externs). Functions translated
+    with it after that call vmath's by those names (the blocked kernel's noise generator)."""
     from ..codegen.c import INT, REAL, Translator
     from . import vmath
     tr = Translator("float64", integer="long long", length="long long", selects=True, inline=True,
@@ -75,4 +76,10 @@ def source() -> str:
                              "fp_flag_clear": ("rc_fp_flag_clear", INT)})
     for name in PUBLIC:
         tr.function(getattr(vmath, name), (REAL,), name=f"rc_{name}")
-    return PRELUDE + "\n" + tr.source() + "\n"
+    return tr
+
+
+@functools.cache
+def source() -> str:
+    """The C99 source: :data:`PRELUDE` and vmath's :data:`PUBLIC` functions (``rc_<name>``), translated."""
+    return PRELUDE + "\n" + translator().source() + "\n"
