@@ -308,6 +308,39 @@ def test_a_diverging_sample_does_not_rerun_the_batch(limit):
     assert not calls
 
 
+def blowup_deriv(t, x, u, d, p, dx):
+    dx[0] = p.a * x[0] + u[0]
+    dx[1] = (x[0] * 1e300) * 0.0          # 0 while |x[0]| < 1.8e8; beyond, overflow and then inf * 0: both flags
+
+
+@dataclass(frozen=True)
+class Blowup(rc.Plant):
+    """x' = a x + u, and a second state that raises both flags once |x| passes 1.8e8."""
+
+    a: float = 1000.0
+    state_names = ("x", "b")
+    input_names = ("u",)
+    deriv = staticmethod(blowup_deriv)
+
+
+def test_a_stopped_lane_is_zeroed_so_it_never_overflows():
+    """x' = 1000 x - x: lane 0 passes the limit 1e6 at 14 ms. Left as it was, it would pass 1.8e8
+    6 ms later and raise both flags (the safe rerun of its block); zeroed, it stays 0 and raises nothing."""
+    import importlib
+    sim = importlib.import_module("robustctl.engine.simulate")
+    kw = dict(t_final=0.1, Ts=1e-3, record_every=10, divergence_limit=1e6, kernel="blocked")
+    x0 = np.array([[1.0, 0.0], [0.0, 0.0], [0.5, 0.0]])
+    law = StateFeedback(K=[[1.0, 0.0]])
+    rc.simulate(Blowup(), law, x0, **kw)
+    _count_reruns(sim, _blocked_memo(sim, 0, Blowup), calls := [])
+    res = rc.simulate(Blowup(), law, x0, **kw)
+    assert res.info["kernel"] == "blocked"
+    assert list(res.status[:2]) == [rc.Status.DIVERGED, 0] and res.status[2] == rc.Status.DIVERGED
+    # RK4 grows x by 2.7055 a period: past 1e6 at period 14 from 1, at period 15 from 0.5
+    np.testing.assert_allclose(res.t_fail[[0, 2]], [0.014, 0.015], rtol=1e-12)
+    assert not calls, "a stopped lane overflowed: its block ran again with the safe variant"
+
+
 # -- which kernel runs: kernel="auto" (the default), the scalar kernel's serial and threaded entries --
 
 def _sim_module():
