@@ -56,6 +56,37 @@ def test_c_build_gives_the_numba_builds_bits_with_every_phase_in_use(monkeypatch
     _same(c, nb)
 
 
+PHASE = 4.0 * math.pi / 3.0                 # 4.19 rad, beyond the small forms' 3 rad
+
+
+def const_trig_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = -x[0] + (math.cos(4.0) + math.sin(PHASE) * math.cos(-math.pi)) * u[0] + p.k * math.sin(x[0])
+
+
+@dataclass(frozen=True)
+class ConstTrig(rc.Plant):
+    """Cosines and sines of constants beyond 3 rad (a literal, a module global, -math.pi) beside one of the state."""
+
+    k: float = 0.3
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(const_trig_deriv)
+
+
+def test_trig_of_constants_beyond_three_radians_is_right_on_both_builds(monkeypatch):
+    """numba folds a call of a constant when it compiles, and with it the flag that sends a small form beyond
+    3 rad to the full one (that build gave NaN and `nonfinite`): the lane transform gives such a call the safe
+    form, whose range test is a branch. Both builds then give the same bits, within rounding of the scalar kernel."""
+    x0 = np.array([[1.0, 0.0], [0.5, 0.2], [0.0, 1.0]])
+    law, kw = StateFeedback(K=[[1.0, 2.0]]), dict(t_final=0.5, Ts=1e-3)
+    c, n = _both(monkeypatch, ConstTrig(), law, x0, **kw)
+    _same(c, n)
+    s = rc.simulate(ConstTrig(), law, x0, kernel="scalar", **kw)
+    assert (c.status == 0).all() and (s.status == 0).all()
+    np.testing.assert_allclose(c.x, s.x, rtol=1e-12, atol=1e-14)
+
+
 def test_a_sign_law_and_measurement_noise_alone_give_the_numba_bits(monkeypatch):
     """A law that switches on the sign of its surface, sensor noise without delay, RK4, the default limits."""
     plants = [Quadrotor(b=(0.6 + 0.01 * i, 0.5, 0.7, 0.6)) for i in range(BLOCK)]

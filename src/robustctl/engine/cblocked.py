@@ -1279,14 +1279,9 @@ def fuse(text: str, glob: dict) -> str:
 # ---------------------------------------------------------------------- build and run
 #: gcc's flags: every operation as written (no contraction, no fast-math: the numba build's bits), the
 #: lane loops vectorised for this processor (``-march=native``: the cache key holds the processor's name
-#: and features, so a cache shared between machines never loads another processor's build).
-#: ``-fno-trapping-math`` is LLVM's own default (numba's build assumes it too): operations may be computed
-#: where their result is not used (if-converted, unmasked), which changes no value; it may raise a flag
-#: spuriously, which costs a retry with the full forms or a rerun of the block with the safe variant, both
-#: the same bits (docs/engine.md, the flag protocol). Measured: 1.04-1.06 times the sample-steps per CPU s
-#: without noise, 1.08 with it (Chapter 4, one process alternating, 7 rounds)
+#: and features, so a cache shared between machines never loads another processor's build)
 CFLAGS = ("-std=gnu11", "-O3", "-march=native", "-fopenmp-simd", "-ffp-contract=off", "-fno-math-errno",
-          "-fno-trapping-math", "-fPIC", "-shared")
+          "-fPIC", "-shared")
 
 
 def _host() -> str:

@@ -578,6 +578,25 @@ class _FunctionTransform:
             return getattr(builtins, n)
         self.no(f"reads the undefined name {n}")
 
+    def constant(self, e) -> bool:
+        """Whether expression ``e`` is known when the kernel is compiled: numbers, numeric module globals and
+        module constants (``math.pi``), and arithmetic and math calls of them."""
+        if isinstance(e, ast.Constant):
+            return isinstance(e.value, (int, float)) and not isinstance(e.value, bool)
+        if isinstance(e, ast.Name):
+            if e.id in self.locals:
+                return False
+            v = self.py.__globals__.get(e.id)
+            return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id not in self.locals:
+            mod = self.py.__globals__.get(e.value.id)
+            return isinstance(mod, types.ModuleType) and isinstance(getattr(mod, e.attr, None), float)
+        if isinstance(e, ast.UnaryOp):
+            return self.constant(e.operand)
+        if isinstance(e, ast.BinOp):
+            return self.constant(e.left) and self.constant(e.right)
+        return False
+
     def global_name(self, n):
         obj = self.global_value(n)
         if getattr(builtins, n, None) is obj:
@@ -645,7 +664,11 @@ class _FunctionTransform:
         mod = getattr(obj, "__module__", None) or (modattr[0].__name__ if modattr else "")
         if isinstance(obj, np.ufunc) or type(obj).__module__.split(".")[0] == "numpy":
             mod = "numpy"
-        if modattr is not None and modattr in _VMATH:
+        if modattr is not None and modattr in _VMATH and all(self.constant(a) for a in e.args):
+            # a value known when compiled: the safe form, whose range test is a branch, not a flag (LLVM folds
+            # a constant call, and the flag of a small or fast form with it: cos(4.0) would be a silent NaN)
+            func = _name(_VMATH[modattr] + "_safe")
+        elif modattr is not None and modattr in _VMATH:
             self.trig |= _VMATH[modattr] in _SMALL
             func = _name(self.gen.vname(_VMATH[modattr]))
         elif modattr is not None:
