@@ -92,6 +92,7 @@ def _nodes(file):
 TF, TE = _nodes("test_toolbox_formulas.py"), _nodes("test_toolbox_estimators.py")
 SWEEP, CLAIMS = _nodes("test_toolbox_sweep_spec.py"), _nodes("test_toolbox_claims.py")
 CLOOP = ("tests/test_toolbox_loops.py::test_c_build_of_the_scalar_loop_is_its_numba_build_with_every_option",)
+TRIG_CONST = "tests/test_cblocked.py::test_trig_of_run_constants_beyond_three_radians_is_right_on_both_builds"
 BLOCKGEN = ("tests/test_blocked.py::test_blocked_matches_scalar_with_sensor_limits_rate_substeps_and_tableau",)
 CBLOCKED = ("tests/test_cblocked.py", "tests/test_cvmath.py")
 RAISED = ("tests/test_cloop.py::test_a_division_by_zero_stops_only_its_sample_at_the_phase_that_raised",)
@@ -392,9 +393,11 @@ MUTANTS = (
            "every lane of a block gets its first sample's parameters"),
     Mutant("cblocked-table-stride", "engine/cblocked.py", " * tab->cols_{v.attr} + ", " * tab->rows_{v.attr} + ",
            CBLOCKED, "the blocked C build reads a parameter table's rows with the wrong stride"),
-    Mutant("lanes-constant-trig", "engine/lanes.py", "and modattr in _VMATH and all(self.constant(a) for a in e.args):",
-           "and modattr in _VMATH and False:", ("tests/test_cblocked.py::test_trig_of_constants_beyond_three_radians_is_right_on_both_builds",),
+    Mutant("lanes-constant-trig", "engine/lanes.py", "and modattr in _VMATH and all(self.invariant(a) for a in e.args):",
+           "and modattr in _VMATH and False:", (TRIG_CONST,),
            "a cosine of a constant takes the small form: numba folds it, and its flag, into a silent NaN"),
+    Mutant("lanes-invariant-ts", "engine/lanes.py", 'INVARIANT if a == "Ts" else PLAIN)', "PLAIN)", (TRIG_CONST,),
+           "a cosine of the period takes the small form: numba computes it before the time loop, a silent NaN"),
     Mutant("blocked-noise-pair", "engine/blocked.py", "out[(2 * p + 1) * BLOCK + l] = r * s",
            "out[(2 * p + 1) * BLOCK + l] = r * c", BLOCKGEN,
            "the blocked kernel's second number of a Box-Muller pair is the first one again"),

@@ -57,16 +57,22 @@ def test_c_build_gives_the_numba_builds_bits_with_every_phase_in_use(monkeypatch
 
 
 PHASE = 4.0 * math.pi / 3.0                 # 4.19 rad, beyond the small forms' 3 rad
+OMEGA = 4000.0                              # rad/s: OMEGA * Ts = 4 rad at 1 ms
+
+
+def _sin_of(a):
+    return math.sin(a)
 
 
 def const_trig_deriv(t, x, u, d, p, dx):
     dx[0] = x[1]
-    dx[1] = -x[0] + (math.cos(4.0) + math.sin(PHASE) * math.cos(-math.pi)) * u[0] + p.k * math.sin(x[0])
+    dx[1] = -x[0] + (math.cos(4.0) + _sin_of(PHASE) * math.cos(-math.pi)) * u[0] + p.k * math.sin(x[0])
 
 
 @dataclass(frozen=True)
 class ConstTrig(rc.Plant):
-    """Cosines and sines of constants beyond 3 rad (a literal, a module global, -math.pi) beside one of the state."""
+    """Cosines and sines of constants beyond 3 rad (a literal, a module global through a helper, -math.pi)
+    beside one of the state."""
 
     k: float = 0.3
     state_names = ("a", "b")
@@ -74,17 +80,34 @@ class ConstTrig(rc.Plant):
     deriv = staticmethod(const_trig_deriv)
 
 
-def test_trig_of_constants_beyond_three_radians_is_right_on_both_builds(monkeypatch):
-    """numba folds a call of a constant when it compiles, and with it the flag that sends a small form beyond
-    3 rad to the full one (that build gave NaN and `nonfinite`): the lane transform gives such a call the safe
-    form, whose range test is a branch. Both builds then give the same bits, within rounding of the scalar kernel."""
+def ts_trig_step(t, Ts, y, r, c, z, u, znew):
+    w = OMEGA * Ts
+    u[0] = -c.k * (y[0] * math.cos(OMEGA * Ts) + y[1] * math.sin(w) * math.cos(c.phase)) + math.cos(y[0])
+
+
+@dataclass(frozen=True)
+class TsTrig(rc.Controller):
+    """A law whose cosines and sines of the period and of a parameter (beyond 3 rad) are the same every period."""
+
+    k: float = 1.0
+    phase: float = 3.5
+    step = staticmethod(ts_trig_step)
+    nu, ny = 1, 2
+
+
+def test_trig_of_run_constants_beyond_three_radians_is_right_on_both_builds(monkeypatch):
+    """numba folds a call of a constant when it compiles, and computes a call of the period or a parameter once
+    before the time loop: in the small form, before the flag it raises beyond 3 rad can be read (that build gave
+    NaN and `nonfinite`). The lane transform gives such calls the safe form, whose range test is a branch. Both
+    builds then give the same bits, within rounding of the scalar kernel."""
     x0 = np.array([[1.0, 0.0], [0.5, 0.2], [0.0, 1.0]])
-    law, kw = StateFeedback(K=[[1.0, 2.0]]), dict(t_final=0.5, Ts=1e-3)
-    c, n = _both(monkeypatch, ConstTrig(), law, x0, **kw)
-    _same(c, n)
-    s = rc.simulate(ConstTrig(), law, x0, kernel="scalar", **kw)
-    assert (c.status == 0).all() and (s.status == 0).all()
-    np.testing.assert_allclose(c.x, s.x, rtol=1e-12, atol=1e-14)
+    kw = dict(t_final=0.5, Ts=1e-3)
+    for law in (StateFeedback(K=[[1.0, 2.0]]), TsTrig()):
+        c, n = _both(monkeypatch, ConstTrig(), law, x0, **kw)
+        _same(c, n)
+        s = rc.simulate(ConstTrig(), law, x0, kernel="scalar", **kw)
+        assert (c.status == 0).all() and (s.status == 0).all()
+        np.testing.assert_allclose(c.x, s.x, rtol=1e-12, atol=1e-14)
 
 
 def test_a_sign_law_and_measurement_noise_alone_give_the_numba_bits(monkeypatch):

@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .footprint import ARGS
-from .contract import lane_roles
+from .contract import BY_TEMPLATE, lane_roles
 from .linker import python_function
 
 __all__ = ["Unsupported", "Layout", "ROLES", "generate"]
@@ -155,6 +155,8 @@ class B:
 
 
 PLAIN = B("plain")
+#: a plain value that is the same for the whole run (see _FunctionTransform.invariant)
+INVARIANT = B("plain", path=("invariant",))
 LANE = B("lane")
 
 
@@ -214,8 +216,10 @@ class _Gen:
         py, _ = python_function(fn)
         roles = ROLES[slot]
         root = ROOT[slot]
-        binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else PLAIN)
-                 for r, n in zip(roles, sizes)]
+        names = [a.name for a in BY_TEMPLATE[slot].args]
+        binds = [B("rec", root, ()) if r == "rec" else (B("lane", size=n) if r == "lane" else
+                                                      INVARIANT if a == "Ts" else PLAIN)
+                 for r, n, a in zip(roles, sizes, names)]
         return self._function(py, binds, slot=True, name=f"{prefix}_{slot}")
 
     def _function(self, py, binds, slot=False, name=None) -> str:
@@ -250,6 +254,7 @@ class _Gen:
         self.specs[key] = gname
         roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
         ft = _FunctionTransform(self, py, where, dict(zip(params, binds)), slot)
+        ft.tree = fdef
         body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
         body = ft.stmts(body)
         self.allocates[gname] = ft.allocates
@@ -321,6 +326,8 @@ class _FunctionTransform:
         self.consts: dict = {}                 # locals assigned once, to a constant
         self.allocates = False                 # calls a NumPy function (which may make an array)
         self.trig = False                      # calls sin or cos (which have small forms)
+        self.tree = None                       # the function's definition (set by _Gen._function)
+        self._visiting: set = set()            # locals whose invariance is being decided
 
     def no(self, what: str):
         raise Unsupported(f"{self.where}: {what}")
@@ -578,24 +585,59 @@ class _FunctionTransform:
             return getattr(builtins, n)
         self.no(f"reads the undefined name {n}")
 
-    def constant(self, e) -> bool:
-        """Whether expression ``e`` is known when the kernel is compiled: numbers, numeric module globals and
-        module constants (``math.pi``), and arithmetic and math calls of them."""
+    def invariant(self, e) -> bool:
+        """Whether expression ``e`` has one value for a whole run: numbers, numeric module globals and module
+        constants (``math.pi``), the period ``Ts``, parameter values, a helper's argument that was such a value,
+        locals assigned only such values, and arithmetic and math calls of them. LLVM may fold such a call of
+        cos or sin when it compiles, or compute it once before the time loop: either way before the flag that
+        the small and fast forms raise beyond their range can be read."""
         if isinstance(e, ast.Constant):
             return isinstance(e.value, (int, float)) and not isinstance(e.value, bool)
         if isinstance(e, ast.Name):
-            if e.id in self.locals:
-                return False
-            v = self.py.__globals__.get(e.id)
+            n = e.id
+            if n in self.binds and n not in self.stores:
+                return self.binds[n] == INVARIANT or self.binds[n].kind == "field"
+            if n in self.stores:
+                return self._invariant_local(n)
+            v = self.py.__globals__.get(n)
             return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        b = self.binding_of(e)
+        if b is not None:
+            return b.kind == "field" and not self.gen.layouts[b.root].leaves[b.path].shape
         if isinstance(e, ast.Attribute) and isinstance(e.value, ast.Name) and e.value.id not in self.locals:
             mod = self.py.__globals__.get(e.value.id)
             return isinstance(mod, types.ModuleType) and isinstance(getattr(mod, e.attr, None), float)
+        if isinstance(e, ast.Subscript):
+            vb = self.binding_of(e.value)
+            return vb is not None and vb.kind == "field" and self.invariant(e.slice)
         if isinstance(e, ast.UnaryOp):
-            return self.constant(e.operand)
+            return self.invariant(e.operand)
         if isinstance(e, ast.BinOp):
-            return self.constant(e.left) and self.constant(e.right)
+            return self.invariant(e.left) and self.invariant(e.right)
+        if isinstance(e, ast.Call) and isinstance(e.func, ast.Attribute) and isinstance(e.func.value, ast.Name):
+            mod = self.py.__globals__.get(e.func.value.id)
+            return mod in (math, np) and e.func.value.id not in self.locals and all(map(self.invariant, e.args))
         return False
+
+    def _invariant_local(self, n) -> bool:
+        """A local assigned only plainly (``n = ...``, never a loop target) from values :meth:`invariant` takes."""
+        if n in self._visiting:
+            return False
+        if n in self.binds and not (self.binds[n] == INVARIANT or self.binds[n].kind == "field"):
+            return False
+        values = []
+        for node in ast.walk(self.tree):
+            for t, v in ((node.targets[0], node.value),) if isinstance(node, ast.Assign) and len(node.targets) == 1 \
+                    else ():
+                if isinstance(t, ast.Name) and t.id == n:
+                    values.append(v)
+        if len(values) != self.stores.get(n, 0):          # also a loop target, an augmented or a tuple assignment
+            return False
+        self._visiting.add(n)
+        try:
+            return all(self.invariant(v) for v in values)
+        finally:
+            self._visiting.discard(n)
 
     def global_name(self, n):
         obj = self.global_value(n)
@@ -645,7 +687,7 @@ class _FunctionTransform:
                         and (stores is None or i >= len(params) or params[i] in stores)):
                     b = None                            # a scalar field the callee reassigns: a plain value
                 if b is None:
-                    binds.append(PLAIN)
+                    binds.append(INVARIANT if self.invariant(a) else PLAIN)
                     args.append(_unliteral(self.expr(a)))
                 else:
                     binds.append(b)
@@ -664,9 +706,9 @@ class _FunctionTransform:
         mod = getattr(obj, "__module__", None) or (modattr[0].__name__ if modattr else "")
         if isinstance(obj, np.ufunc) or type(obj).__module__.split(".")[0] == "numpy":
             mod = "numpy"
-        if modattr is not None and modattr in _VMATH and all(self.constant(a) for a in e.args):
-            # a value known when compiled: the safe form, whose range test is a branch, not a flag (LLVM folds
-            # a constant call, and the flag of a small or fast form with it: cos(4.0) would be a silent NaN)
+        if modattr is not None and modattr in _VMATH and all(self.invariant(a) for a in e.args):
+            # one value for the run: the safe form, whose range test is a branch, not a flag (see invariant:
+            # cos(4.0) or cos(OMEGA * Ts) with a small form was a silent NaN on the numba build)
             func = _name(_VMATH[modattr] + "_safe")
         elif modattr is not None and modattr in _VMATH:
             self.trig |= _VMATH[modattr] in _SMALL
