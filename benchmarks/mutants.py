@@ -385,7 +385,7 @@ MUTANTS = (
            ("tests/test_blocked.py::test_divergence_is_reported_per_sample",
             "tests/test_blocked.py::test_a_diverging_sample_does_not_rerun_the_batch"),
            "the generated blocked loop never marks a diverging lane stopped (counted out again each period)"),
-    Mutant("blockgen-kill-zero", "engine/blockgen.py", ' + [f"x[{j * W} + l] = 0.0" for j in range(nx)]', "",
+    Mutant("blockgen-kill-zero", "engine/blockgen.py", 'lambda o, j: f"x[{o} + l] = 0.0"', 'lambda o, j: f"x[{o} + l] = x[{o} + l]"',
            ("tests/test_blocked.py::test_a_stopped_lane_is_zeroed_so_it_never_overflows",),
            "a stopped lane's state is not zeroed: it goes on diverging until it overflows"),
     Mutant("blockgen-fill-lane", "engine/blockgen.py", "else i0 + min(l, nb - 1)]", "else i0]",

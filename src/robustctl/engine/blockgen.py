@@ -65,14 +65,14 @@ class _Rows:
         return f"{name} = {buf}[{a * W}:{(a + n) * W}]"
 
 
-def _rows(ind: str, n: int, line) -> list:
+def _rows(ind: str, n: int, line, var: str = "j") -> list:
     """Lines (indented ``ind``) of ``line(o, j)`` for rows j = 0 .. n-1 at offsets o = j * W, as one loop
-    over the rows (``for j in range(n)``) where n > 1. LLVM unrolls the short row loop before it
-    vectorises the loop over the lanes around it (the same machine code as the rows written out one by
-    one), and numba types and lowers one statement instead of n: the generated loop's share of a
+    over the rows (``for j in range(n)``, the counter named ``var``) where n > 1. LLVM unrolls the short row
+    loop before it vectorises the loop over the lanes around it (the same machine code as the rows written
+    out one by one), and numba types and lowers one statement instead of n: the generated loop's share of a
     first compile."""
     if n > 1:
-        return [f"{ind}for j in range({n}):", f"{ind}    " + line(f"j * {W}", "j")]
+        return [f"{ind}for {var} in range({n}):", f"{ind}    " + line(f"{var} * {W}", var)]
     return [ind + line(str(j * W), str(j)) for j in range(n)]
 
 
@@ -113,7 +113,8 @@ def source(sizes: dict, tableau: Tableau, nF: dict, nI: dict, recips: dict, smal
         R.add(f"R{r}", max(len(recips.get(r, ())), 1))
         Ri.add(f"I{r}", nI[r])
     # lane l stops: it is marked, its state x, controller state z and delayed measurements zeroed
-    kill = (["alive[l] = False"] + [f"x[{j * W} + l] = 0.0" for j in range(nx)] + [f"z[{j * W} + l] = 0.0" for j in range(nz)]
+    kill = (["alive[l] = False"] + _rows("", nx, lambda o, j: f"x[{o} + l] = 0.0", "kj")
+            + _rows("", nz, lambda o, j: f"z[{o} + l] = 0.0", "kj")
             + [f"for kj in range((delay + 1) * {nx}):", f"    ybuf[kj * {W} + l] = 0.0"])
     L = []              # the body for block b, at the indentation of a function body (indented once more below)
     e = L.append

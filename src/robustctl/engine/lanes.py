@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import ast
 import builtins
+import functools
 import inspect
 import math
 import textwrap
@@ -253,8 +254,7 @@ class _Gen:
         gname = name
         self.specs[key] = gname
         roots = sorted({b.root for b in binds if b.kind in ("rec", "field")})
-        ft = _FunctionTransform(self, py, where, dict(zip(params, binds)), slot)
-        ft.tree = fdef
+        ft = _FunctionTransform(self, py, where, dict(zip(params, binds)), slot, fdef)
         body = [s for s in fdef.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
         body = ft.stmts(body)
         self.allocates[gname] = ft.allocates
@@ -317,8 +317,8 @@ def _fold(e):
 
 
 class _FunctionTransform:
-    def __init__(self, gen: _Gen, py, where: str, binds: dict, slot: bool):
-        self.gen, self.py, self.where, self.slot = gen, py, where, slot
+    def __init__(self, gen: _Gen, py, where: str, binds: dict, slot: bool, tree: ast.FunctionDef):
+        self.gen, self.py, self.where, self.slot, self.tree = gen, py, where, slot, tree
         self.binds = dict(binds)
         self.stores = _stores(py)
         self.locals = set(binds) | set(self.stores)
@@ -326,7 +326,6 @@ class _FunctionTransform:
         self.consts: dict = {}                 # locals assigned once, to a constant
         self.allocates = False                 # calls a NumPy function (which may make an array)
         self.trig = False                      # calls sin or cos (which have small forms)
-        self.tree = None                       # the function's definition (set by _Gen._function)
         self._visiting: set = set()            # locals whose invariance is being decided
 
     def no(self, what: str):
@@ -596,7 +595,7 @@ class _FunctionTransform:
         if isinstance(e, ast.Name):
             n = e.id
             if n in self.binds and n not in self.stores:
-                return self.binds[n] == INVARIANT or self.binds[n].kind == "field"
+                return self._invariant_binding(n)
             if n in self.stores:
                 return self._invariant_local(n)
             v = self.py.__globals__.get(n)
@@ -619,18 +618,24 @@ class _FunctionTransform:
             return mod in (math, np) and e.func.value.id not in self.locals and all(map(self.invariant, e.args))
         return False
 
+    def _invariant_binding(self, n) -> bool:
+        """Parameter ``n`` holds a value :meth:`invariant` takes (``Ts``, such a helper argument, a parameter field)."""
+        return self.binds[n] == INVARIANT or self.binds[n].kind == "field"
+
+    @functools.cached_property
+    def _plain_assigns(self) -> dict:
+        """name -> the values of its plain assignments ``name = value`` in the function (walked once)."""
+        out: dict = {}
+        for node in ast.walk(self.tree):
+            if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+                out.setdefault(node.targets[0].id, []).append(node.value)
+        return out
+
     def _invariant_local(self, n) -> bool:
         """A local assigned only plainly (``n = ...``, never a loop target) from values :meth:`invariant` takes."""
-        if n in self._visiting:
+        if n in self._visiting or (n in self.binds and not self._invariant_binding(n)):
             return False
-        if n in self.binds and not (self.binds[n] == INVARIANT or self.binds[n].kind == "field"):
-            return False
-        values = []
-        for node in ast.walk(self.tree):
-            for t, v in ((node.targets[0], node.value),) if isinstance(node, ast.Assign) and len(node.targets) == 1 \
-                    else ():
-                if isinstance(t, ast.Name) and t.id == n:
-                    values.append(v)
+        values = self._plain_assigns.get(n, [])
         if len(values) != self.stores.get(n, 0):          # also a loop target, an augmented or a tuple assignment
             return False
         self._visiting.add(n)
