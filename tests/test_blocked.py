@@ -308,6 +308,24 @@ def test_a_diverging_sample_does_not_rerun_the_batch(limit):
     assert not calls
 
 
+def test_odd_counts_of_noise_draw_the_scalar_kernels_numbers():
+    """Three states measured with noise and three disturbance channels: the last number of each draw comes from
+    the blocked generator's odd-count branch, from the scalar generator's key (vmath's log and sine-cosine
+    differ from the C library's in the last bits only)."""
+    from robustctl.plants.linear import LinearPlant
+    p = LinearPlant(A=[[0, 1, 0], [0, 0, 1], [-1, -3, -3]], B=[[0], [0], [1]])
+    law = StateFeedback(K=[[1.0, 2.0, 1.5]])
+    x0 = np.array([[1.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.2, 0.0, -0.3]])
+    kw = dict(t_final=0.5, Ts=1e-3, seed=3, noise=rc.GaussianNoise(std=0.3), sensor=rc.Sensor(noise_std=0.01))
+    a = rc.simulate(p, law, x0, kernel="scalar", **kw)
+    b = rc.simulate(p, law, x0, kernel="blocked", **kw)
+    assert b.info["kernel"] == "blocked" and (a.status == 0).all() and (b.status == 0).all()
+    np.testing.assert_allclose(b.x, a.x, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(b.u, a.u, rtol=1e-9, atol=1e-12)
+    quiet = rc.simulate(p, law, x0, kernel="blocked", **{**kw, "noise": None, "sensor": None})
+    assert np.abs(quiet.x[:, :, 2] - b.x[:, :, 2]).max() > 1e-3      # the draws matter here
+
+
 def blowup_deriv(t, x, u, d, p, dx):
     dx[0] = p.a * x[0] + u[0]
     dx[1] = (x[0] * 1e300) * 0.0          # 0 while |x[0]| < 1.8e8; beyond, overflow and then inf * 0: both flags
