@@ -713,7 +713,7 @@ class _FunctionTransform:
             mod = "numpy"
         if modattr is not None and modattr in _VMATH and all(self.invariant(a) for a in e.args):
             # one value for the run: the safe form, whose range test is a branch, not a flag (see invariant:
-            # cos(4.0) or cos(OMEGA * Ts) with a small form was a silent NaN on the numba build)
+            # cos(4.0) or cos(OMEGA * Ts) in a small form would be a silent NaN on the numba build)
             func = _name(_VMATH[modattr] + "_safe")
         elif modattr is not None and modattr in _VMATH:
             self.trig |= _VMATH[modattr] in _SMALL
