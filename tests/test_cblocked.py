@@ -547,3 +547,126 @@ def test_a_negative_integer_power_of_zero_on_the_blocked_kernel_says_which_kerne
     monkeypatch.delenv("ROBUSTCTL_BLOCKED")
     r = rc.simulate(PowNeg(), StateFeedback(K=[[1.0, 1.0]]), x0, t_final=0.01, Ts=1e-3, kernel="scalar")
     assert r.status[5] == rc.Status.RAISED and (np.delete(r.status, 5) == 0).all()
+
+
+# ---- the lane transform keeps Python's meaning where an alias or an unrolled loop could change it
+def _branch_alias_deriv(t, x, u, d, p, dx):
+    g = 0.0
+    if x[0] > 0.0:
+        g = p.k                       # one value or the other: not an alias of p.k
+    j = 0
+    for j in range(2):
+        dx[j] = 0.0
+    dx[0] = x[1]
+    dx[1] += -g * x[0] + u[0] - 0.5 * j * x[1]         # after the loop j is 1, as in Python
+
+
+@dataclass(frozen=True)
+class _BranchAlias(rc.Plant):
+    k: float = 2.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(_branch_alias_deriv)
+
+
+def test_a_local_set_in_a_branch_and_an_unrolled_loops_index_keep_their_python_values(monkeypatch):
+    """``g = 0.0; if c: g = p.k`` was read as p.k on every path, and the index of an unrolled loop kept the value it
+    had before the loop: both builds agreed with each other and not with the scalar kernel."""
+    plants = [_BranchAlias(k=1.0 + 0.1 * i) for i in range(BLOCK + 8)]
+    x0 = np.array([[0.5 * (-1) ** i, 0.3] for i in range(len(plants))])
+    kw = dict(t_final=0.5, Ts=1e-3)
+    law = StateFeedback(K=[[1.0, 2.0]])
+    c, n = _both(monkeypatch, plants, law, x0, **kw)
+    _same(c, n)
+    s = rc.simulate(plants, law, x0, kernel="scalar", **kw)
+    np.testing.assert_allclose(c.x, s.x, rtol=1e-11, atol=1e-14)
+    assert (x0[:, 0] < 0).any() and (x0[:, 0] > 0).any()          # both branches taken
+
+
+def _log_base_deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = -x[0] + u[0] + 0.1 * math.log(2.0 + x[0], 10.0)
+
+
+@dataclass(frozen=True)
+class _LogBase(rc.Plant):
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(_log_base_deriv)
+
+
+def test_a_two_argument_log_is_not_rewritten_as_the_natural_log():
+    """``math.log(x, 10.0)`` became vlog(x) (the base dropped); the lane transform now refuses it, and the scalar
+    kernel reports what numba says of it."""
+    from robustctl.engine.kernels import BlockedFallback
+    from robustctl.engine.linker import KernelBuildError
+    with pytest.warns(BlockedFallback, match=r"math.log with 2 arguments"), pytest.raises(KernelBuildError):
+        rc.simulate([_LogBase()] * 3, StateFeedback(K=[[1.0, 2.0]]), [0.5, 0.0], t_final=0.05, Ts=1e-3,
+                    kernel="blocked")
+
+
+TABLE = (1.0, 5.0)                 # a module-level table of numbers
+
+
+def _folded_cos_deriv(t, x, u, d, p, dx):
+    acc = 0.0
+    for j in range(3):
+        acc += math.cos(2.0 * j)                     # cos(4.0) in the last copy: beyond 3 rad
+    for j in range(20):                              # not unrolled: LLVM may still fold each value
+        acc += 1e-3 * math.sin(0.5 * j)
+    dx[0] = x[1]
+    dx[1] = -p.k * x[0] + u[0] + 0.01 * acc + 0.01 * math.cos(TABLE[1])
+
+
+@dataclass(frozen=True)
+class _FoldedCos(rc.Plant):
+    k: float = 1.0
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(_folded_cos_deriv)
+
+
+def test_trig_of_loop_indices_and_of_a_module_table_beyond_three_radians_is_right_on_both_builds(monkeypatch):
+    """The index of a loop over a constant range and an entry of a module-level tuple have one value for the run:
+    LLVM folds such a cosine when it compiles, so they take the safe form (the numba build gave NaN for every
+    sample, `nonfinite`)."""
+    plants = [_FoldedCos(k=1.0 + 0.05 * i) for i in range(BLOCK + 3)]
+    x0 = np.tile([[0.4, 0.0]], (len(plants), 1))
+    kw = dict(t_final=0.2, Ts=1e-3)
+    law = StateFeedback(K=[[1.0, 2.0]])
+    monkeypatch.setenv("ROBUSTCTL_BLOCKED", "numba")
+    n = rc.simulate(plants, law, x0, kernel="blocked", **kw)
+    monkeypatch.delenv("ROBUSTCTL_BLOCKED")
+    s = rc.simulate(plants, law, x0, kernel="scalar", **kw)
+    assert n.info["kernel"] == "blocked" and n.info["build"] == "numba"
+    assert (n.status == 0).all() and (s.status == 0).all()
+    np.testing.assert_allclose(n.x, s.x, rtol=1e-12, atol=1e-14)
+
+
+GAIN = 1.0                         # read by the plant below; a notebook changes it and defines the plant again
+
+
+def _gain_plant():
+    """A new plant class and function object (the same text) each call, as a notebook cell run again makes."""
+    def deriv(t, x, u, d, p, dx):
+        dx[0] = x[1]
+        dx[1] = GAIN * u[0] - p.k * x[0]
+    return make_dataclass("GainPlant", [("k", float, 0.5)], bases=(rc.Plant,), frozen=True,
+                          namespace={"state_names": ("a", "b"), "input_names": ("u",), "deriv": staticmethod(deriv)})
+
+
+def test_a_global_changed_and_the_plant_defined_again_is_a_new_blocked_c_build(monkeypatch):
+    """The generated text names the global by an alias (``_rc_g0_GAIN``): the same text with another value was
+    given the first build (the in-process memo left the values out)."""
+    import sys
+    law = StateFeedback(K=[[1.0, 2.0]])
+    got = []
+    for g in (1.0, 3.0):
+        monkeypatch.setattr(sys.modules[__name__], "GAIN", g)
+        P = _gain_plant()
+        b = rc.simulate([P()] * 3, law, [1.0, 0.0], t_final=0.2, Ts=1e-3, kernel="blocked")
+        s = rc.simulate([P()] * 3, law, [1.0, 0.0], t_final=0.2, Ts=1e-3, kernel="scalar")
+        assert b.info["build"] == "c"
+        np.testing.assert_allclose(b.x, s.x, rtol=1e-12, atol=1e-15)
+        got.append(b.x)
+    assert np.abs(got[0] - got[1]).max() > 1e-3

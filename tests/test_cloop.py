@@ -756,3 +756,133 @@ def test_without_a_system_compiler_the_ziglang_package_builds_both_kernels_with_
     for kernel in ("scalar", "blocked"):
         assert runs["zig"][kernel][0] == runs["system"][kernel][0] == "c"
         assert runs["zig"][kernel][1] == runs["system"][kernel][1], kernel
+
+
+# ---- the cache key, the names a body reads, the source it is translated from
+def test_the_cache_key_holds_the_whole_compiler_command(monkeypatch, tmp_path):
+    """``ROBUSTCTL_CC="cc -ffast-math"`` prints the plain compiler's version line: its kernels must not be the
+    plain compiler's (a fast-math build reports a NaN sample as OK)."""
+    monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(cloop, "_LOADED", {})
+    text = "double rc_probe(double x) { return x != x ? 1.0 : 0.0; }\n"
+    base = cloop.compiler()
+    folders = []
+    for cmd in (base, base + ["-ffast-math"]):
+        monkeypatch.setattr(cloop, "_CC", [cmd])
+        folders.append(cloop.load(text, "probe", wrap=lambda lib, folder, key: folder))
+    assert folders[0] != folders[1] and all(f.is_dir() for f in folders)
+    monkeypatch.setattr(cloop, "_CC", [base])
+    assert cloop.load(text, "probe", wrap=lambda lib, folder, key: folder) == folders[0]
+
+
+def test_extra_files_may_not_take_the_cache_folders_own_names_and_sil_refuses_the_name_kernel():
+    from robustctl.codegen.sil import sil
+    from robustctl.controllers.state_feedback import StateFeedback
+    with pytest.raises(ValueError, match="kernel.c"):
+        cloop.load("int rc_x;\n", "probe", {"kernel.c": "int y;\n"})
+    with pytest.raises(rc.ParameterError, match="`name` = 'kernel'"):
+        sil(StateFeedback(K=[[1.0, 2.0]]), name="kernel")
+
+
+G = 5.0                                  # a module global that the closure's cell of the same name hides
+
+
+def _closure_deriv(G):
+    def deriv(t, x, u, d, p, dx):
+        dx[0] = x[1]
+        dx[1] = G * u[0] - p.k * x[0]
+    return deriv
+
+
+@dataclass(frozen=True)
+class _ClosurePlant(rc.Plant):
+    k: float = 0.5
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(_closure_deriv(1.5))
+
+
+def test_a_closure_cell_is_read_before_the_module_global_of_its_name(monkeypatch):
+    """The C build read the global G = 5 where the function reads its cell G = 1.5 (numba's value)."""
+    from robustctl.controllers.state_feedback import StateFeedback
+    c, n = _both(monkeypatch, _ClosurePlant(), StateFeedback(K=[[1.0, 2.0]]), [[1.0, 0.0]], t_final=0.2, Ts=1e-3)
+    assert c.info["build"] == "c" and n.info["build"] == "numba"
+    _same(c, n)
+    g5 = rc.simulate(_ClosurePlant(), StateFeedback(K=[[1.0, 2.0]]), [[1.0, 0.0]], t_final=0.2, Ts=1e-3,
+                     kernel="scalar")
+    assert np.array_equal(g5.x, c.x)
+    # the answer of G = 1.5, not of G = 5: the law u = -(a + 2 b) against dx1 = G u - 0.5 a
+    assert abs(c.x[0, -1, 1] - n.x[0, -1, 1]) == 0 and c.x[0, -1, 1] > -0.6
+
+
+def _negidx_deriv(t, x, u, d, p, dx):
+    for j in range(2):
+        dx[j - 1] = -p.k * x[j] + (u[0] if j == 0 else 0.0)       # dx[-1], then dx[0]: Python wraps -1
+
+
+@dataclass(frozen=True)
+class _NegIdx(rc.Plant):
+    k: float = 0.7
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(_negidx_deriv)
+
+
+def test_a_computed_negative_index_counts_from_the_end_on_the_c_build(monkeypatch):
+    """``dx[j - 1]`` at j = 0 is dx[1] in Python and numba; the C build wrote dx[-1], outside the vector."""
+    from robustctl.controllers.state_feedback import StateFeedback
+    c, n = _both(monkeypatch, _NegIdx(), StateFeedback(K=[[1.0, 2.0]]), [[0.5, 1.0]], t_final=0.3, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)
+    # dx = [-k b, -k a + u]: b decays at rate k from 1.0
+    assert abs(c.x[0, -1, 1] - 1.0) > 0.05
+
+
+_MODULE_V1 = '''
+from dataclasses import dataclass
+import robustctl as rc
+
+def deriv(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = 1.0 * u[0]
+
+@dataclass(frozen=True)
+class P(rc.Plant):
+    state_names = ("a", "b")
+    input_names = ("u",)
+    deriv = staticmethod(deriv)
+'''
+
+
+@pytest.mark.parametrize("edit", ["body", "above"])
+def test_a_file_edited_after_import_is_not_translated(tmp_path, monkeypatch, edit):
+    """The user saves an edit without importing again: the process runs the code it loaded (numba compiles
+    that bytecode), never a translation of the new text, nor of another function now at the old lines."""
+    import importlib
+    from robustctl.controllers.state_feedback import StateFeedback
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in (f"_rc_edited_{edit}", f"_rc_unedited_{edit}"):
+        (tmp_path / f"{name}.py").write_text(_MODULE_V1)
+    importlib.invalidate_caches()
+    mod = importlib.import_module(f"_rc_edited_{edit}")
+    ref = importlib.import_module(f"_rc_unedited_{edit}")
+    if edit == "body":
+        new = _MODULE_V1.replace("1.0 * u[0]", "50.0 * u[0]")
+    else:                                        # a function inserted above: the old lines now hold it
+        new = _MODULE_V1.replace("def deriv(", "def deriv_fast(t, x, u, d, p, dx):\n    dx[0] = x[1]\n"
+                                 "    dx[1] = 50.0 * u[0]\n\ndef deriv(", 1)
+    (tmp_path / f"_rc_edited_{edit}.py").write_text(new)
+    kw = dict(t_final=0.2, Ts=1e-3)
+    law = StateFeedback(K=[[1.0, 2.0]])
+    from robustctl.engine.kernels import BlockedFallback
+    for kernel in ("scalar", "blocked"):
+        want = rc.simulate(ref.P(), law, [[1.0, 0.0]], kernel=kernel, **kw)
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            got = rc.simulate(mod.P(), law, [[1.0, 0.0]], kernel=kernel, **kw)
+        assert want.info["build"] == "c" and got.info["build"] == "numba", kernel
+        if kernel == "blocked":                  # the lane transform refuses it too, naming the fix
+            assert any(issubclass(w.category, BlockedFallback) and "import the module" in str(w.message)
+                       for w in seen)
+        np.testing.assert_allclose(got.x, want.x, rtol=1e-12, atol=1e-15)
+    assert abs(want.x[0, -1, 1]) > 0.1                  # the gain acts: 50 would give another state

@@ -51,13 +51,12 @@ from __future__ import annotations
 import ast
 import enum
 import functools
-import inspect
 import math
-import textwrap
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..engine.linker import names_of, source_of
 from ..errors import RobustCtlError
 
 INT, REAL, ARRAY = "int", "real", "array"
@@ -112,6 +111,8 @@ HELPERS = {
                   "if (b == 0) {{ {zerodiv_i}return 0; }} "
                   "if (b == -1) return a == ({I})(1ULL << (8 * sizeof({I}) - 1)) ? 0 : -a; "
                   "q = a / b; if (a % b != 0 && ((a < 0) != (b < 0))) q -= 1; return q; }}"),
+    # Python's (numba's) index of a computed integer that may be negative: counted from the end
+    "index": "static {I} rc_index({I} i, {I} n) {{ return i < 0 ? i + n : i; }}",
     "imod": ("static {I} rc_imod({I} a, {I} b) {{ {I} r; if (b == 0) {{ {zerodiv_i}return 0; }} if (b == -1) return 0; "
              "r = a % b; if (r != 0 && ((r < 0) != (b < 0))) r += b; return r; }}"),
 }
@@ -257,11 +258,16 @@ def _is_enum_class(g) -> bool:
     return isinstance(g, type) and issubclass(g, enum.IntEnum)
 
 
-@functools.lru_cache(maxsize=None)
 def _source(py) -> str:
-    """The dedented source of the Python function ``py`` (read once per function: an edit in a running session,
-    a notebook cell run again, defines a new function object)."""
-    return textwrap.dedent(inspect.getsource(py))
+    """The dedented source of the Python function ``py``, read once per function and checked against the code the
+    process runs (:func:`robustctl.engine.linker.source_of`); :class:`CodegenError` where there is none to
+    translate (stdin, ``exec``, a file edited after the function was defined)."""
+    try:
+        return source_of(py)
+    except (OSError, TypeError) as exc:
+        where = getattr(getattr(py, "__code__", None), "co_filename", "?")
+        raise CodegenError(f"{getattr(py, '__qualname__', py)} (in {where}): no Python source to translate "
+                           f"({exc})") from None
 
 
 @functools.lru_cache(maxsize=None)
@@ -393,13 +399,7 @@ class Translator:
 
     def _body(self, py, sig: tuple) -> "_FuncBody":
         """A new :class:`_FuncBody` of the Python function ``py`` for parameter kinds ``sig`` (its types inferred)."""
-        try:
-            src = _source(py)
-        except (OSError, TypeError) as exc:
-            where = getattr(getattr(py, "__code__", None), "co_filename", "?")
-            raise CodegenError(f"{getattr(py, '__qualname__', py)} (in {where}): no Python source to translate "
-                               f"({exc})") from None
-        return _FuncBody(self, py, ast.parse(src).body[0], sig)
+        return _FuncBody(self, py, ast.parse(_source(py)).body[0], sig)
 
     def _analysed(self, fn, sig: tuple) -> "_FuncBody":
         """The body :meth:`function` will render for ``(fn, sig)``, made now for an analysis of it (kept)."""
@@ -485,7 +485,7 @@ class _FuncBody:
     def __init__(self, tr: Translator, py, tree: ast.FunctionDef, sig):
         tree = _rename_reserved(tree)
         self.tr, self.py, self.tree = tr, py, tree
-        self.globals = py.__globals__
+        self.globals = names_of(py)          # closure cells first, then the module's globals
         self.params = [a.arg for a in tree.args.args]
         if tree.args.vararg or tree.args.kwarg or tree.args.kwonlyargs or tree.args.defaults:
             self.fail(tree, "default, keyword or variable arguments")
@@ -1183,7 +1183,10 @@ class _FuncBody:
             return f"(({length}) - {-n})"
         if self.kind(e) != INT:
             self.fail(e, "an index that is not an integer")
-        return self.expr(e)           # a computed index is taken as in range (C does not wrap a negative one)
+        if self.nonneg(e):
+            return self.expr(e)
+        # a computed index that may be negative counts from the end, as in Python and numba (C would not wrap it)
+        return f"{self.tr.helper('index')}({self.expr(e)}, {length})"
 
     def shape_dim(self, shape_attr, k) -> str:
         """``a.shape[k]``: the known length of a record array or alias, ``a_len`` for an array parameter."""

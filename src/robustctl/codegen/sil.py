@@ -59,6 +59,9 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
     if name[:2].lower() == "rc":
         fail("name", name, "begins with rc, the prefix of the C loop's own symbols (rc_ctrl_init, rcc_params ...) "
              "that the law's header would clash with", "give another name (law, quad, ...)")
+    if name == "kernel":
+        fail("name", name, "is the name of the C loop's own kernel.c, which the law's kernel.c would overwrite",
+             "give another name (law, quad, ...)")
     base = _law_class(type(law))
     key = (base, precision, name)
     cls = _CLASSES.get(key)

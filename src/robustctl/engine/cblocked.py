@@ -1310,8 +1310,22 @@ def build(text: str, glob: dict, sizes: dict, label: str) -> CBlocked:
     def make():
         c = f"/* host: {_host()} */\n" + source(text, glob, sizes)
         return load(c, label, cflags=CFLAGS, template="cblocked", wrap=CBlocked)
-    return remembered(_BUILT, (text, tuple(sorted(sizes.items())), PRIVATE), make, Untranslatable,
-                      "the generated blocked module cannot be translated to C")
+    # the generated text names a module global by an alias (``_rc_g0_GAIN``) whose value is in ``glob``: the same
+    # text with another value (a notebook cell run again with GAIN changed) is another build
+    key = (text, tuple(sorted(sizes.items())), PRIVATE, tuple((n, _frozen(v)) for n, v in sorted(glob.items())))
+    return remembered(_BUILT, key, make, Untranslatable, "the generated blocked module cannot be translated to C")
+
+
+def _frozen(v):
+    """A hashable stand-in for the value of a generated module's global: numbers and strings themselves, arrays
+    and tuples by their contents, anything else (functions, modules, classes) by identity."""
+    if isinstance(v, (bool, int, float, complex, str, bytes, type(None), np.generic)):
+        return type(v).__name__, v
+    if isinstance(v, np.ndarray):
+        return "ndarray", v.dtype.str, v.shape, v.tobytes()
+    if isinstance(v, (tuple, list)):
+        return type(v).__name__, tuple(_frozen(x) for x in v)
+    return "id", id(v)
 
 
 @functools.cache

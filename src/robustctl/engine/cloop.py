@@ -447,6 +447,10 @@ def _intact(folder: Path, text: str, extra: dict) -> bool:
         return False
 
 
+#: the files of a cache folder that ``load`` writes itself (an ``extra`` file may not take these names)
+RESERVED = ("kernel.c", "kernel.so", "info.json", ".lock", ".robustctl")
+
+
 def load(text: str, label: str = "", extra: dict | None = None, *, cflags=CFLAGS, template: str = "cloop",
          wrap=None):
     """Compile (or find in the cache) and load the C file ``text`` with the files ``extra`` ({name: text}:
@@ -459,9 +463,14 @@ def load(text: str, label: str = "", extra: dict | None = None, *, cflags=CFLAGS
     cmd = compiler()
     if cmd is None:
         raise CUnavailable("no C compiler (set ROBUSTCTL_CC, install gcc, or pip install ziglang)")
+    taken = sorted(set(extra) & set(RESERVED))
+    if taken:
+        raise ValueError(f"extra files {taken} would overwrite the cache folder's own files {RESERVED}: rename them")
     h = hashlib.sha256()
-    for part in (text, *[f"{n}\0{t}" for n, t in sorted(extra.items())], " ".join(cflags), _compiler_version(cmd),
-                 platform.machine(), str(VERSION)):
+    # the whole compiler command, not only its version line: ROBUSTCTL_CC="cc -ffast-math" or a ccache wrapper
+    # print the same version as the plain compiler and must not share its kernels
+    for part in (text, *[f"{n}\0{t}" for n, t in sorted(extra.items())], " ".join(cflags), " ".join(cmd),
+                 _compiler_version(cmd), platform.machine(), str(VERSION)):
         h.update(part.encode() + b"\0")
     key = h.hexdigest()[:24]
     got = _LOADED.get(key)

@@ -23,9 +23,7 @@ import ast
 import builtins
 import enum
 import functools
-import inspect
 import math
-import textwrap
 import types
 from dataclasses import dataclass, field, replace
 
@@ -33,7 +31,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from .contract import SIZES, TEMPLATE_OF
-from .linker import python_function
+from .linker import names_of, python_function, source_of
 
 #: per slot of the kernels (:mod:`.loop`, :mod:`.calls`): its arguments in order, each with the size
 #: that the engine, the step API and the C code give it (``None``: a scalar; ``"rec"``: the record), from
@@ -198,7 +196,7 @@ class Site:
 
 @functools.lru_cache(maxsize=512)
 def _parsed(py):
-    src = textwrap.dedent(inspect.getsource(py))
+    src = source_of(py)
     tree = ast.parse(src).body[0]
     if not isinstance(tree, ast.FunctionDef):
         return None
@@ -329,7 +327,7 @@ class _Walk:
         return Iv(hi.lo + 1, lo.hi, exact) if hi.hi < lo.lo or hi.lo < lo.hi else Iv(1, 0)
 
     def global_value(self, name):
-        g = self.py.__globals__
+        g = names_of(self.py)              # closure cells first, then the module's globals
         obj = g[name] if name in g else getattr(builtins, name, None)
         if obj is None:
             return None

@@ -44,9 +44,7 @@ from __future__ import annotations
 import ast
 import builtins
 import functools
-import inspect
 import math
-import textwrap
 import types
 from dataclasses import dataclass
 
@@ -54,7 +52,7 @@ import numpy as np
 
 from .footprint import ARGS
 from .contract import BY_TEMPLATE, lane_roles
-from .linker import python_function
+from .linker import names_of, python_function, source_of
 
 __all__ = ["Unsupported", "Layout", "ROLES", "generate"]
 
@@ -165,6 +163,14 @@ def _const(v):
     return ast.Constant(value=v)
 
 
+def _numbers(g) -> bool:
+    """A tuple, list or NumPy array of numbers (a module-level table)."""
+    if isinstance(g, np.ndarray):
+        return g.dtype.kind in "iuf"
+    return isinstance(g, (tuple, list)) and all(isinstance(v, (int, float, np.integer, np.floating))
+                                                and not isinstance(v, bool) for v in g)
+
+
 def _name(n, ctx=None):
     return ast.Name(id=n, ctx=ctx or ast.Load())
 
@@ -236,9 +242,9 @@ class _Gen:
         if py.__closure__:
             raise Unsupported(f"{where} is a closure")
         try:
-            src = textwrap.dedent(inspect.getsource(py))
-        except (OSError, TypeError):
-            raise Unsupported(f"{where} has no source") from None
+            src = source_of(py)
+        except (OSError, TypeError) as e:
+            raise Unsupported(f"{where} has no source to rewrite ({e})") from None
         tree = ast.parse(src)
         fdef = tree.body[0]
         if not isinstance(fdef, ast.FunctionDef):
@@ -293,7 +299,7 @@ def _breaks(body) -> bool:
 def _stores(py) -> dict:
     """Name -> how many times the source of ``py`` assigns it."""
     stores: dict = {}
-    for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(py)))):
+    for node in ast.walk(ast.parse(source_of(py))):
         if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
             stores[node.id] = stores.get(node.id, 0) + 1
     return stores
@@ -346,7 +352,7 @@ class _FunctionTransform:
             if len(s.targets) == 1 and isinstance(s.targets[0], ast.Name):
                 b = self.binding_of(s.value)
                 n = s.targets[0].id
-                if b is not None and b.kind in ("rec", "field"):
+                if b is not None and b.kind in ("rec", "field") and self._only_alias(n, b):
                     old = self.binds.get(n)
                     if old is not None and old != b:
                         self.no(f"{n} names two different parameters")
@@ -406,6 +412,8 @@ class _FunctionTransform:
                         self.consts[v] = c
                         out.extend(self.stmts(s.body))
                     del self.consts[v]
+                    if hi > lo:                           # after the loop the index holds its last value
+                        out.append(ast.Assign(targets=[_name(v, ast.Store())], value=_const(hi - 1)))
                     return out
             self.loop_depth += 1
             body = self.stmts(s.body)
@@ -608,6 +616,9 @@ class _FunctionTransform:
             return isinstance(mod, types.ModuleType) and isinstance(getattr(mod, e.attr, None), float)
         if isinstance(e, ast.Subscript):
             vb = self.binding_of(e.value)
+            if vb is None and isinstance(e.value, ast.Name) and e.value.id not in self.locals:
+                g = self.py.__globals__.get(e.value.id)          # a module-level table of numbers: TAB[1]
+                return _numbers(g) and self.invariant(e.slice)
             return vb is not None and vb.kind == "field" and self.invariant(e.slice)
         if isinstance(e, ast.UnaryOp):
             return self.invariant(e.operand)
@@ -631,16 +642,35 @@ class _FunctionTransform:
                 out.setdefault(node.targets[0].id, []).append(node.value)
         return out
 
+    def _only_alias(self, n, b) -> bool:
+        """Whether every assignment of local ``n`` in the function is ``n = <the parameter b>`` (so ``n`` can be an
+        alias of it); ``g = 0.0`` then ``if c: g = p.k`` is a local that holds one value or the other."""
+        values = self._plain_assigns.get(n, [])
+        return len(values) == self.stores.get(n, 0) and all(self.binding_of(v) == b for v in values)
+
+    @functools.cached_property
+    def _loop_bounds(self) -> dict:
+        """name -> the argument lists of the ``for name in range(...)`` loops over it in the function (walked once)."""
+        out: dict = {}
+        for node in ast.walk(self.tree):
+            if isinstance(node, ast.For) and isinstance(node.target, ast.Name):
+                it = node.iter
+                ok = isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and it.func.id == "range"
+                out.setdefault(node.target.id, []).append(it.args if ok else None)
+        return out
+
     def _invariant_local(self, n) -> bool:
-        """A local assigned only plainly (``n = ...``, never a loop target) from values :meth:`invariant` takes."""
+        """A local assigned only plainly (``n = ...``) from values :meth:`invariant` takes, or the index of loops
+        over ``range`` of such values (unrolled, or unrolled by LLVM, each copy's index is a constant)."""
         if n in self._visiting or (n in self.binds and not self._invariant_binding(n)):
             return False
         values = self._plain_assigns.get(n, [])
-        if len(values) != self.stores.get(n, 0):          # also a loop target, an augmented or a tuple assignment
+        loops = self._loop_bounds.get(n, [])
+        if len(values) + len(loops) != self.stores.get(n, 0) or None in loops:   # an augmented or tuple assignment
             return False
         self._visiting.add(n)
         try:
-            return all(self.invariant(v) for v in values)
+            return all(self.invariant(v) for v in values) and all(self.invariant(a) for args in loops for a in args)
         finally:
             self._visiting.discard(n)
 
@@ -711,6 +741,9 @@ class _FunctionTransform:
         mod = getattr(obj, "__module__", None) or (modattr[0].__name__ if modattr else "")
         if isinstance(obj, np.ufunc) or type(obj).__module__.split(".")[0] == "numpy":
             mod = "numpy"
+        if modattr is not None and modattr in _VMATH and (len(e.args) != 1 or e.keywords):
+            self.no(f"calls {ast.unparse(e.func)} with {len(e.args)} arguments{' and keywords' if e.keywords else ''} "
+                    f"(its lane form takes one)")
         if modattr is not None and modattr in _VMATH and all(self.invariant(a) for a in e.args):
             # one value for the run: the safe form, whose range test is a branch, not a flag (see invariant:
             # cos(4.0) or cos(OMEGA * Ts) in a small form would be a silent NaN on the numba build)

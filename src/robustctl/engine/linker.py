@@ -23,12 +23,17 @@ and cached on disk on its own; the kernel's key covers the engine key.
 """
 from __future__ import annotations
 
+import collections
 import dis
 import enum
+import functools
 import hashlib
+import inspect
+import linecache
 import os
 import platform
 import sys
+import textwrap
 import types
 
 import llvmlite
@@ -62,6 +67,71 @@ def python_function(obj):
     if isinstance(obj, types.FunctionType) and not _is_library(obj):
         return obj, {}
     return None, None
+
+
+def _same_code(a, b) -> bool:
+    """Whether code objects ``a`` and ``b`` hold the same instructions, names and constants (nested code
+    objects compared the same way)."""
+    if a.co_code != b.co_code or a.co_names != b.co_names or a.co_varnames != b.co_varnames \
+            or a.co_freevars != b.co_freevars or len(a.co_consts) != len(b.co_consts):
+        return False
+    for x, y in zip(a.co_consts, b.co_consts):
+        if isinstance(x, types.CodeType) and isinstance(y, types.CodeType):
+            if not _same_code(x, y):
+                return False
+        elif type(x) is not type(y) or (x != y and not (x != x and y != y)):
+            return False
+    return True
+
+
+@functools.lru_cache(maxsize=64)
+def _compiled(filename: str, text: str):
+    """The module code of the file ``filename`` holding ``text`` (None if it does not compile)."""
+    try:
+        return compile(text, filename, "exec", dont_inherit=True)
+    except (SyntaxError, ValueError):
+        return None
+
+
+def _codes(c):
+    for k in c.co_consts:
+        if isinstance(k, types.CodeType):
+            yield k
+            yield from _codes(k)
+
+
+@functools.lru_cache(maxsize=None)
+def source_of(py) -> str:
+    """The dedented source of the function ``py``, checked against the code this process runs.
+
+    :func:`inspect.getsource` reads the function's file (or notebook cell) as it is now; where it changed after
+    ``py`` was defined (an edit saved without importing the module or running the cell again) that text is not
+    ``py``. Every translator of component source (the C generator, the lane transform, the size analysis)
+    reads it here, so none translates code the process does not run: the file's text is compiled again (whole:
+    CPython compiles a call ``m.f(x)`` differently where ``m`` is an imported module) and one of its functions
+    of that name starting on the line the text starts on must hold ``py``'s instructions, names and constants. Raises :class:`OSError` otherwise, with
+    the fix; the callers treat it as code with no source (numba compiles the loaded bytecode)."""
+    code = py.__code__
+    lines, first = inspect.getsourcelines(py)
+    top = _compiled(code.co_filename, "".join(linecache.getlines(code.co_filename, py.__globals__)))
+    if top is None or not any(k.co_name == code.co_name and k.co_firstlineno == first and _same_code(k, code)
+                              for k in _codes(top)):
+        raise OSError(f"the source of {py.__qualname__} in {code.co_filename} (line {code.co_firstlineno}) is not the "
+                      f"code this process runs: the file changed after the function was defined; import the module "
+                      f"or run the cell again, or restore the file")
+    return textwrap.dedent("".join(lines))
+
+
+def names_of(py) -> collections.ChainMap:
+    """The names the body of ``py`` reads from outside it: its closure's cells (where a cell and a module
+    global share a name, the cell is what the function reads), then its module's globals."""
+    cells = {}
+    for name, cell in zip(py.__code__.co_freevars, py.__closure__ or ()):
+        try:
+            cells[name] = cell.cell_contents
+        except ValueError:                      # a cell not yet bound
+            pass
+    return collections.ChainMap(cells, py.__globals__)
 
 
 def _code_objects(code):
