@@ -886,3 +886,43 @@ def test_a_file_edited_after_import_is_not_translated(tmp_path, monkeypatch, edi
                        for w in seen)
         np.testing.assert_allclose(got.x, want.x, rtol=1e-12, atol=1e-15)
     assert abs(want.x[0, -1, 1]) > 0.1                  # the gain acts: 50 would give another state
+
+
+def _literal_pow_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -y[0] + (3 ** 25) * 1e-15 + (2 ** 40) * 1e-15
+
+
+@dataclass(frozen=True)
+class _LiteralPowLaw(rc.Controller):
+    step = staticmethod(_literal_pow_step)
+    nu, ny = 1, 2
+
+
+def test_an_integer_power_of_a_literal_is_computed_in_64_bits(monkeypatch):
+    """``3 ** 25`` was written (3) * (3) * ... in C int: it overflowed (and 2 ** 40 gave 0)."""
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    c, n = _both(monkeypatch, DoubleIntegrator(), _LiteralPowLaw(), [[0.3, 0.0]], t_final=0.05, Ts=1e-3)
+    assert c.info["build"] == "c"
+    _same(c, n)
+
+
+@pytest.mark.parametrize("build", ["c", "numba"])
+def test_the_step_api_refuses_a_sample_index_outside_the_batch(monkeypatch, build):
+    """observe(2) of 2 samples wrote past the arrays (the process aborted at exit), observe(-1) read elsewhere."""
+    from robustctl.controllers.state_feedback import StateFeedback
+    from robustctl.engine.stepping import open_loop
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    if build == "numba":
+        monkeypatch.setenv("ROBUSTCTL_SCALAR", "numba")
+    ol = open_loop(plant=DoubleIntegrator(), controller=StateFeedback(K=[[1.0, 2.0]]), x0=[[1.0, 0.0], [0.5, 0.5]],
+                   t_final=0.1, Ts=1e-2)
+    for bad in (2, -1, True, 1.0):
+        with pytest.raises(rc.ParameterError, match=r"`i` = .*not a sample of this batch"):
+            ol.observe(bad)
+        with pytest.raises(rc.ParameterError, match=r"`i`"):
+            ol.advance([0.0], bad)
+        with pytest.raises(rc.ParameterError, match=r"`i`"):
+            ol.reset(bad)
+    y1 = ol.observe(1)
+    ol.advance([0.0], 1)
+    assert y1.shape == (2,) and list(ol.steps) == [0, 1]

@@ -192,3 +192,58 @@ def test_law_without_reference_gets_nr_0():
         step = staticmethod(_p_step)
     h, c = generate(P(), 1e-3, name="p")
     assert "#define P_NR 0" in h and "r may be NULL" in h and "#define P_NY 1" in h and ".k = 2.0" in c
+
+
+from dataclasses import dataclass  # noqa: E402
+
+import robustctl as rc  # noqa: E402
+from robustctl.codegen.c import CodegenError, generate  # noqa: E402
+from robustctl.errors import ParameterError  # noqa: E402
+
+
+def _int_step(t, Ts, y, r, c, z, u, znew):
+    m = c.n
+    u[0] = -y[0] + 1e-12 * (m - 1000)
+
+
+@dataclass(frozen=True)
+class _IntLaw(rc.Controller):
+    n: int = 3000000000
+    step = staticmethod(_int_step)
+    nu, ny = 1, 2
+
+
+def _big_literal_step(t, Ts, y, r, c, z, u, znew):
+    big = 3000000000
+    u[0] = -y[0] + 1e-12 * big
+
+
+@dataclass(frozen=True)
+class _BigLiteral(rc.Controller):
+    step = staticmethod(_big_literal_step)
+    nu, ny = 1, 2
+
+
+def test_integers_beyond_the_generated_codes_c_int_are_refused_not_wrapped():
+    """The hardware code's integers are C int: a parameter or literal beyond 32 bits wrapped silently."""
+    with pytest.raises(CodegenError, match=r"`n` = 3000000000: an integer parameter beyond"):
+        generate(_IntLaw(), Ts=1e-3)
+    generate(_IntLaw(n=2**31 - 1), Ts=1e-3)
+    with pytest.raises(CodegenError, match="3000000000 beyond the generated code's C int"):
+        generate(_BigLiteral(), Ts=1e-3)
+
+
+@pytest.mark.parametrize("kw, field", [({"name": "my-law"}, "name"), ({"name": 5}, "name"), ({"Ts": True}, "Ts"),
+                                        ({"Ts": "0.01"}, "Ts"), ({"ny": 3.5}, "ny"), ({"ny": -3}, "ny"),
+                                        ({"nr": "x"}, "nr")])
+def test_generate_refuses_bad_names_periods_and_sizes_naming_the_field(kw, field):
+    from robustctl.controllers.state_feedback import StateFeedback
+    args = {"Ts": 1e-2, **kw}
+    with pytest.raises(ParameterError, match=f"`{field}`"):
+        generate(StateFeedback(K=[[1.0, 2.0]]), **args)
+
+
+def test_the_default_c_name_of_a_class_with_non_ascii_letters_is_an_ascii_identifier():
+    from robustctl.codegen.targets import c_name
+    got = c_name("laws:Régulateur")
+    assert got.isascii() and got.isidentifier() and got.startswith("r") and got.endswith("gulateur")

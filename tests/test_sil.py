@@ -80,3 +80,64 @@ def test_the_files_run_are_the_files_codegen_writes(tmp_path):
     h, src = generate(law, Ts=KW["Ts"], ny=8, nr=8, name="quad")
     assert (folder / "quad.h").read_text() == h and (folder / "quad.c").read_text() == src
     assert c.info["build"] == "c"
+
+
+from dataclasses import dataclass  # noqa: E402
+
+
+def _half_step(t, Ts, y, r, c, z, u, znew):
+    u[0] = -c.k * y[0] - y[1]
+    if y[0] > 0.2:
+        u[1] = 0.5 * y[0]            # written in some periods only: kept otherwise, as the engine keeps it
+    u[2] += 0.01                     # reads the previous command
+
+
+@dataclass(frozen=True)
+class _HalfLaw(rc.Controller):
+    k: float = 2.0
+    step = staticmethod(_half_step)
+    nu, ny = 3, 2
+
+
+def _three_inputs(t, x, u, d, p, dx):
+    dx[0] = x[1]
+    dx[1] = u[0] + 0.3 * u[1] - 0.1 * u[2] - 0.2 * x[0]
+
+
+@dataclass(frozen=True)
+class _ThreeInputs(rc.Plant):
+    state_names = ("a", "b")
+    input_names = ("u1", "u2", "u3")
+    deriv = staticmethod(_three_inputs)
+
+
+def test_command_entries_the_law_does_not_write_keep_their_values_in_the_generated_law():
+    """The generated law's command buffer started uninitialised in every period (the stack's contents in
+    u[1] where the law did not write it, and in the u[2] it adds to)."""
+    x0 = [[0.5, -0.7], [0.1, 0.3]]
+    kw = dict(t_final=0.5, Ts=1e-3)
+    py = rc.simulate(_ThreeInputs(), _HalfLaw(), x0, **kw)
+    c = rc.simulate(_ThreeInputs(), sil(_HalfLaw(), name="half"), x0, **kw)
+    assert c.info["build"] == "c"
+    _same(py, c)
+    assert (py.u[..., 1] == 0).any() and (py.u[..., 1] != 0).any() and py.u[0, -1, 2] > 0.4
+
+
+def _while_step(t, Ts, y, r, c, z, u, znew):
+    k = 0
+    while k < 2:
+        k += 1
+    u[0] = -y[0] * k
+
+
+@dataclass(frozen=True)
+class _WhileLaw(rc.Controller):
+    step = staticmethod(_while_step)
+    nu, ny = 1, 2
+
+
+def test_a_law_the_generator_refuses_names_the_construct_and_not_a_missing_compiler():
+    from robustctl.engine.linker import KernelBuildError
+    from robustctl.plants.double_integrator import DoubleIntegrator
+    with pytest.raises(KernelBuildError, match=r"While.*Fix: write the law in the Python the C generator translates"):
+        rc.simulate(DoubleIntegrator(), sil(_WhileLaw(), name="wl"), [0.5, 0.0], t_final=0.01, Ts=1e-3)

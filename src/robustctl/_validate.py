@@ -74,6 +74,8 @@ def as_matrix(field: str, value, shape: tuple[int | None, int | None] | None = N
 
 
 def finite(field: str, value) -> float:
+    if isinstance(value, (bool, np.bool_, str, bytes)):          # float(True) is 1.0, float("0.01") parses: neither
+        fail(field, value, f"is {_a(value)}, not a number", "give a real number")   # is a number given as one
     try:
         v = float(value)
     except (TypeError, ValueError):

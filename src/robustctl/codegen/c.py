@@ -737,6 +737,9 @@ class _FuncBody:
         int64 range numba makes it a uint64 (``1 << 63``, ``0xFFFFFFFFFFFFFFFF``): refused, write np.uint64(...)."""
         if not -2**63 <= v < 2**63:
             self.fail(e, f"the integer constant {v} beyond int64 (numba makes it a uint64): write np.uint64(...)")
+        if self.tr.integer == "int" and not -2**31 <= v < 2**31:
+            self.fail(e, f"the integer constant {v} beyond the generated code's C int (32 bits): write it as a "
+                         f"float, or keep integers within +-2**31")
         return "(-9223372036854775807LL - 1)" if v == -2**63 else (f"({v})" if v < 0 else str(v))
 
     def bit_op(self, e, a: str, b: str) -> str:
@@ -1016,7 +1019,8 @@ class _FuncBody:
                     if n is None or n < 0:
                         self.fail(e, "int ** int with an exponent other than a non-negative literal (Python "
                                      "returns a float for a negative one); write float(a) ** b")
-                    return "(" + " * ".join([f"({a})"] * n) + ")" if n else "1"
+                    # in the translator's integer type: (3) * (3) * ... would be C's int (3 ** 25 overflowed)
+                    return "(" + " * ".join([f"(({tr.integer})({a}))"] * n) + ")" if n else "1"
                 if kb == INT:                     # numba: exponentiation by squaring, as rc_powi
                     if _int_literal(e.right) == 2:
                         return self.pow(e.left, e.right, a, b)          # x * x
@@ -1732,7 +1736,12 @@ class _Record:
             elif name in enums:
                 parts.append(f"{ind}.{name} = {self.tr.enum_member(enums[name](int(v)))}")
             else:
-                parts.append(f"{ind}.{name} = {self.tr.const(v.item() if hasattr(v, 'item') else v)}")
+                x = v.item() if hasattr(v, 'item') else v
+                if sub.kind in "iu" and self.tr.integer == "int" and not -2**31 <= int(x) < 2**31:
+                    raise CodegenError(f"`{name}` = {x}: an integer parameter beyond the generated code's C int "
+                                       f"(32 bits), which its locals would wrap. Fix: a value within +-2**31, or a "
+                                       f"float field")
+                parts.append(f"{ind}.{name} = {self.tr.const(x)}")
         return ",\n".join(parts)
 
     def _array_init(self, a: np.ndarray) -> str:
@@ -1762,9 +1771,13 @@ def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = N
     (the reference it reads; 0 for a law without one). ``ny`` / ``nr`` may be given for a law that
     does not declare them, or to pick one of the reference lengths it accepts.
     """
-    from .._validate import choice, positive
+    from .._validate import choice, count, fail, positive
     choice("precision", precision, ("float64", "float32"))
     positive("Ts", Ts)
+    if name is not None and not (isinstance(name, str) and name.isidentifier() and name.isascii()):
+        fail("name", name, "is not a C identifier", "give letters, digits and _, not starting with a digit")
+    ny = None if ny is None else count("ny", ny, minimum=0)
+    nr = None if nr is None else count("nr", nr, minimum=0)
     tr = Translator(precision)
     cls = type(controller)
     given_ny, given_nr = ny, nr
@@ -1788,7 +1801,8 @@ def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = N
  * C99, no dynamic memory, needs only math.h. Precision: {precision}.
  * Call {base}_init once with the first measurement (it writes every entry of the state, as Python's
  * init does: the state needs no zeroing), then {base}_step every {Ts!r} s.
- * y: {P}_NY values; r: {P}_NR values{' (the law reads no reference: r may be NULL)' if nr == 0 and not reads_r else ''}.{_unproven_note(unproven)} */
+ * u: {P}_NU values, in a buffer kept from call to call (an entry the law does not write keeps its value: start
+ * it at zero, as the engine does); y: {P}_NY values; r: {P}_NR values{' (the law reads no reference: r may be NULL)' if nr == 0 and not reads_r else ''}.{_unproven_note(unproven)} */
 #ifndef {P}_H
 #define {P}_H
 #define {P}_NU {nu}

@@ -55,5 +55,5 @@ def c_name(name: str) -> str:
     if ":" in name:
         from .c import _snake
         name = _snake(name.rsplit(":", 1)[1].rsplit(".", 1)[-1])
-    out = "".join(ch if ch.isalnum() else "_" for ch in name)
+    out = "".join(ch if ch.isascii() and ch.isalnum() else "_" for ch in name)   # C identifiers are ASCII
     return out if not out[0].isdigit() else "law_" + out

@@ -272,6 +272,7 @@ static void rc_ctrl_step(double t, double Ts, double *y, double *r, RC_C_T *c, d
     for (j = 0; j < RC_NZ; j++) s.z[j] = ({R})z[j];
     for (j = 0; j < RC_NY; j++) yy[j] = ({R})y[j];
     for (j = 0; j < RC_NR; j++) rr[j] = ({R})r[j];
+    for (j = 0; j < RC_NU; j++) uu[j] = ({R})u[j];     /* an entry the law does not write keeps its value */
     {base}_step(&s, ({R})t, yy, rr, uu);
     for (j = 0; j < RC_NU; j++) u[j] = (double)uu[j];
     for (j = 0; j < RC_NZ; j++) znew[j] = (double)s.z[j];

@@ -428,9 +428,11 @@ def _run_scalar(classes, components, recs, sizes, X0, seed_arr, cfg, outs, work:
         try:
             cl = _cloop.build(components, recs, sizes, _slots(classes)[0], cfg.TB.shape[0], cfg.Ts)
         except _cloop.CUnavailable as e:
+            fix = ("write the law in the Python the C generator translates (docs/hardware.md), or simulate the "
+                   "Python law itself" if getattr(e, "translation", False) else
+                   "install a C compiler (gcc, or pip install ziglang) or set ROBUSTCTL_CC")
             raise KernelBuildError(f"the generated C of {type(components[1]).__name__} cannot run here: {e}. "
-                                   f"Fix: install a C compiler (gcc, or pip install ziglang) or set "
-                                   f"ROBUSTCTL_CC") from None
+                                   f"Fix: {fix}") from None
     else:
         cl = _scalar_c_build(classes, components, recs, sizes, cfg)
     if cl is not None:

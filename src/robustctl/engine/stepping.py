@@ -109,10 +109,20 @@ class OpenLoop:
                 stepper.advance(P, Q, AP, X, U, V, ULIM, UPREV, DN, seeds, steps, status, t_fail, a, b)
         self._U = np.zeros((N, nu))
 
+    def _range(self, i) -> tuple[int, int]:
+        """Rows ``a .. b - 1`` of sample ``i`` (all when None); an index outside 0 .. N - 1 is refused before any
+        compiled code sees it (it would write outside the arrays)."""
+        if i is None:
+            return 0, self.N
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)) or not 0 <= i < self.N:
+            raise ParameterError(f"`i` = {i!r}: not a sample of this batch. Fix: give an integer 0 .. {self.N - 1}, "
+                                 f"or None for every sample")
+        return int(i), int(i) + 1
+
     def reset(self, i: int | None = None, *, x0=None, seed=None) -> None:
         """Period 0 again for sample ``i`` (all when None): state ``x0`` (default the run's), noise seed
         ``seed`` (default unchanged), held input, rate limit, noise and delay line cleared."""
-        idx = slice(None) if i is None else slice(i, i + 1)
+        idx = slice(*self._range(i))
         self.x[idx] = self.x0[idx] if x0 is None else np.asarray(x0, dtype=float)
         if seed is not None:
             self.seeds[idx] = np.asarray(seed, dtype=np.uint64)
@@ -125,7 +135,7 @@ class OpenLoop:
         law sees it in :func:`simulate` (sensor noise and delay); advances the delay line, so call it once
         per period, before :meth:`advance`. A sample whose plant output raises (a division by zero) reads NaN
         and stops with status RAISED at t_k."""
-        a, b = (0, self.N) if i is None else (i, i + 1)
+        a, b = self._range(i)
         P = self.recs[0]
         self._observe(P, self.x, self.v, self.seeds, self.steps, self.cfg, self._ybuf, self.y, self.status,
                       self.t_fail, a, b)
@@ -138,7 +148,7 @@ class OpenLoop:
     def advance(self, u, i: int | None = None) -> None:
         """Hold command ``u`` ((N, nu), or (nu,) for sample ``i``) over one period: limited, through the
         actuator, the plant integrated; ``steps`` + 1 and ``status`` updated (a failed sample stays put)."""
-        a, b = (0, self.N) if i is None else (i, i + 1)
+        a, b = self._range(i)
         U = np.asarray(u, dtype=float)
         if U.shape != ((self.N, self.nu) if i is None else (self.nu,)):
             raise ParameterError(f"the command has shape {U.shape}, not "
