@@ -761,13 +761,14 @@ def test_without_a_system_compiler_the_ziglang_package_builds_both_kernels_with_
 # ---- the cache key, the names a body reads, the source it is translated from
 def test_the_cache_key_holds_the_whole_compiler_command(monkeypatch, tmp_path):
     """``ROBUSTCTL_CC="cc -ffast-math"`` prints the plain compiler's version line: its kernels must not be the
-    plain compiler's (a fast-math build reports a NaN sample as OK)."""
+    plain compiler's (a fast-math build reports a NaN sample as OK). Probed with a harmless option: loading a
+    fast-math library here would set the process's flush-to-zero mode for every later test."""
     monkeypatch.setenv("ROBUSTCTL_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(cloop, "_LOADED", {})
     text = "double rc_probe(double x) { return x != x ? 1.0 : 0.0; }\n"
     base = cloop.compiler()
     folders = []
-    for cmd in (base, base + ["-ffast-math"]):
+    for cmd in (base, base + ["-DRC_KEY_PROBE=1"]):
         monkeypatch.setattr(cloop, "_CC", [cmd])
         folders.append(cloop.load(text, "probe", wrap=lambda lib, folder, key: folder))
     assert folders[0] != folders[1] and all(f.is_dir() for f in folders)
