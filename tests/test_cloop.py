@@ -927,3 +927,18 @@ def test_the_step_api_refuses_a_sample_index_outside_the_batch(monkeypatch, buil
     y1 = ol.observe(1)
     ol.advance([0.0], 1)
     assert y1.shape == (2,) and list(ol.steps) == [0, 1]
+
+
+def test_a_compiler_command_with_fast_math_builds_nothing_and_says_why(monkeypatch):
+    """``ROBUSTCTL_CC="cc -ffast-math"`` reported a NaN sample as OK, and its library set flush-to-zero for the
+    whole process: it now warns, naming the option, and the numba build runs."""
+    from robustctl.controllers.state_feedback import StateFeedback
+    from robustctl.plants.pendulum import Pendulum
+    base = cloop.compiler()
+    monkeypatch.setenv("ROBUSTCTL_CC", " ".join(base + ["-ffast-math"]))
+    monkeypatch.delenv("ROBUSTCTL_SCALAR", raising=False)
+    for name in ("_CC", "_BUILT", "_LOADED"):
+        monkeypatch.setattr(cloop, name, [] if name == "_CC" else {})
+    with pytest.warns(RuntimeWarning, match=r"-ffast-math changes the IEEE arithmetic.*numba build"):
+        res = rc.simulate(Pendulum(), StateFeedback(K=[[8.0, 2.5]]), [0.7, 0.0], t_final=0.05, Ts=1e-3)
+    assert res.info["build"] == "numba"

@@ -30,8 +30,8 @@ and the machine, so a component defined in ``__main__`` or a notebook cell (whos
 a slot function or a helper gives another file, hence another key. Source read from stdin has no
 text to translate: that combination runs on the numba kernel, in memory.
 
-Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails warns, and the
-numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
+Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails, or that carries
+an option changing IEEE arithmetic such as ``-ffast-math``, warns, and the numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
 (``pip install "robustctl[cc]"``: the ``ziglang`` package); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
 why a combination runs on numba.
 """
@@ -448,6 +448,11 @@ def _intact(folder: Path, text: str, extra: dict) -> bool:
         return False
 
 
+#: compiler options that change IEEE arithmetic: a ROBUSTCTL_CC holding one builds nothing (numba runs, with a warning)
+UNSAFE_OPTIONS = frozenset({"-ffast-math", "-Ofast", "-ffinite-math-only", "-fno-trapping-math",
+                            "-funsafe-math-optimizations", "-fassociative-math", "-freciprocal-math",
+                            "-fno-signed-zeros", "-fno-honor-nans", "-fno-honor-infinities", "-menable-unsafe-fp-math"})
+
 #: the files of a cache folder that ``load`` writes itself (an ``extra`` file may not take these names)
 RESERVED = ("kernel.c", "kernel.so", "info.json", ".lock", ".robustctl")
 
@@ -464,6 +469,11 @@ def load(text: str, label: str = "", extra: dict | None = None, *, cflags=CFLAGS
     cmd = compiler()
     if cmd is None:
         raise CUnavailable("no C compiler (set ROBUSTCTL_CC, install gcc, or pip install ziglang)")
+    unsafe = [o for o in cmd[1:] if o in UNSAFE_OPTIONS or o.startswith("-ffp-model=fast")]
+    if unsafe:
+        raise CUnavailable(f"the compiler option {' '.join(unsafe)} changes the IEEE arithmetic the engine relies on "
+                           f"(its NaN and range checks, the numba build's bits; a fast-math library also sets "
+                           f"flush-to-zero for the whole process): drop it from ROBUSTCTL_CC")
     taken = sorted(set(extra) & set(RESERVED))
     if taken:
         raise ValueError(f"extra files {taken} would overwrite the cache folder's own files {RESERVED}: rename them")
