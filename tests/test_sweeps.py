@@ -327,3 +327,11 @@ def test_ctrl_c_on_dask_keeps_chunks_and_resumes_here(reference, tmp_path):
     second = run_sweep(spec, tmp_path / "out", progress=False)
     assert second.kept == 1 and second.computed == spec.n_chunks - 1
     pd.testing.assert_frame_equal(second.table, table)
+
+
+def test_a_metric_listed_twice_is_refused_before_anything_is_written(tmp_path):
+    """It passed, then stopped the first chunk as "a fault of the run" and left a folder the fixed file could not use."""
+    from pathlib import Path
+    spec = load_sweep(Path(__file__).resolve().parents[1] / "sweeps" / "sat-vs-sign-gains.toml")
+    with pytest.raises(ParameterError, match=r"`metrics` .*lists 'iae' more than once"):
+        parse_sweep({**spec.as_dict(), "metrics": ["iae", "iae"]})

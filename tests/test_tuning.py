@@ -425,3 +425,51 @@ def test_a_tuning_on_a_dask_cluster_is_the_tuning_here(monkeypatch):
         there = tune(s, progress=False, client=client)
     pd.testing.assert_frame_equal(there.history, here.history)
     assert there.gains == here.gains and there.heldout == here.heldout
+
+
+# ------------------------------------------------------------------ refused before anything runs
+def test_a_conditions_numbers_are_checked_when_the_file_is_read():
+    """``L = -2`` was accepted, every generation ran, and the run then stopped before writing its results."""
+    cond = {"kind": "super-twisting", "k1": "controller.k1", "k2": "controller.k2", "L": -2.0}
+    with pytest.raises(ParameterError, match=r"tune.condition: `L` = -2.0"):
+        spec_of(condition=cond)
+    assert spec_of(condition={**cond, "L": 2.0}).condition["L"] == 2.0
+
+
+@pytest.mark.parametrize("key, value", [("metrics", ["status", "iae", "settle"]), ("trajectories", {"every": 1})])
+def test_a_tuning_file_refuses_the_sweep_keys_it_would_ignore(key, value):
+    with pytest.raises(ParameterError, match=f"`{key}`|\\[{key}\\]"):
+        parse_tuning({**BASE, key: value})
+
+
+@pytest.mark.parametrize("text, what", [("mean(iae) / 0", "division by zero"), ("1e400 * mean(iae)", "not finite"),
+                                        ("2.0", "uses no metric")])
+def test_an_objective_every_candidate_would_score_alike_is_refused(text, what):
+    with pytest.raises(ParameterError, match=what):
+        parse_objective(text, KNOWN)
+
+
+def test_a_law_field_both_fixed_in_set_and_tuned_is_refused():
+    """Its [set] value was dropped: the tuning started from the law's own default instead."""
+    data = {"scenario": "gallery-dc-motor", "samples": 10, "seed": 31,
+            "set": {"setup": "super_twisting", "controller.lam": 12.0},
+            "tune": {"objective": "mean(iae)", "generations": 1, "popsize": 2, "heldout": {"samples": 10},
+                     "gains": {"controller.lam": {"low": 1.0, "high": 30.0}}}}
+    with pytest.raises(ParameterError, match=r"'controller.lam' is also fixed in \[set\] \(= 12.0\)"):
+        parse_tuning(data)
+    del data["set"]["controller.lam"]
+    data["tune"]["gains"]["controller.lam"]["start"] = 12.0
+    assert parse_tuning(data).gains[0].start == 12.0
+
+
+def test_a_folder_that_holds_another_tuning_is_refused_and_kept(tmp_path):
+    """A second tuning into the folder replaced the first's generations and left its results beside its own."""
+    out = tmp_path / "t"
+    first = spec_of(generations=1, popsize=2, heldout={"samples": 6})
+    tune(first, out, progress=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    other = spec_of(generations=1, popsize=2, heldout={"samples": 6}, objective="mean(iae)")
+    with pytest.raises(ParameterError, match="holds another tuning"):
+        tune(other, out, progress=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    tune(first, out, progress=False)                      # the same tuning: resumed, accepted

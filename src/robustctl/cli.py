@@ -218,7 +218,7 @@ def cmd_tune(args) -> int:
     from .tuning import load_tuning, tune
     from .tuning.run import check_folder
     spec = load_tuning(args.file)                       # every error here comes before anything is written
-    out = check_folder(Path(args.out) if args.out else Path("results") / "tunings" / Path(args.file).stem)
+    out = check_folder(Path(args.out) if args.out else Path("results") / "tunings" / Path(args.file).stem, spec)
     g = ", ".join(x.name for x in spec.gains)
     head = (f"tune {spec.source}: {len(spec.gains)} gain(s) ({g}), {spec.generations} generations x {spec.popsize} "
             f"candidates x {spec.train.samples} draws; held out: {spec.heldout.samples} draws -> {out}")

@@ -269,6 +269,9 @@ def parse_sweep(data: dict, *, text: str = "", source: str = "", check_reads: bo
         fail("metrics", metrics, "is not a non-empty list", f"list some of {', '.join(target.metrics)}")
     for m in metrics:
         choice("metric", m, target.metrics)
+    twice = sorted({m for m in metrics if metrics.count(m) > 1})
+    if twice:
+        fail("metrics", metrics, f"lists {', '.join(map(repr, twice))} more than once", "list each metric once")
     fixed = _table(data, "set")
     params = sc.resolve(fixed)                     # unknown keys, types and the scenario's schema fail here
     keys = sc.keys() if own else None

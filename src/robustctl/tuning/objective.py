@@ -120,10 +120,14 @@ def _check(node, where: str, text: str, metrics: list, known) -> None:
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
             bad(f"{node.value!r} is not a number", "use numbers, + - * / and statistics such as p95(settle)")
+        if not math.isfinite(node.value):
+            bad(f"the number {node.value!r} is not finite (every candidate would score it)", "use a finite number")
         return
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         return _check(node.operand, where, text, metrics, known)
     if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+        if isinstance(node.op, ast.Div) and isinstance(node.right, ast.Constant) and node.right.value == 0:
+            bad("a division by zero (every candidate would score inf)", "divide by a non-zero number")
         _check(node.left, where, text, metrics, known)
         return _check(node.right, where, text, metrics, known)
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
@@ -162,6 +166,9 @@ def parse_objective(text, known, where: str = "tune.objective") -> Expr:
     tree = _parse_tree(text, where)
     used: list = []
     _check(tree, where, text, used, tuple(known))
+    if not used:
+        raise ParameterError(f"`{where}` = {text!r}: uses no metric, so every candidate scores the same. Fix: write it "
+                             f"of statistics of metrics, e.g. mean(iae) or p95(settle)")
     return Expr(text.strip(), tree, tuple(dict.fromkeys(used)))
 
 

@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from .._fs import Lock, check_out, check_replaceable, clean_leftovers, write_marker
+from ..errors import ParameterError
 from ..output import atomic_text, atomic_write
 from ..sweeps.runner import evaluate_chunk
 from ..sweeps.store import tidy, versions
@@ -151,6 +152,15 @@ class _Store:
         if self.folder.is_dir() and not self.folder.is_symlink() and not any(self.folder.iterdir()):
             return                                   # an empty folder the user made for it
         check_replaceable(self.folder, "--out", self.folder, "tuning", also=(".lock",))
+        try:
+            held = json.loads(self.manifest.read_text())
+        except (OSError, ValueError):
+            return                                   # no readable manifest: nothing finished to keep
+        if self.spec is not None and isinstance(held, dict) and held.get("digest") not in (None, self.spec.digest):
+            raise ParameterError(
+                f"--out {str(self.folder)!r} holds another tuning ({held.get('tuning') or 'unknown file'}, digest "
+                f"{held.get('digest')}; this one is {self.spec.digest}): starting over would discard its results and "
+                f"leave them beside this one's. Fix: give another --out, or delete that folder to start over")
 
     def open(self, resume: bool) -> dict | None:
         """The stored state when it belongs to this tuning (else None, and the folder is started anew)."""
@@ -175,10 +185,11 @@ class _Store:
         atomic_text(self.manifest, json.dumps(manifest, indent=2, default=str) + "\n")
 
 
-def check_folder(out) -> Path:
-    """``out`` can hold a tuning: absent, empty, or a tuning folder of robustctl's (nothing is touched)."""
+def check_folder(out, spec: TuneSpec | None = None) -> Path:
+    """``out`` can hold a tuning: absent, empty, or a tuning folder of robustctl's (of ``spec``, where given:
+    one of another tuning is refused; nothing is touched)."""
     folder = check_out(out)
-    _Store(folder, None).check()
+    _Store(folder, spec).check()
     return folder
 
 
@@ -199,7 +210,7 @@ def tune(spec: TuneSpec, out=None, *, client=None, resume: bool = True, progress
     """Tune ``spec``'s gains (CMA-ES over the training draws), then judge the start and the tuned gains on
     the held-out draws. ``out``: the folder for the store (resumed when it holds this tuning), or None
     to keep everything in memory. ``on_generation(g, history)`` is called after each stored generation."""
-    folder = check_folder(out) if out is not None else None
+    folder = check_folder(out, spec) if out is not None else None
     store = _Store(folder, spec) if folder is not None else None
     lock = Lock(folder / ".lock", f"--out {str(folder)!r}") if folder is not None else None
     saved_global = np.random.get_state()

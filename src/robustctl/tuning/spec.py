@@ -200,6 +200,12 @@ def parse_tuning(data: dict, *, text: str = "", source: str = "") -> TuneSpec:
         raise ParameterError("tuning: [grid] is not taken (a tuning varies the gains, and every candidate runs on "
                              "the same draws). Fix: give each fixed setting (a law, a Setup too) one value in [set], "
                              "and tune each grid point in a file of its own")
+    for k, why in (("metrics", "follow from the objective, the constraints and pareto"),
+                   ("trajectories", "are not kept (the held-out rows and the generations are)")):
+        if k in data:
+            raise ParameterError(f"tuning: `{k}` is not taken (a tuning's metrics {why}). Fix: remove it"
+                                 if k == "metrics" else f"tuning: [{k}] is not taken (trajectories {why}). "
+                                 f"Fix: remove it, and sweep the tuned gains (tuned.toml) to record them")
     for k in t:
         choice("tune key", k, TUNE_KEYS)
     for k in ("objective", "gains"):
@@ -246,6 +252,10 @@ def parse_tuning(data: dict, *, text: str = "", source: str = "") -> TuneSpec:
         column, index = (m["base"], int(m["i"])) if m else (name, None)
         if name in base.random:
             raise ParameterError(f"`{where}`: {name!r} is also a [random] variable. Fix: tune it or draw it, not both")
+        if column in points:
+            raise ParameterError(f"`{where}`: {column!r} is also fixed in [set] (= {points[column][0]!r}), which the "
+                                 f"tuning would not start from. Fix: give its start as {where}.start and remove it "
+                                 f"from [set], or keep it fixed and do not tune it")
         if column not in defaults:
             cur = _default(sc, target, params, column, points.get("setup", [None])[0])
             if cur is None:
@@ -319,8 +329,15 @@ def parse_tuning(data: dict, *, text: str = "", source: str = "") -> TuneSpec:
         held_random[name] = {**data["random"][name], "seed": default_seed(h_seed, name)}
     heldout = parse_sweep({**data, "metrics": metrics, "grid": grid, "samples": h_samples, "seed": h_seed,
                            **({"random": held_random} if held_random else {})}, text=text, source=source)
-    return TuneSpec(train, heldout, tuple(gains), objective, constraints, gens, pop, sigma0, opt_seed, cond,
+    spec = TuneSpec(train, heldout, tuple(gains), objective, constraints, gens, pop, sigma0, opt_seed, cond,
                     defaults, pareto, text, source)
+    if cond is not None:         # the condition's own checks (L >= 0, 0 <= eps < 1, Ts > 0 ...) now, not after the run
+        from .run import condition_verdict
+        try:
+            condition_verdict(spec, [g.start for g in gains])
+        except ParameterError as e:
+            raise ParameterError(f"tune.condition: {e}") from None
+    return spec
 
 
 def _condition(c, names, tuned_columns, resolve):
