@@ -331,6 +331,11 @@ class Translator:
     _bodies: dict = field(default_factory=dict)     # (py function, sig) -> its analysed body, not yet rendered
     helpers: list = field(default_factory=list)     # names of the HELPERS the translation calls
 
+    def holds(self, v: int) -> bool:
+        """Whether the integer ``v`` fits the C type of an integer scalar (32 bits for hardware, else 64)."""
+        bits = 32 if self.integer == "int" else 64
+        return -2 ** (bits - 1) <= v < 2 ** (bits - 1)
+
     def helper(self, name: str) -> str:
         """C name of helper ``name`` (emitted once, before the functions)."""
         if name not in self.helpers:
@@ -737,7 +742,7 @@ class _FuncBody:
         int64 range numba makes it a uint64 (``1 << 63``, ``0xFFFFFFFFFFFFFFFF``): refused, write np.uint64(...)."""
         if not -2**63 <= v < 2**63:
             self.fail(e, f"the integer constant {v} beyond int64 (numba makes it a uint64): write np.uint64(...)")
-        if self.tr.integer == "int" and not -2**31 <= v < 2**31:
+        if not self.tr.holds(v):
             self.fail(e, f"the integer constant {v} beyond the generated code's C int (32 bits): write it as a "
                          f"float, or keep integers within +-2**31")
         return "(-9223372036854775807LL - 1)" if v == -2**63 else (f"({v})" if v < 0 else str(v))
@@ -1737,7 +1742,7 @@ class _Record:
                 parts.append(f"{ind}.{name} = {self.tr.enum_member(enums[name](int(v)))}")
             else:
                 x = v.item() if hasattr(v, 'item') else v
-                if sub.kind in "iu" and self.tr.integer == "int" and not -2**31 <= int(x) < 2**31:
+                if sub.kind in "iu" and not self.tr.holds(int(x)):
                     raise CodegenError(f"`{name}` = {x}: an integer parameter beyond the generated code's C int "
                                        f"(32 bits), which its locals would wrap. Fix: a value within +-2**31, or a "
                                        f"float field")
@@ -1763,6 +1768,15 @@ def _ts_comment(v: float, precision: str) -> str:
     return f"/* the controller period, {float(v)!r} s, as the nearest float */\n" if precision == "float32" else ""
 
 
+def check_c_name(field: str, name) -> str:
+    """``name`` where it is a C identifier (ASCII letters, digits and _, not first a digit), else an error naming
+    ``field`` (the files and every symbol of generated code are named by it)."""
+    from .._validate import fail
+    if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
+        fail(field, name, "is not a C identifier", "give letters, digits and _, not starting with a digit")
+    return name
+
+
 def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = None, precision: str = "float64",
              name: str | None = None):
     """(header, source) of a self-contained C99 translation of ``controller`` at period ``Ts``.
@@ -1771,11 +1785,11 @@ def generate(controller, *, Ts: float, ny: int | None = None, nr: int | None = N
     (the reference it reads; 0 for a law without one). ``ny`` / ``nr`` may be given for a law that
     does not declare them, or to pick one of the reference lengths it accepts.
     """
-    from .._validate import choice, count, fail, positive
+    from .._validate import choice, count, positive
     choice("precision", precision, ("float64", "float32"))
     positive("Ts", Ts)
-    if name is not None and not (isinstance(name, str) and name.isidentifier() and name.isascii()):
-        fail("name", name, "is not a C identifier", "give letters, digits and _, not starting with a digit")
+    if name is not None:
+        check_c_name("name", name)
     ny = None if ny is None else count("ny", ny, minimum=0)
     nr = None if nr is None else count("nr", nr, minimum=0)
     tr = Translator(precision)

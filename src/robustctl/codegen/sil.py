@@ -51,11 +51,11 @@ def sil(law, *, precision: str = "float64", name: str = "law"):
     True
     """
     from ..controllers.base import Controller
+    from .c import check_c_name
     if not isinstance(law, Controller):
         fail("law", type(law).__name__, "is not a Controller", "pass a robustctl law")
     precision = choice("precision", precision, ("float64", "float32"))
-    if not (isinstance(name, str) and name.isidentifier() and name.isascii()):
-        fail("name", name, "is not a C identifier", "give letters, digits and _, not starting with a digit")
+    check_c_name("name", name)
     if name[:2].lower() == "rc":
         fail("name", name, "begins with rc, the prefix of the C loop's own symbols (rc_ctrl_init, rcc_params ...) "
              "that the law's header would clash with", "give another name (law, quad, ...)")

@@ -31,9 +31,10 @@ a slot function or a helper gives another file, hence another key. Source read f
 text to translate: that combination runs on the numba kernel, in memory.
 
 Compiler: ``$ROBUSTCTL_CC`` if set (read once per process; one that does not run or fails, or that carries
-an option changing IEEE arithmetic such as ``-ffast-math``, warns, and the numba build runs), else ``cc``, ``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc``
-(``pip install "robustctl[cc]"``: the ``ziglang`` package); ``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints
-why a combination runs on numba.
+an option changing IEEE arithmetic such as ``-ffast-math``, warns, and the numba build runs), else ``cc``,
+``gcc`` or ``clang`` on PATH, else the ``ziglang`` package's ``zig cc`` (``pip install "robustctl[cc]"``);
+``ROBUSTCTL_CC=none`` turns the C build off. ``ROBUSTCTL_CLOOP_DEBUG=1`` prints why a combination runs on
+numba.
 """
 from __future__ import annotations
 

@@ -52,7 +52,7 @@ import numpy as np
 
 from .footprint import ARGS
 from .contract import BY_TEMPLATE, lane_roles
-from .linker import names_of, python_function, source_of
+from .linker import python_function, source_of
 
 __all__ = ["Unsupported", "Layout", "ROLES", "generate"]
 

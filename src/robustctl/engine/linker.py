@@ -79,7 +79,7 @@ def _same_code(a, b) -> bool:
         if isinstance(x, types.CodeType) and isinstance(y, types.CodeType):
             if not _same_code(x, y):
                 return False
-        elif type(x) is not type(y) or (x != y and not (x != x and y != y)):
+        elif type(x) is not type(y) or repr(x) != repr(y):         # repr: -0.0 is not 0.0, nan is nan
             return False
     return True
 
@@ -93,13 +93,6 @@ def _compiled(filename: str, text: str):
         return None
 
 
-def _codes(c):
-    for k in c.co_consts:
-        if isinstance(k, types.CodeType):
-            yield k
-            yield from _codes(k)
-
-
 @functools.lru_cache(maxsize=None)
 def source_of(py) -> str:
     """The dedented source of the function ``py``, checked against the code this process runs.
@@ -108,14 +101,15 @@ def source_of(py) -> str:
     ``py`` was defined (an edit saved without importing the module or running the cell again) that text is not
     ``py``. Every translator of component source (the C generator, the lane transform, the size analysis)
     reads it here, so none translates code the process does not run: the file's text is compiled again (whole:
-    CPython compiles a call ``m.f(x)`` differently where ``m`` is an imported module) and one of its functions
-    of that name starting on the line the text starts on must hold ``py``'s instructions, names and constants. Raises :class:`OSError` otherwise, with
-    the fix; the callers treat it as code with no source (numba compiles the loaded bytecode)."""
+    CPython compiles a call ``m.f(x)`` differently where ``m`` is an imported module) and one of its functions of
+    that name, starting on the line the text starts on, must hold ``py``'s instructions, names and constants.
+    Raises :class:`OSError` otherwise, with the fix; the callers treat it as code with no source (numba compiles
+    the loaded bytecode)."""
     code = py.__code__
     lines, first = inspect.getsourcelines(py)
     top = _compiled(code.co_filename, "".join(linecache.getlines(code.co_filename, py.__globals__)))
     if top is None or not any(k.co_name == code.co_name and k.co_firstlineno == first and _same_code(k, code)
-                              for k in _codes(top)):
+                              for k in _code_objects(top)):
         raise OSError(f"the source of {py.__qualname__} in {code.co_filename} (line {code.co_firstlineno}) is not the "
                       f"code this process runs: the file changed after the function was defined; import the module "
                       f"or run the cell again, or restore the file")
