@@ -845,7 +845,7 @@ import robustctl as rc
 
 def deriv(t, x, u, d, p, dx):
     dx[0] = x[1]
-    dx[1] = 1.0 * u[0]
+    dx[1] = 1.0 * u[0] + 0.0
 
 @dataclass(frozen=True)
 class P(rc.Plant):
@@ -855,7 +855,7 @@ class P(rc.Plant):
 '''
 
 
-@pytest.mark.parametrize("edit", ["body", "above"])
+@pytest.mark.parametrize("edit", ["body", "above", "constant"])
 def test_a_file_edited_after_import_is_not_translated(tmp_path, monkeypatch, edit):
     """The user saves an edit without importing again: the process runs the code it loaded (numba compiles
     that bytecode), never a translation of the new text, nor of another function now at the old lines."""
@@ -869,6 +869,8 @@ def test_a_file_edited_after_import_is_not_translated(tmp_path, monkeypatch, edi
     ref = importlib.import_module(f"_rc_unedited_{edit}")
     if edit == "body":
         new = _MODULE_V1.replace("1.0 * u[0]", "50.0 * u[0]")
+    elif edit == "constant":                     # only a constant changes: 0.0 to -0.0 (equal as numbers)
+        new = _MODULE_V1.replace("u[0] + 0.0", "u[0] + -0.0")
     else:                                        # a function inserted above: the old lines now hold it
         new = _MODULE_V1.replace("def deriv(", "def deriv_fast(t, x, u, d, p, dx):\n    dx[0] = x[1]\n"
                                  "    dx[1] = 50.0 * u[0]\n\ndef deriv(", 1)

@@ -75,13 +75,21 @@ def _same_code(a, b) -> bool:
     if a.co_code != b.co_code or a.co_names != b.co_names or a.co_varnames != b.co_varnames \
             or a.co_freevars != b.co_freevars or len(a.co_consts) != len(b.co_consts):
         return False
-    for x, y in zip(a.co_consts, b.co_consts):
-        if isinstance(x, types.CodeType) and isinstance(y, types.CodeType):
-            if not _same_code(x, y):
-                return False
-        elif type(x) is not type(y) or repr(x) != repr(y):         # repr: -0.0 is not 0.0, nan is nan
-            return False
-    return True
+    return all(_same_const(x, y) for x, y in zip(a.co_consts, b.co_consts))
+
+
+def _same_const(x, y) -> bool:
+    """Constants of two code objects alike: floats by their digits (-0.0 is not 0.0, nan is nan), tuples entry by
+    entry, code objects by :func:`_same_code`, anything else (a frozenset, whose order a .pyc may change) by ==."""
+    if type(x) is not type(y):
+        return False
+    if isinstance(x, types.CodeType):
+        return _same_code(x, y)
+    if isinstance(x, (float, complex)):
+        return repr(x) == repr(y)
+    if isinstance(x, tuple):
+        return len(x) == len(y) and all(_same_const(p, q) for p, q in zip(x, y))
+    return x == y
 
 
 @functools.lru_cache(maxsize=64)
