@@ -570,8 +570,8 @@ class _BranchAlias(rc.Plant):
 
 
 def test_a_local_set_in_a_branch_and_an_unrolled_loops_index_keep_their_python_values(monkeypatch):
-    """``g = 0.0; if c: g = p.k`` was read as p.k on every path, and the index of an unrolled loop kept the value it
-    had before the loop: both builds agreed with each other and not with the scalar kernel."""
+    """``g = 0.0; if c: g = p.k`` holds 0.0 or p.k by the branch (not an alias of p.k), and an unrolled loop's index
+    holds its last value after the loop: both builds give the scalar kernel's values, with both branches taken."""
     plants = [_BranchAlias(k=1.0 + 0.1 * i) for i in range(BLOCK + 8)]
     x0 = np.array([[0.5 * (-1) ** i, 0.3] for i in range(len(plants))])
     kw = dict(t_final=0.5, Ts=1e-3)
@@ -596,8 +596,8 @@ class _LogBase(rc.Plant):
 
 
 def test_a_two_argument_log_is_not_rewritten_as_the_natural_log():
-    """``math.log(x, 10.0)`` became vlog(x) (the base dropped); the lane transform now refuses it, and the scalar
-    kernel reports what numba says of it."""
+    """``math.log(x, 10.0)`` is not rewritten as vlog(x), which would drop the base: the lane transform refuses it,
+    and the scalar kernel reports what numba says of it."""
     from robustctl.engine.kernels import BlockedFallback
     from robustctl.engine.linker import KernelBuildError
     with pytest.warns(BlockedFallback, match=r"math.log with 2 arguments"), pytest.raises(KernelBuildError):
@@ -628,8 +628,8 @@ class _FoldedCos(rc.Plant):
 
 def test_trig_of_loop_indices_and_of_a_module_table_beyond_three_radians_is_right_on_both_builds(monkeypatch):
     """The index of a loop over a constant range and an entry of a module-level tuple have one value for the run:
-    LLVM folds such a cosine when it compiles, so they take the safe form (the numba build gave NaN for every
-    sample, `nonfinite`)."""
+    LLVM folds such a cosine when it compiles, losing a small form's range flag (NaN for every sample,
+    `nonfinite`), so they take the safe form: the numba build gives the scalar kernel's values."""
     plants = [_FoldedCos(k=1.0 + 0.05 * i) for i in range(BLOCK + 3)]
     x0 = np.tile([[0.4, 0.0]], (len(plants), 1))
     kw = dict(t_final=0.2, Ts=1e-3)
@@ -656,8 +656,8 @@ def _gain_plant():
 
 
 def test_a_global_changed_and_the_plant_defined_again_is_a_new_blocked_c_build(monkeypatch):
-    """The generated text names the global by an alias (``_rc_g0_GAIN``): the same text with another value was
-    given the first build (the in-process memo left the values out)."""
+    """The generated text names the global by an alias (``_rc_g0_GAIN``): the same text with another value is
+    another build (the in-process memo holds the values)."""
     import sys
     law = StateFeedback(K=[[1.0, 2.0]])
     got = []

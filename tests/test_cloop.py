@@ -804,7 +804,7 @@ class _ClosurePlant(rc.Plant):
 
 
 def test_a_closure_cell_is_read_before_the_module_global_of_its_name(monkeypatch):
-    """The C build read the global G = 5 where the function reads its cell G = 1.5 (numba's value)."""
+    """The function reads its cell G = 1.5, not the module global G = 5: the C build gives numba's value."""
     from robustctl.controllers.state_feedback import StateFeedback
     c, n = _both(monkeypatch, _ClosurePlant(), StateFeedback(K=[[1.0, 2.0]]), [[1.0, 0.0]], t_final=0.2, Ts=1e-3)
     assert c.info["build"] == "c" and n.info["build"] == "numba"
@@ -830,7 +830,7 @@ class _NegIdx(rc.Plant):
 
 
 def test_a_computed_negative_index_counts_from_the_end_on_the_c_build(monkeypatch):
-    """``dx[j - 1]`` at j = 0 is dx[1] in Python and numba; the C build wrote dx[-1], outside the vector."""
+    """``dx[j - 1]`` at j = 0 is dx[1] in Python and numba, and in the C build (not dx[-1], outside the vector)."""
     from robustctl.controllers.state_feedback import StateFeedback
     c, n = _both(monkeypatch, _NegIdx(), StateFeedback(K=[[1.0, 2.0]]), [[0.5, 1.0]], t_final=0.3, Ts=1e-3)
     assert c.info["build"] == "c"
@@ -902,7 +902,7 @@ class _LiteralPowLaw(rc.Controller):
 
 
 def test_an_integer_power_of_a_literal_is_computed_in_64_bits(monkeypatch):
-    """``3 ** 25`` was written (3) * (3) * ... in C int: it overflowed (and 2 ** 40 gave 0)."""
+    """``3 ** 25`` and ``2 ** 40`` are computed in 64 bits, as numba does (C int arithmetic overflows there)."""
     from robustctl.plants.double_integrator import DoubleIntegrator
     c, n = _both(monkeypatch, DoubleIntegrator(), _LiteralPowLaw(), [[0.3, 0.0]], t_final=0.05, Ts=1e-3)
     assert c.info["build"] == "c"
@@ -911,7 +911,8 @@ def test_an_integer_power_of_a_literal_is_computed_in_64_bits(monkeypatch):
 
 @pytest.mark.parametrize("build", ["c", "numba"])
 def test_the_step_api_refuses_a_sample_index_outside_the_batch(monkeypatch, build):
-    """observe(2) of 2 samples wrote past the arrays (the process aborted at exit), observe(-1) read elsewhere."""
+    """observe(2) of 2 samples would write past the arrays (the process aborts at exit), observe(-1) read
+    elsewhere: both are refused, on both builds, and an index inside the batch still works."""
     from robustctl.controllers.state_feedback import StateFeedback
     from robustctl.engine.stepping import open_loop
     from robustctl.plants.double_integrator import DoubleIntegrator
@@ -932,8 +933,8 @@ def test_the_step_api_refuses_a_sample_index_outside_the_batch(monkeypatch, buil
 
 
 def test_a_compiler_command_with_fast_math_builds_nothing_and_says_why(monkeypatch):
-    """``ROBUSTCTL_CC="cc -ffast-math"`` reported a NaN sample as OK, and its library set flush-to-zero for the
-    whole process: it now warns, naming the option, and the numba build runs."""
+    """A fast-math kernel reports a NaN sample as OK, and its library sets flush-to-zero for the whole process:
+    ``ROBUSTCTL_CC="cc -ffast-math"`` warns, naming the option, and the numba build runs."""
     from robustctl.controllers.state_feedback import StateFeedback
     from robustctl.plants.pendulum import Pendulum
     base = cloop.compiler()

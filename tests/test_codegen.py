@@ -225,7 +225,8 @@ class _BigLiteral(rc.Controller):
 
 
 def test_integers_beyond_the_generated_codes_c_int_are_refused_not_wrapped():
-    """The hardware code's integers are C int: a parameter or literal beyond 32 bits wrapped silently."""
+    """The hardware code's integers are C int: a parameter or literal beyond 32 bits, which would wrap, is
+    refused; 2**31 - 1 is taken."""
     with pytest.raises(CodegenError, match=r"`n` = 3000000000: an integer parameter beyond"):
         generate(_IntLaw(), Ts=1e-3)
     generate(_IntLaw(n=2**31 - 1), Ts=1e-3)

@@ -112,8 +112,8 @@ class _ThreeInputs(rc.Plant):
 
 
 def test_command_entries_the_law_does_not_write_keep_their_values_in_the_generated_law():
-    """The generated law's command buffer started uninitialised in every period (the stack's contents in
-    u[1] where the law did not write it, and in the u[2] it adds to)."""
+    """The generated law's command buffer holds the engine's command in every period: u[1], which the law writes
+    only in some periods, and u[2], which it adds to, give the Python law's bits (not the stack's contents)."""
     x0 = [[0.5, -0.7], [0.1, 0.3]]
     kw = dict(t_final=0.5, Ts=1e-3)
     py = rc.simulate(_ThreeInputs(), _HalfLaw(), x0, **kw)

@@ -330,7 +330,7 @@ def test_ctrl_c_on_dask_keeps_chunks_and_resumes_here(reference, tmp_path):
 
 
 def test_a_metric_listed_twice_is_refused_before_anything_is_written(tmp_path):
-    """It passed, then stopped the first chunk as "a fault of the run" and left a folder the fixed file could not use."""
+    """Refused when the file is read (parquet refuses the duplicated column mid-run, as "a fault of the run")."""
     from pathlib import Path
     spec = load_sweep(Path(__file__).resolve().parents[1] / "sweeps" / "sat-vs-sign-gains.toml")
     with pytest.raises(ParameterError, match=r"`metrics` .*lists 'iae' more than once"):

@@ -429,7 +429,7 @@ def test_a_tuning_on_a_dask_cluster_is_the_tuning_here(monkeypatch):
 
 # ------------------------------------------------------------------ refused before anything runs
 def test_a_conditions_numbers_are_checked_when_the_file_is_read():
-    """``L = -2`` was accepted, every generation ran, and the run then stopped before writing its results."""
+    """``L = -2`` is refused when the file is read, not after every generation has run; ``L = 2`` is taken."""
     cond = {"kind": "super-twisting", "k1": "controller.k1", "k2": "controller.k2", "L": -2.0}
     with pytest.raises(ParameterError, match=r"tune.condition: `L` = -2.0"):
         spec_of(condition=cond)
@@ -450,7 +450,7 @@ def test_an_objective_every_candidate_would_score_alike_is_refused(text, what):
 
 
 def test_a_law_field_both_fixed_in_set_and_tuned_is_refused():
-    """Its [set] value was dropped: the tuning started from the law's own default instead."""
+    """A [set] value of a tuned law field would not be the start (the law's default is): refused; `start` is taken."""
     data = {"scenario": "gallery-dc-motor", "samples": 10, "seed": 31,
             "set": {"setup": "super_twisting", "controller.lam": 12.0},
             "tune": {"objective": "mean(iae)", "generations": 1, "popsize": 2, "heldout": {"samples": 10},
@@ -463,7 +463,8 @@ def test_a_law_field_both_fixed_in_set_and_tuned_is_refused():
 
 
 def test_a_folder_that_holds_another_tuning_is_refused_and_kept(tmp_path):
-    """A second tuning into the folder replaced the first's generations and left its results beside its own."""
+    """A second tuning into the folder would replace the first's generations and leave its results beside its own:
+    refused, every file kept; the same tuning again resumes."""
     out = tmp_path / "t"
     first = spec_of(generations=1, popsize=2, heldout={"samples": 6})
     tune(first, out, progress=False)

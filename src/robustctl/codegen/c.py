@@ -1024,7 +1024,7 @@ class _FuncBody:
                     if n is None or n < 0:
                         self.fail(e, "int ** int with an exponent other than a non-negative literal (Python "
                                      "returns a float for a negative one); write float(a) ** b")
-                    # in the translator's integer type: (3) * (3) * ... would be C's int (3 ** 25 overflowed)
+                    # in the translator's integer type: (3) * (3) * ... alone is C's int, where 3 ** 25 overflows
                     return "(" + " * ".join([f"(({tr.integer})({a}))"] * n) + ")" if n else "1"
                 if kb == INT:                     # numba: exponentiation by squaring, as rc_powi
                     if _int_literal(e.right) == 2:

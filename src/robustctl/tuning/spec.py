@@ -331,7 +331,7 @@ def parse_tuning(data: dict, *, text: str = "", source: str = "") -> TuneSpec:
                            **({"random": held_random} if held_random else {})}, text=text, source=source)
     spec = TuneSpec(train, heldout, tuple(gains), objective, constraints, gens, pop, sigma0, opt_seed, cond,
                     defaults, pareto, text, source)
-    if cond is not None:         # the condition's own checks (L >= 0, 0 <= eps < 1, Ts > 0 ...) now, not after the run
+    if cond is not None:         # the condition's own checks (L >= 0, 0 <= eps < 1, Ts > 0 ...) when read, not after the run
         from .run import condition_verdict
         try:
             condition_verdict(spec, [g.start for g in gains])
